@@ -1,0 +1,159 @@
+//! The scenario file: RON schema, validation with field paths, and the validated [`Scenario`].
+//!
+//! Invariants: every schema struct and enum denies unknown fields; enums are externally tagged;
+//! no `flatten`. Units stand in field names (`duration_s`, `remote_prob`). A file is parsed once,
+//! validated once, and turned into typed parameters: models never see RON text. Every error
+//! found is reported (up to [`ERRORS_MAX`]), each with `file:line:col` (syntax and schema errors)
+//! or a field path (validation errors).
+
+mod schema;
+mod validate;
+
+use std::fmt;
+
+use engine::SimDuration;
+
+use crate::phold::PholdParams;
+
+pub use schema::{ScenarioFile, WorldSpec};
+
+/// Largest scenario file accepted, in bytes.
+pub const FILE_BYTES_MAX: usize = 4 << 20;
+
+/// Deepest nesting the parser follows before it gives up with an error.
+pub const NESTING_MAX: usize = 64;
+
+/// Most errors reported for one file.
+pub const ERRORS_MAX: usize = 50;
+
+/// One problem in a scenario file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScenarioError {
+    /// Field path, such as `world.Phold.remote_prob`; empty for syntax errors.
+    pub path: String,
+    /// 1-based line and column, where the parser knows them.
+    pub line_col: Option<(usize, usize)>,
+    /// What is wrong, naming the ids involved.
+    pub message: String,
+}
+
+/// Every problem found in one scenario file.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct ScenarioErrors {
+    /// The file name the errors refer to.
+    pub file: String,
+    /// The problems, in file order for syntax errors, in schema order for validation errors.
+    pub errors: Vec<ScenarioError>,
+}
+
+impl fmt::Display for ScenarioErrors {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        for (i, e) in self.errors.iter().enumerate() {
+            if i > 0 {
+                writeln!(f)?;
+            }
+            match (e.line_col, e.path.is_empty()) {
+                (Some((l, c)), true) => write!(f, "{}:{l}:{c}: {}", self.file, e.message)?,
+                (Some((l, c)), false) => {
+                    write!(f, "{}:{l}:{c}: {}: {}", self.file, e.path, e.message)?;
+                }
+                (None, _) => write!(f, "{}: {}: {}", self.file, e.path, e.message)?,
+            }
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for ScenarioErrors {}
+
+/// What a scenario simulates.
+#[derive(Clone, Debug, PartialEq)]
+pub enum World {
+    /// The PHOLD benchmark.
+    Phold(PholdParams),
+}
+
+/// A validated scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Scenario {
+    /// Scenario name, for summaries and traces.
+    pub name: String,
+    /// Master seed used unless the command line gives another.
+    pub seed: u64,
+    /// Simulated time span.
+    pub duration: SimDuration,
+    /// What is simulated.
+    pub world: World,
+}
+
+impl Scenario {
+    /// Parses and validates scenario text; `file` names it in error messages.
+    pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioErrors> {
+        let fail = |errors| ScenarioErrors { file: file.to_owned(), errors };
+        if text.len() > FILE_BYTES_MAX {
+            return Err(fail(vec![ScenarioError {
+                path: String::new(),
+                line_col: None,
+                message: format!("file is {} bytes, more than the {FILE_BYTES_MAX} accepted", text.len()),
+            }]));
+        }
+        let raw: ScenarioFile =
+            ron::Options::default().with_recursion_limit(NESTING_MAX).from_str(text).map_err(|e| {
+                fail(vec![ScenarioError {
+                    path: String::new(),
+                    line_col: Some((e.span.start.line, e.span.start.col)),
+                    message: e.code.to_string(),
+                }])
+            })?;
+        validate::validate(&raw).map_err(fail)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const GOOD: &str = r#"(
+        name: "t",
+        seed: 3,
+        duration_s: 2.5,
+        world: Phold(lps: 4, init_events: 2, remote_prob: 0.5, mean_increment_s: 1.0),
+    )"#;
+
+    #[test]
+    fn parses_a_good_file() {
+        let s = Scenario::parse(GOOD, "t.ron").unwrap();
+        assert_eq!(s.duration, SimDuration::from_ms(2500).unwrap());
+        assert_eq!(s.seed, 3);
+        let World::Phold(p) = s.world;
+        assert_eq!(p.lps, 4);
+        assert_eq!(p.mean_increment_ns, 1e9);
+    }
+
+    #[test]
+    fn an_unknown_field_is_positioned() {
+        let text = GOOD.replace("seed: 3", "seed: 3, colour: 1");
+        let e = Scenario::parse(&text, "t.ron").unwrap_err();
+        let msg = e.to_string();
+        assert!(msg.starts_with("t.ron:3:"), "{msg}");
+        assert!(msg.contains("colour"), "{msg}");
+    }
+
+    #[test]
+    fn every_validation_error_is_reported_with_its_path() {
+        let text = GOOD
+            .replace("remote_prob: 0.5", "remote_prob: 1.5")
+            .replace("lps: 4", "lps: 0")
+            .replace("duration_s: 2.5", "duration_s: -1.0");
+        let e = Scenario::parse(&text, "t.ron").unwrap_err();
+        let paths: Vec<&str> = e.errors.iter().map(|e| e.path.as_str()).collect();
+        assert_eq!(paths, ["duration_s", "world.Phold.lps", "world.Phold.remote_prob"]);
+        assert!(e.to_string().contains("t.ron: world.Phold.remote_prob: must be in [0, 1], got 1.5"));
+    }
+
+    #[test]
+    fn deep_nesting_is_an_error_not_a_stack_overflow() {
+        let text = format!("{}{}", "(".repeat(10_000), ")".repeat(10_000));
+        assert!(Scenario::parse(&text, "deep.ron").is_err());
+    }
+}

@@ -1,0 +1,1 @@
+//! Integration tests of idcfd live in `tests/it/`: one test binary, modules by subject.

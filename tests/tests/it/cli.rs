@@ -1,0 +1,120 @@
+//! `idcfd` through its entry point: outputs, JSON contract and exit codes.
+
+use std::path::PathBuf;
+
+fn idcfd(args: &[&str]) -> (i32, String, String) {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let argv = std::iter::once("idcfd").chain(args.iter().copied());
+    let code = tools::main_with(argv, &mut out, &mut err);
+    (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
+}
+
+fn scenario(name: &str) -> String {
+    format!("{}/../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn temp_file(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("idcfd-it-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+#[test]
+fn run_json_has_the_contract_fields_and_is_reproducible() {
+    let path = scenario("phold_small.ron");
+    let (code, out, err) = idcfd(&["run", &path, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let a: serde_json::Value = serde_json::from_str(&out).unwrap();
+    for key in ["scenario", "seed", "sim_time_s", "events", "fingerprint", "wall_s", "realtime_factor"] {
+        assert!(a.get(key).is_some(), "missing {key} in {out}");
+    }
+    assert_eq!(a["scenario"], "phold_small");
+    assert_eq!(a["seed"], 1);
+    assert_eq!(a["sim_time_s"], 200.0);
+    assert_eq!(a["fingerprint"].as_str().unwrap().len(), 16);
+    let (_, out_b, _) = idcfd(&["run", &path, "--json"]);
+    let b: serde_json::Value = serde_json::from_str(&out_b).unwrap();
+    assert_eq!(a["fingerprint"], b["fingerprint"]);
+    let (_, out_c, _) = idcfd(&["run", &path, "--json", "--seed", "2"]);
+    let c: serde_json::Value = serde_json::from_str(&out_c).unwrap();
+    assert_eq!(c["seed"], 2);
+    assert_ne!(a["fingerprint"], c["fingerprint"]);
+}
+
+#[test]
+fn bare_run_uses_the_built_in_default_and_until_shortens_it() {
+    let (code, out, err) = idcfd(&["run", "--until", "10"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("simulated 10.000 s"), "{out}");
+    assert!(out.contains("fingerprint "), "{out}");
+}
+
+#[test]
+fn a_missing_scenario_is_bad_input() {
+    let (code, _, err) = idcfd(&["run", "/no/such/file.ron"]);
+    assert_eq!(code, 3);
+    assert!(err.contains("/no/such/file.ron: cannot read"), "{err}");
+}
+
+#[test]
+fn a_malformed_scenario_is_a_positioned_error_with_exit_3() {
+    let p = temp_file(
+        "broken.ron",
+        "(\n  name: \"x\",\n  duration_s: 1.0,\n  world: Phold(lps: 2, init_events: 1, remote_prob: 0.5, mean_increment_s: 1.0, extra: 3),\n)\n",
+    );
+    let (code, _, err) = idcfd(&["run", p.to_str().unwrap()]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("broken.ron:4:"), "{err}");
+    assert!(err.contains("extra"), "{err}");
+    let p = temp_file("truncated.ron", "(\n  name: \"x\",\n  duration_s: 1.");
+    let (code, _, err) = idcfd(&["check", p.to_str().unwrap()]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("truncated.ron:3:"), "{err}");
+}
+
+#[test]
+fn invalid_values_are_field_path_errors_with_exit_3() {
+    let p = temp_file(
+        "invalid.ron",
+        "(name: \"x\", duration_s: 0.0, world: Phold(lps: 2, init_events: 1, remote_prob: NaN, mean_increment_s: -1.0))",
+    );
+    let (code, _, err) = idcfd(&["check", p.to_str().unwrap()]);
+    assert_eq!(code, 3, "{err}");
+    for path in ["duration_s", "world.Phold.remote_prob", "world.Phold.mean_increment_s"] {
+        assert!(err.contains(&format!("invalid.ron: {path}: ")), "{path} missing in {err}");
+    }
+}
+
+#[test]
+fn check_accepts_a_good_scenario() {
+    let (code, out, _) = idcfd(&["check", &scenario("phold_small.ron")]);
+    assert_eq!(code, 0);
+    assert!(out.contains("ok (phold_small, 200 s simulated)"), "{out}");
+}
+
+#[test]
+fn usage_errors_exit_2_and_version_names_the_commit() {
+    assert_eq!(idcfd(&["run", "--seed", "minus-one"]).0, 2);
+    assert_eq!(idcfd(&["run", "--until", "-3"]).0, 2);
+    assert_eq!(idcfd(&["frobnicate"]).0, 2);
+    let (code, out, _) = idcfd(&["--version"]);
+    assert_eq!(code, 0);
+    assert!(out.starts_with("idcfd 0.1.0 (commit "), "{out}");
+}
+
+#[test]
+fn bench_phold_prints_its_key_value_line_last() {
+    let (code, out, err) =
+        idcfd(&["bench", "phold", "--lps", "20", "--init", "4", "--events", "5000", "--reps", "1"]);
+    assert_eq!(code, 0, "{err}");
+    let last = out.lines().last().unwrap();
+    let keys: Vec<&str> = last.split_whitespace().skip(1).map(|kv| kv.split('=').next().unwrap()).collect();
+    assert_eq!(
+        keys,
+        ["lps", "init", "remote", "events", "engine_ev_per_s", "heap_ev_per_s", "ratio", "bytes_per_pending"]
+    );
+    assert!(last.starts_with("phold lps=20 init=4 remote=0.9 events=5000 "), "{last}");
+}

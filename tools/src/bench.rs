@@ -1,0 +1,199 @@
+//! `idcfd bench phold`: the engine against a bare `BinaryHeap` loop, in one process.
+//!
+//! Both sides run the same PHOLD: the same LP streams (`phold/lp/{i}` under the seed), the same
+//! sampler calls in the same order ([`models::phold::next_hop`]), the same tie order (time, then
+//! scheduling sequence). So they do identical work and end in the same state, which is checked
+//! after every repetition: the ratio measures the kernel alone (queue, slab, dispatch through
+//! `dyn Model`, `Context`, the fingerprint hash of every event).
+//!
+//! Method: both sides are set up untimed (the initial `lps × init` events scheduled), then
+//! `events` events are timed. Repetitions alternate engine and heap, and the figures printed are
+//! medians over repetitions; `ratio` is the median of the per-repetition ratios, which is robust
+//! to a noisy shared machine.
+
+use std::cmp::Reverse;
+use std::collections::BinaryHeap;
+use std::io::Write;
+
+use anyhow::{Result, bail};
+use clap::{Args, Subcommand};
+use engine::{NoRecorder, SimDuration, SimTime, Stream};
+use models::phold::{PholdParams, increment_ns, lp_name, next_hop};
+use models::{Built, Scenario, World};
+
+use crate::clock::Stopwatch;
+
+/// `idcfd bench ...`.
+#[derive(Debug, Subcommand)]
+pub enum BenchCommand {
+    /// PHOLD on the engine and on a bare binary heap, side by side.
+    Phold(PholdArgs),
+}
+
+/// Arguments of `idcfd bench phold`.
+#[derive(Debug, Args, Clone)]
+pub struct PholdArgs {
+    /// Logical processes.
+    #[arg(long, default_value_t = 1000)]
+    pub lps: u32,
+    /// Initial events per LP (pending events = lps × init).
+    #[arg(long, default_value_t = 10)]
+    pub init: u32,
+    /// Probability of sending to a random LP.
+    #[arg(long, default_value_t = 0.9)]
+    pub remote: f64,
+    /// Events timed per repetition.
+    #[arg(long, default_value_t = 2_000_000)]
+    pub events: u64,
+    /// Master seed.
+    #[arg(long, default_value_t = 42)]
+    pub seed: u64,
+    /// Repetitions (each runs engine and heap once); medians are reported.
+    #[arg(long, default_value_t = 5)]
+    pub reps: u32,
+}
+
+/// What one side of one repetition measured.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SideResult {
+    /// Events per wall-clock second.
+    pub ev_per_s: f64,
+    /// Time of the last event handled.
+    pub end_ns: u64,
+    /// Bytes held by the queue at the end, per pending event.
+    pub bytes_per_pending: f64,
+}
+
+/// Runs `bench` subcommands.
+pub fn bench(cmd: &BenchCommand, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
+    match cmd {
+        BenchCommand::Phold(a) => phold(a, out, err),
+    }
+}
+
+fn params(a: &PholdArgs) -> Result<PholdParams> {
+    if a.lps == 0 || a.init == 0 || a.events == 0 || a.reps == 0 {
+        bail!("--lps, --init, --events and --reps must be at least 1");
+    }
+    if !(0.0..=1.0).contains(&a.remote) {
+        bail!("--remote must be in [0, 1], got {}", a.remote);
+    }
+    Ok(PholdParams { lps: a.lps, init_events: a.init, remote_prob: a.remote, mean_increment_ns: 1e9 })
+}
+
+/// PHOLD on the engine: set up untimed, then `events` events timed. Also returns per-LP counts.
+pub fn phold_engine(p: &PholdParams, events: u64, seed: u64) -> Result<(SideResult, Vec<u64>, f64)> {
+    let scenario = Scenario {
+        name: "bench-phold".to_owned(),
+        seed,
+        duration: SimDuration::from_ns(u64::MAX),
+        world: World::Phold(*p),
+    };
+    let mut built = Built::new(&scenario, seed)?;
+    let watch = Stopwatch::start();
+    let stats = built.sim.run(SimTime::MAX, events, &mut NoRecorder)?;
+    let secs = watch.seconds();
+    if stats.delivered != events {
+        bail!("engine PHOLD delivered {} events, expected {events}", stats.delivered);
+    }
+    let pending = stats.pending.max(1) as f64;
+    let side = SideResult {
+        ev_per_s: events as f64 / secs,
+        end_ns: stats.now.as_ns(),
+        bytes_per_pending: built.sim.queue_bytes() as f64 / pending,
+    };
+    let slab_per_pending = built.sim.slab_bytes() as f64 / pending;
+    Ok((side, built.phold_handled(), slab_per_pending))
+}
+
+/// PHOLD on a bare `BinaryHeap<Reverse<(time, seq, lp)>>` with the engine's streams and samplers.
+pub fn phold_heap(p: &PholdParams, events: u64, seed: u64) -> (SideResult, Vec<u64>) {
+    let lps = p.lps as usize;
+    let mut streams: Vec<Stream> = (0..p.lps).map(|i| Stream::new(seed, &lp_name(i))).collect();
+    let mut heap: BinaryHeap<Reverse<(u64, u64, u32)>> =
+        BinaryHeap::with_capacity(lps * p.init_events as usize);
+    let mut seq = 0u64;
+    for (lp, stream) in streams.iter_mut().enumerate() {
+        for _ in 0..p.init_events {
+            heap.push(Reverse((increment_ns(stream, p.mean_increment_ns), seq, lp as u32)));
+            seq += 1;
+        }
+    }
+    let mut handled = vec![0u64; lps];
+    let mut end_ns = 0;
+    let watch = Stopwatch::start();
+    for _ in 0..events {
+        let Some(Reverse((t, _, lp))) = heap.pop() else {
+            break;
+        };
+        let (target, dt) = next_hop(&mut streams[lp as usize], lp, p);
+        heap.push(Reverse((t + dt, seq, target)));
+        seq += 1;
+        handled[lp as usize] += 1;
+        end_ns = t;
+    }
+    let secs = watch.seconds();
+    let side = SideResult {
+        ev_per_s: events as f64 / secs,
+        end_ns,
+        bytes_per_pending: (heap.capacity() * size_of::<Reverse<(u64, u64, u32)>>()) as f64
+            / heap.len().max(1) as f64,
+    };
+    (side, handled)
+}
+
+/// The median of a non-empty slice.
+pub fn median(xs: &[f64]) -> f64 {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+}
+
+fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
+    let p = params(a)?;
+    let (mut eng, mut heap, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut qbytes, mut slab) = (0.0, 0.0);
+    let mut heap_bytes = 0.0;
+    for rep in 0..a.reps {
+        let (e, e_counts, slab_pp) = phold_engine(&p, a.events, a.seed)?;
+        let (h, h_counts) = phold_heap(&p, a.events, a.seed);
+        if e.end_ns != h.end_ns || e_counts != h_counts {
+            bail!(
+                "engine and bare heap diverged: end {} ns vs {} ns; the benchmark would compare different work",
+                e.end_ns,
+                h.end_ns
+            );
+        }
+        writeln!(
+            err,
+            "rep {rep}: engine {:.0} ev/s, heap {:.0} ev/s, ratio {:.3}",
+            e.ev_per_s,
+            h.ev_per_s,
+            e.ev_per_s / h.ev_per_s
+        )?;
+        eng.push(e.ev_per_s);
+        heap.push(h.ev_per_s);
+        ratio.push(e.ev_per_s / h.ev_per_s);
+        qbytes = e.bytes_per_pending;
+        slab = slab_pp;
+        heap_bytes = h.bytes_per_pending;
+    }
+    writeln!(
+        out,
+        "phold detail: same_work=yes reps={} queue_bytes_per_pending={qbytes:.1} slab_bytes_per_pending={slab:.1} heap_bytes_per_pending={heap_bytes:.1}",
+        a.reps
+    )?;
+    writeln!(
+        out,
+        "phold lps={} init={} remote={} events={} engine_ev_per_s={:.0} heap_ev_per_s={:.0} ratio={:.3} bytes_per_pending={qbytes:.1}",
+        a.lps,
+        a.init,
+        a.remote,
+        a.events,
+        median(&eng),
+        median(&heap),
+        median(&ratio)
+    )?;
+    Ok(())
+}

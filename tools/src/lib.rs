@@ -1,0 +1,74 @@
+//! `tools`: the `idcfd` command line. The only crate (with `tests`) that touches files, the
+//! clock and the terminal. Main entry: [`main_with`], which runs one command line and returns
+//! its exit code, so tests can drive the binary's logic in-process.
+//!
+//! Commands: `run`, `check`, `bench phold`. Errors are `anyhow` values here; [`exit::code_of`]
+//! maps them to the exit codes of DESIGN.md.
+
+pub mod bench;
+pub mod clock;
+pub mod exit;
+pub mod run;
+
+use std::ffi::OsString;
+use std::io::Write;
+
+use clap::{Parser, Subcommand};
+
+/// `idcfd --version`: the crate version and the commit it was built from.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("IDCFD_GIT_COMMIT"), ")");
+
+/// The built-in default scenario of a bare `idcfd run`.
+pub const DEFAULT_SCENARIO: (&str, &str) =
+    ("<built-in phold_small>", include_str!("../../scenarios/phold_small.ron"));
+
+#[derive(Debug, Parser)]
+#[command(name = "idcfd", version = VERSION, about = "Deterministic co-simulation of cooperating airship formations (I-DCFD).")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Run a scenario (the built-in default when none is given) and print a summary.
+    Run(run::RunArgs),
+    /// Validate a scenario file without running it.
+    Check(run::CheckArgs),
+    /// Benchmarks that print `key=value` figures.
+    #[command(subcommand)]
+    Bench(bench::BenchCommand),
+}
+
+/// Runs one `idcfd` command line, writing to `out` and `err`; returns the exit code.
+pub fn main_with<I, T>(args: I, out: &mut dyn Write, err: &mut dyn Write) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
+    let cli = match Cli::try_parse_from(args) {
+        Ok(cli) => cli,
+        Err(e) => {
+            let text = e.render().ansi().to_string();
+            return if e.use_stderr() {
+                let _ = write!(err, "{text}");
+                exit::USAGE
+            } else {
+                let _ = write!(out, "{text}");
+                exit::OK
+            };
+        }
+    };
+    let result = match cli.command {
+        Command::Run(a) => run::run(&a, out, err),
+        Command::Check(a) => run::check(&a, out),
+        Command::Bench(b) => bench::bench(&b, out, err),
+    };
+    match result {
+        Ok(()) => exit::OK,
+        Err(e) => {
+            let _ = writeln!(err, "error: {e:#}");
+            exit::code_of(&e)
+        }
+    }
+}

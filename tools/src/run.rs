@@ -1,0 +1,121 @@
+//! `idcfd run` and `idcfd check`: load a scenario, validate it, run it, summarise it.
+
+use std::io::Write;
+use std::path::PathBuf;
+
+use anyhow::{Context as _, Result};
+use clap::Args;
+use engine::{NoRecorder, SimTime};
+use models::{Built, RunSummary, Scenario};
+use serde::Serialize;
+
+use crate::clock::Stopwatch;
+use crate::exit::BadInput;
+
+/// Arguments of `idcfd run`.
+#[derive(Debug, Args)]
+pub struct RunArgs {
+    /// Scenario file (RON). Without it, the built-in default scenario runs.
+    pub scenario: Option<PathBuf>,
+    /// Master seed; overrides the scenario's.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Stop at this simulated time, s, instead of the scenario's duration.
+    #[arg(long, value_parser = parse_seconds)]
+    pub until: Option<SimTime>,
+    /// Print the summary as JSON (the stable contract of DESIGN.md).
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Arguments of `idcfd check`.
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// Scenario file (RON) to validate.
+    pub scenario: PathBuf,
+}
+
+fn parse_seconds(s: &str) -> Result<SimTime, String> {
+    let secs: f64 = s.parse().map_err(|e| format!("`{s}` is not a number of seconds: {e}"))?;
+    SimTime::from_secs_f64(secs).map_err(|e| e.to_string())
+}
+
+/// Reads a scenario file (or the built-in default) and validates it.
+pub fn load(path: Option<&PathBuf>) -> Result<(String, Scenario)> {
+    let (name, text) = match path {
+        Some(p) => {
+            let name = p.display().to_string();
+            let bytes = std::fs::read(p).map_err(|e| BadInput(format!("{name}: cannot read: {e}")))?;
+            if bytes.len() > models::scenario::FILE_BYTES_MAX {
+                return Err(BadInput(format!(
+                    "{name}: {} bytes, more than the {} accepted",
+                    bytes.len(),
+                    models::scenario::FILE_BYTES_MAX
+                ))
+                .into());
+            }
+            let text = String::from_utf8(bytes).map_err(|e| {
+                BadInput(format!(
+                    "{name}: not UTF-8 (first bad byte at offset {})",
+                    e.utf8_error().valid_up_to()
+                ))
+            })?;
+            (name, text)
+        }
+        None => (crate::DEFAULT_SCENARIO.0.to_owned(), crate::DEFAULT_SCENARIO.1.to_owned()),
+    };
+    let scenario = Scenario::parse(&text, &name)?;
+    Ok((name, scenario))
+}
+
+/// The `--json` summary: the deterministic part plus wall-clock figures.
+#[derive(Debug, Serialize)]
+pub struct JsonSummary {
+    #[serde(flatten)]
+    run: RunSummary,
+    wall_s: f64,
+    realtime_factor: f64,
+}
+
+/// `idcfd run`.
+pub fn run(a: &RunArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
+    let (_, scenario) = load(a.scenario.as_ref())?;
+    let seed = a.seed.unwrap_or(scenario.seed);
+    let mut built = Built::new(&scenario, seed)?;
+    let end = a.until.unwrap_or_else(|| built.end());
+    let watch = Stopwatch::start();
+    let result = built.sim.run_until(end, &mut NoRecorder);
+    let wall_s = watch.seconds();
+    let summary = built.summary();
+    if let Err(e) = result {
+        writeln!(
+            err,
+            "run aborted after {} events at {}; fingerprint so far {}",
+            summary.events,
+            built.sim.now(),
+            summary.fingerprint
+        )?;
+        return Err(e.into());
+    }
+    let realtime_factor = if wall_s > 0.0 { summary.sim_time_s / wall_s } else { f64::INFINITY };
+    if a.json {
+        let json = JsonSummary { run: summary, wall_s, realtime_factor };
+        writeln!(out, "{}", serde_json::to_string_pretty(&json).context("serialising the summary")?)?;
+    } else {
+        writeln!(out, "scenario {}  seed {}  world {}", summary.scenario, summary.seed, summary.world)?;
+        writeln!(
+            out,
+            "simulated {:.3} s, {} events, in {:.3} s wall ({:.0}x real time)",
+            summary.sim_time_s, summary.events, wall_s, realtime_factor
+        )?;
+        writeln!(out, "fingerprint {}", summary.fingerprint)?;
+    }
+    Ok(())
+}
+
+/// `idcfd check`.
+pub fn check(a: &CheckArgs, out: &mut dyn Write) -> Result<()> {
+    let (name, scenario) = load(Some(&a.scenario))?;
+    writeln!(out, "{name}: ok ({}, {} simulated)", scenario.name, scenario.duration)?;
+    Ok(())
+}
