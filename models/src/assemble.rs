@@ -1,20 +1,79 @@
 //! Assembly: a validated [`Scenario`] becomes a wired [`Simulation`].
 //!
-//! PHOLD wiring (every LP may send to every LP, itself included):
+//! PHOLD: every LP may send to every LP, itself included.
 //!
 //! ```text
-//!   phold/lp/0 ──┐      ┌──▶ phold/lp/0
+//!   phold/lp/0 ──┐             ┌──▶ phold/lp/0
 //!   phold/lp/1 ──┼─ Ev::Phold ─┼──▶ phold/lp/1
-//!      ...       │      │      ...
-//!   phold/lp/N-1 ┘      └──▶ phold/lp/N-1
+//!      ...       │             │      ...
+//!   phold/lp/N-1 ┘             └──▶ phold/lp/N-1
+//! ```
+//!
+//! Airships: one plant holds the truth of every airship; each vehicle has its own onboard
+//! computer. Lanes in brackets.
+//!
+//! ```text
+//!            ┌── Step every h [DYNAMICS] ──┐
+//!            │                             ▼
+//!         ┌──┴──────────────────────────────────┐
+//!         │ plant: truth, RK4, ground, metrics  │◀── Sample every T_s [SENSOR]
+//!         └──┬───────────────────────────▲──────┘
+//!  Measured  │ [SENSOR]                  │ Command {forces} [CONTROL]
+//!            ▼                           │
+//!   airship/{id}/onboard ── ControlTick [CONTROL] (to itself) ──┘
+//!   (guidance, PID, mixer, eq. (9) estimator)
 //! ```
 
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
 use crate::event::Ev;
+use crate::onboard::{OnboardCore, OnboardModel};
 use crate::phold::{PholdLp, lp_name};
-use crate::scenario::{Scenario, World};
-use crate::summary::RunSummary;
+use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
+use crate::scenario::{AirshipWorld, Scenario, World};
+use crate::summary::{FormationSummary, RunSummary, VehicleSummary};
+
+/// The plant and onboard cores of an airship world: what the engine wires, and what a plain
+/// loop (the `bench airship` baseline) drives directly.
+pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore>) {
+    let inits: Vec<VehicleInit> = w
+        .vehicles
+        .iter()
+        .map(|v| VehicleInit {
+            id: v.id,
+            formation: v.formation,
+            z_ref_m: v.z_ref_m,
+            start_m: v.start_m,
+            senses: v.senses.clone(),
+        })
+        .collect();
+    let plant = PlantCore::new(w.plant, w.noise, seed, &inits, w.pairs.clone(), w.metrics_from_s);
+    let period_s = w.sample.as_secs_f64();
+    let onboards = w
+        .vehicles
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            OnboardCore::new(
+                i as u32,
+                v.role.clone(),
+                v.z_ref_m,
+                w.plant,
+                w.gains,
+                period_s,
+                v.initial_heading_rad,
+            )
+        })
+        .collect();
+    (plant, onboards)
+}
+
+/// Which models a built simulation has, to read its results.
+#[derive(Debug, Clone, PartialEq)]
+enum Wiring {
+    Phold { lps: Vec<ModelId> },
+    Airships { plant: ModelId, onboards: Vec<ModelId> },
+}
 
 /// A wired simulation and the ids needed to read its results.
 #[derive(Debug)]
@@ -25,27 +84,38 @@ pub struct Built {
     pub scenario: Scenario,
     /// The master seed used.
     pub seed: u64,
-    lp_ids: Vec<ModelId>,
+    wiring: Wiring,
 }
 
 impl Built {
     /// Wires `scenario` under the master seed `seed`.
     pub fn new(scenario: &Scenario, seed: u64) -> Result<Built, InitError> {
         let mut init = SimInit::new(seed);
-        let mut lp_ids = Vec::new();
-        match &scenario.world {
+        let wiring = match &scenario.world {
             World::Phold(p) => {
-                for i in 0..p.lps {
-                    lp_ids.push(init.declare(lp_name(i))?);
+                let lps = (0..p.lps).map(|i| init.declare(lp_name(i))).collect::<Result<Vec<_>, _>>()?;
+                for (i, id) in lps.iter().enumerate() {
+                    init.install(*id, PholdLp::new(i as u32, lps[0], *p))?;
                 }
-                let first = lp_ids[0];
-                for (i, id) in lp_ids.iter().enumerate() {
-                    init.install(*id, PholdLp::new(i as u32, first, *p))?;
-                }
+                Wiring::Phold { lps }
             }
-        }
+            World::Airships(w) => {
+                let plant = init.declare("plant")?;
+                let onboards = w
+                    .vehicles
+                    .iter()
+                    .map(|v| init.declare(format!("airship/{}/onboard", v.id)))
+                    .collect::<Result<Vec<_>, _>>()?;
+                let (plant_core, onboard_cores) = airship_cores(w, seed);
+                init.install(plant, PlantModel::new(plant_core, onboards.clone(), w.step, w.sample))?;
+                for (id, core) in onboards.iter().zip(onboard_cores) {
+                    init.install(*id, OnboardModel::new(core, plant))?;
+                }
+                Wiring::Airships { plant, onboards }
+            }
+        };
         let sim = init.init(SimTime::ZERO)?;
-        Ok(Built { sim, scenario: scenario.clone(), seed, lp_ids })
+        Ok(Built { sim, scenario: scenario.clone(), seed, wiring })
     }
 
     /// The end time of the scenario.
@@ -53,23 +123,82 @@ impl Built {
         SimTime::ZERO + self.scenario.duration
     }
 
-    /// Events handled by each PHOLD LP, in LP order.
+    /// Events handled by each PHOLD LP, in LP order (empty for other worlds).
     pub fn phold_handled(&self) -> Vec<u64> {
-        self.lp_ids.iter().filter_map(|id| self.sim.model::<PholdLp>(*id).map(PholdLp::handled)).collect()
+        match &self.wiring {
+            Wiring::Phold { lps } => {
+                lps.iter().filter_map(|id| self.sim.model::<PholdLp>(*id).map(PholdLp::handled)).collect()
+            }
+            Wiring::Airships { .. } => Vec::new(),
+        }
+    }
+
+    /// The plant's truth and metrics (airship worlds only).
+    pub fn plant(&self) -> Option<&PlantCore> {
+        match &self.wiring {
+            Wiring::Airships { plant, .. } => self.sim.model::<PlantModel>(*plant).map(|m| &m.core),
+            Wiring::Phold { .. } => None,
+        }
+    }
+
+    /// The onboard computer of vehicle index `i` (airship worlds only).
+    pub fn onboard(&self, i: usize) -> Option<&OnboardCore> {
+        match &self.wiring {
+            Wiring::Airships { onboards, .. } => {
+                self.sim.model::<OnboardModel>(*onboards.get(i)?).map(|m| &m.core)
+            }
+            Wiring::Phold { .. } => None,
+        }
     }
 
     /// The summary of the run so far (the deterministic part of `idcfd run --json`).
     pub fn summary(&self) -> RunSummary {
         let stats = self.sim.stats();
+        let (world, vehicles, formation) = match self.plant() {
+            None => ("phold", Vec::new(), None),
+            Some(p) => ("airships", vehicle_summaries(p), Some(formation_summary(p))),
+        };
         RunSummary {
             scenario: self.scenario.name.clone(),
             seed: self.seed,
             sim_time_s: stats.now.as_secs_f64(),
             events: stats.delivered,
             fingerprint: self.sim.fingerprint().to_string(),
-            world: match self.scenario.world {
-                World::Phold(_) => "phold",
-            },
+            world,
+            vehicles,
+            faults: Vec::new(),
+            detections: Vec::new(),
+            formation,
         }
+    }
+}
+
+/// Per-vehicle lines of the summary.
+pub fn vehicle_summaries(p: &PlantCore) -> Vec<VehicleSummary> {
+    p.vehicles
+        .iter()
+        .map(|v| {
+            let (status, lost_at_s) = match v.status {
+                Status::Healthy => ("healthy", None),
+                Status::Lost { at_s } => ("lost", Some(at_s)),
+            };
+            VehicleSummary {
+                id: v.id,
+                formation: v.formation,
+                status,
+                lost_at_s,
+                final_altitude_m: -v.state[crate::airship::dynamics::Z],
+                takeoff_s: v.takeoff_s,
+            }
+        })
+        .collect()
+}
+
+/// The formation figures of the summary.
+pub fn formation_summary(p: &PlantCore) -> FormationSummary {
+    let min = p.metrics.min_separation_m;
+    FormationSummary {
+        spacing_error_rms_m: p.metrics.spacing_error_rms_m(),
+        min_separation_m: min.is_finite().then_some(min),
     }
 }

@@ -6,6 +6,8 @@
 
 use engine::Lane;
 
+use crate::sensors::Measurement;
+
 /// The lanes of one co-simulation instant, lower first.
 pub mod lanes {
     use engine::Lane;
@@ -50,24 +52,61 @@ pub mod lanes {
 pub enum Ev {
     /// PHOLD: one hold event for a logical process.
     Phold,
+    /// Plant: integrate every airship from t − h to t.
+    Step,
+    /// Plant: sample every airship's sensors at t.
+    Sample,
+    /// Onboard: this vehicle's measurements of t.
+    Measured(Box<Measurement>),
+    /// Onboard: run guidance and flight control at t.
+    ControlTick,
+    /// Plant: a vehicle's motor force commands, held until the next.
+    Command {
+        /// Vehicle index.
+        vehicle: u32,
+        /// F₁..F₄, N.
+        forces_n: [f64; 4],
+    },
 }
 
 impl engine::Event for Ev {
     fn lane(&self) -> Lane {
         match self {
             Ev::Phold => lanes::BENCH,
+            Ev::Step => lanes::DYNAMICS,
+            Ev::Sample | Ev::Measured(_) => lanes::SENSOR,
+            Ev::ControlTick | Ev::Command { .. } => lanes::CONTROL,
         }
     }
 
     fn kind(&self) -> &'static str {
         match self {
             Ev::Phold => "Phold",
+            Ev::Step => "Step",
+            Ev::Sample => "Sample",
+            Ev::Measured(_) => "Measured",
+            Ev::ControlTick => "ControlTick",
+            Ev::Command { .. } => "Command",
         }
     }
 
     fn encode(&self, out: &mut Vec<u8>) {
         match self {
             Ev::Phold => out.push(0),
+            Ev::Step => out.push(1),
+            Ev::Sample => out.push(2),
+            Ev::Measured(m) => {
+                out.push(3);
+                m.encode(out);
+            }
+            Ev::ControlTick => out.push(4),
+            Ev::Command { vehicle, forces_n } => {
+                out.push(5);
+                out.extend_from_slice(&vehicle.to_le_bytes());
+                for f in forces_n {
+                    out.extend_from_slice(&f.to_bits().to_le_bytes());
+                }
+            }
         }
     }
 }

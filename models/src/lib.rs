@@ -6,10 +6,15 @@
 //! [`RunSummary`]. Pure math lives in plain functions next to the model that uses it.
 //! No I/O: no files, no clock, no threads, no global random numbers.
 
+pub mod airship;
 pub mod assemble;
 pub mod event;
+pub mod onboard;
 pub mod phold;
+pub mod plant;
+pub mod reference;
 pub mod scenario;
+pub mod sensors;
 pub mod summary;
 
 pub use assemble::Built;

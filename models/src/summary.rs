@@ -17,6 +17,66 @@ pub struct RunSummary {
     pub events: u64,
     /// Final fingerprint, 16 hex digits.
     pub fingerprint: String,
-    /// What was simulated (`"phold"`, later `"airships"`).
+    /// What was simulated: `"phold"` or `"airships"`.
     pub world: &'static str,
+    /// Every vehicle (empty for PHOLD).
+    pub vehicles: Vec<VehicleSummary>,
+    /// Faults injected (the fault library arrives with the network/faults issue).
+    pub faults: Vec<FaultSummary>,
+    /// Detections (the detectors arrive with the detection issue).
+    pub detections: Vec<DetectionSummary>,
+    /// Formation figures (airship worlds only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub formation: Option<FormationSummary>,
+}
+
+/// One vehicle at the end of a run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VehicleSummary {
+    /// The paper's id.
+    pub id: u32,
+    /// Its formation.
+    pub formation: u32,
+    /// `"healthy"`, `"faulty"` or `"lost"`.
+    pub status: &'static str,
+    /// When it was lost, s.
+    pub lost_at_s: Option<f64>,
+    /// Altitude above ground at the end, m.
+    pub final_altitude_m: f64,
+    /// First time within 0.5 m of its commanded altitude, s (null if never).
+    pub takeoff_s: Option<f64>,
+}
+
+/// One injected fault.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FaultSummary {
+    /// Faulty vehicle id.
+    pub vehicle: u32,
+    /// Fault kind.
+    pub kind: &'static str,
+    /// Onset, s.
+    pub onset_s: f64,
+}
+
+/// One detection.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DetectionSummary {
+    /// `"DAFD"`, `"DNFD"` or `"PROXIMITY"`.
+    pub detector: &'static str,
+    /// The detecting vehicle.
+    pub monitor: u32,
+    /// The vehicle flagged.
+    pub suspect: u32,
+    /// When, s.
+    pub time_s: f64,
+}
+
+/// Formation figures over the run.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FormationSummary {
+    /// RMS of (|distance to followed vehicle| − ρ*) over healthy followers after the initial
+    /// transient (`metrics_from_s`), m; null when nothing was scored.
+    pub spacing_error_rms_m: Option<f64>,
+    /// Closest approach of two healthy airborne airships (altitude ≥ 1 m), m; null if none.
+    pub min_separation_m: Option<f64>,
 }

@@ -6,6 +6,7 @@
 //! found is reported (up to [`ERRORS_MAX`]), each with `file:line:col` (syntax and schema errors)
 //! or a field path (validation errors).
 
+pub mod airships;
 mod schema;
 mod validate;
 
@@ -15,7 +16,8 @@ use engine::SimDuration;
 
 use crate::phold::PholdParams;
 
-pub use schema::{ScenarioFile, WorldSpec};
+pub use airships::{AirshipWorld, VehicleSpec};
+pub use schema::{EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ScenarioFile, TimeSpec, WorldSpec};
 
 /// Largest scenario file accepted, in bytes.
 pub const FILE_BYTES_MAX: usize = 4 << 20;
@@ -71,6 +73,8 @@ impl std::error::Error for ScenarioErrors {}
 pub enum World {
     /// The PHOLD benchmark.
     Phold(PholdParams),
+    /// Airship formations.
+    Airships(Box<AirshipWorld>),
 }
 
 /// A validated scenario.
@@ -125,7 +129,7 @@ mod tests {
         let s = Scenario::parse(GOOD, "t.ron").unwrap();
         assert_eq!(s.duration, SimDuration::from_ms(2500).unwrap());
         assert_eq!(s.seed, 3);
-        let World::Phold(p) = s.world;
+        let World::Phold(p) = s.world else { panic!("not PHOLD") };
         assert_eq!(p.lps, 4);
         assert_eq!(p.mean_increment_ns, 1e9);
     }

@@ -5,6 +5,8 @@
 
 use serde::Deserialize;
 
+use crate::airship::params::{ControlGains, SensorNoise};
+
 /// The top level of a scenario file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
@@ -25,6 +27,8 @@ fn default_seed() -> u64 {
 }
 
 /// What a scenario simulates.
+// Parsed once per file: the size of the airship variant does not matter.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum WorldSpec {
@@ -38,5 +42,168 @@ pub enum WorldSpec {
         remote_prob: f64,
         /// Mean exponential time increment, s (> 0).
         mean_increment_s: f64,
+    },
+    /// Airship formations: plant, sensors, onboard control.
+    Airships {
+        /// Integration step, sensor period and network period.
+        time: TimeSpec,
+        /// Physical parameters shared by every airship (defaults: paper-notes §1.2).
+        #[serde(default)]
+        plant: PlantSpec,
+        /// Flight-control and guidance gains (defaults: paper-notes §1.3, §3).
+        #[serde(default)]
+        control: ControlGains,
+        /// Sensor noise (defaults: paper-notes §1.2, A4).
+        #[serde(default)]
+        sensors: SensorNoise,
+        /// The formations; vehicle ids are unique across all of them.
+        formations: Vec<FormationSpec>,
+        /// Formation figures (spacing error) count from this time, s (default 60): the
+        /// initial take-off and acceleration transient is not scored.
+        #[serde(default = "default_metrics_from_s")]
+        metrics_from_s: f64,
+    },
+}
+
+fn default_metrics_from_s() -> f64 {
+    60.0
+}
+
+/// Time settings: every period a whole number of nanoseconds, h dividing T_s.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeSpec {
+    /// Integration step h, ms (default 10).
+    #[serde(default = "default_step_ms")]
+    pub step_ms: f64,
+    /// Sensor and control period T_s, ms (default 100); a multiple of h.
+    #[serde(default = "default_sample_ms")]
+    pub sample_ms: f64,
+    /// p in T_n = p·T_s, the network period in samples (default 5), a positive integer.
+    #[serde(default = "default_network_period_samples")]
+    pub network_period_samples: u32,
+}
+
+fn default_step_ms() -> f64 {
+    10.0
+}
+
+fn default_sample_ms() -> f64 {
+    100.0
+}
+
+fn default_network_period_samples() -> u32 {
+    5
+}
+
+/// Physical parameters of the airships (paper-notes §1.2). Any field left out takes its default.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct PlantSpec {
+    /// M, kg (2.0).
+    pub mass_kg: f64,
+    /// g, m/s² (9.81).
+    pub gravity_mps2: f64,
+    /// F_B / (M g) (0.85: "almost lighter than air").
+    pub buoyancy_ratio: f64,
+    /// Thrust limit of each motor, N (3.5).
+    pub thrust_n_max: f64,
+    /// Moment arm of every motor, m (0.6).
+    pub arm_m: f64,
+    /// l_B, m (0.15).
+    pub buoyancy_arm_m: f64,
+    /// ρ, thrust tilt from the vertical, degrees (10).
+    pub thrust_tilt_deg: f64,
+    /// J_θ, kg·m² (0.56).
+    pub inertia_yaw_kgm2: f64,
+    /// J_γ, kg·m² (0.28).
+    pub inertia_pitch_kgm2: f64,
+    /// J_φ, kg·m² (0.28).
+    pub inertia_roll_kgm2: f64,
+    /// C_x, N·s/m (0.5).
+    pub drag_x_ns_per_m: f64,
+    /// C_y, N·s/m (0.5).
+    pub drag_y_ns_per_m: f64,
+    /// C_z, N·s/m (1.5).
+    pub drag_z_ns_per_m: f64,
+    /// C_θ, N·m·s/rad (0.2).
+    pub drag_yaw_nms_per_rad: f64,
+    /// C_γ, N·m·s/rad (0.2).
+    pub drag_pitch_nms_per_rad: f64,
+    /// C_φ, N·m·s/rad (0.2).
+    pub drag_roll_nms_per_rad: f64,
+}
+
+impl Default for PlantSpec {
+    fn default() -> PlantSpec {
+        PlantSpec {
+            mass_kg: 2.0,
+            gravity_mps2: 9.81,
+            buoyancy_ratio: 0.85,
+            thrust_n_max: 3.5,
+            arm_m: 0.6,
+            buoyancy_arm_m: 0.15,
+            thrust_tilt_deg: 10.0,
+            inertia_yaw_kgm2: 0.56,
+            inertia_pitch_kgm2: 0.28,
+            inertia_roll_kgm2: 0.28,
+            drag_x_ns_per_m: 0.5,
+            drag_y_ns_per_m: 0.5,
+            drag_z_ns_per_m: 1.5,
+            drag_yaw_nms_per_rad: 0.2,
+            drag_pitch_nms_per_rad: 0.2,
+            drag_roll_nms_per_rad: 0.2,
+        }
+    }
+}
+
+/// One formation: its members, leader, edges of the formation graph G_FFC, and the leader's
+/// reference.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FormationSpec {
+    /// Formation id.
+    pub id: u32,
+    /// Flight altitude, m above ground (> 0); z* = −altitude.
+    pub altitude_m: f64,
+    /// The member that tracks the reference.
+    pub leader: u32,
+    /// Vehicle ids (the paper's: 1..n, leader of a string = 1).
+    pub members: Vec<u32>,
+    /// Who follows whom, with the prescribed geometry; every member but the leader needs one.
+    pub edges: Vec<EdgeSpec>,
+    /// The leader's reference trajectory.
+    pub reference: ReferenceSpec,
+}
+
+/// An edge of the formation graph: `follower` keeps range and line of sight to `leader`.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct EdgeSpec {
+    /// The following vehicle.
+    pub follower: u32,
+    /// The vehicle it follows (and senses).
+    pub leader: u32,
+    /// ρ*, m (> 0).
+    pub range_m: f64,
+    /// λ*, the line-of-sight angle to `leader` measured from the heading, degrees.
+    pub los_deg: f64,
+}
+
+/// A leader reference.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum ReferenceSpec {
+    /// Constant speed along straight segments through waypoints.
+    Polyline {
+        /// Speed along the path, m/s (> 0).
+        speed_mps: f64,
+        /// Time the reference starts moving, s (≥ 0); it holds at the first waypoint before.
+        start_s: f64,
+        /// (x, y) waypoints, m; at least two, consecutive ones distinct.
+        waypoints: Vec<(f64, f64)>,
+        /// Whether the path loops back to its first waypoint (default false).
+        #[serde(default)]
+        closed: bool,
     },
 }

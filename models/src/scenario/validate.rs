@@ -48,6 +48,10 @@ impl Checker {
         }
     }
 
+    pub(crate) fn error_count(&self) -> usize {
+        self.errors.len()
+    }
+
     pub(crate) fn finish<T>(self, value: T) -> Result<T, Vec<ScenarioError>> {
         if self.errors.is_empty() { Ok(value) } else { Err(self.errors) }
     }
@@ -96,6 +100,17 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
                 remote_prob: *remote_prob,
                 mean_increment_ns: mean_increment_s * NS_PER_S as f64,
             })
+        }
+        WorldSpec::Airships { time, plant, control, sensors, formations, metrics_from_s } => {
+            World::Airships(Box::new(super::airships::validate(
+                &mut c,
+                time,
+                plant,
+                control,
+                sensors,
+                formations,
+                *metrics_from_s,
+            )))
         }
     };
     c.finish(Scenario { name: raw.name.clone(), seed: raw.seed, duration, world })

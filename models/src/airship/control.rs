@@ -1,0 +1,233 @@
+//! Flight control and guidance laws (paper-notes §1.3 and §3), as small stateful filters.
+//!
+//! All run at the sensor period T_s on measured quantities; commands are held (ZOH) until the
+//! next update. Integrals are forward-Euler sums, bounded (anti-windup, [DEFAULT]).
+//!
+//! - Altitude: `T = (M g − F_B) + K_pz (z' − z*) + K_dz ż' + K_iz ∫(z' − z*)` (z down).
+//! - Pitch/roll: `τ_γ = K_pa (γ* − γ') − K_da γ̇' + K_ia ∫(γ* − γ')`, likewise φ.
+//! - Yaw: `τ_θ = −K_py θ' − K_dy θ̇'` (θ held at 0).
+//! - Leader: `u = k_p (x* − x') − k_d v̂` with v̂ the eq. (9) velocity estimate
+//!   (+ `k_d ẋ*` when the A8 feed-forward flag is set), u = (γ*, φ*).
+//! - Follower, eq. (2): `u = h(Σ_j k (r'_ij − ρ*_ij [cos(λ*_ij + ψ), sin(λ*_ij + ψ)]))` with the
+//!   measured relative position `r'_ij = x'_j − x'_i` (proximity sensing) and the SPR operator
+//!   `h(s) = k_p + k_d s/(τ s + 1)`, discretised exactly under ZOH: with `w` the state of
+//!   `1/(τ s + 1)`, `s/(τ s + 1) e = (e − w)/τ` and `w_{k+1} = a w_k + (1 − a) e_k`,
+//!   `a = e^{−T_s/τ}`. No integrator: h stays strictly positive real (paper-notes A7).
+//!
+//! Each tilt command is clamped to ±`tilt_rad_max`.
+
+use super::mixer::{mix, saturate};
+use super::params::{ControlGains, PlantParams};
+
+/// What the flight controller reads of its own vehicle at a sample (already noisy).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct OwnMeasurement {
+    /// x', y', z', m (z down).
+    pub pos_m: [f64; 3],
+    /// θ', γ', φ', rad.
+    pub att_rad: [f64; 3],
+    /// θ̇', γ̇', φ̇' from the gyro, rad/s.
+    pub rates_radps: [f64; 3],
+    /// ż' from the vertical-speed sensor, m/s.
+    pub vz_mps: f64,
+}
+
+/// Clamps each tilt command to ±max.
+fn clamp_tilt(u: [f64; 2], max: f64) -> [f64; 2] {
+    u.map(|v| v.clamp(-max, max))
+}
+
+/// The leader's outer loop: tilt commands toward the reference.
+pub fn leader_tilt(
+    g: &ControlGains,
+    ref_pos_m: [f64; 2],
+    ref_vel_mps: [f64; 2],
+    pos_meas_m: [f64; 2],
+    vel_est_mps: [f64; 2],
+) -> [f64; 2] {
+    let ff = if g.leader_velocity_feedforward { 1.0 } else { 0.0 };
+    let u = [0, 1].map(|i| {
+        g.leader_kp_rad_per_m * (ref_pos_m[i] - pos_meas_m[i])
+            - g.leader_kd_rads_per_m * (vel_est_mps[i] - ff * ref_vel_mps[i])
+    });
+    clamp_tilt(u, g.tilt_rad_max)
+}
+
+/// One sensed neighbour's term of eq. (2): its measured relative position and the prescribed
+/// range ρ* and line-of-sight angle λ* (from the heading) to it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FormationTerm {
+    /// r'_ij = (x'_j − x'_i, y'_j − y'_i), m.
+    pub rel_meas_m: [f64; 2],
+    /// ρ*_ij, m.
+    pub range_m: f64,
+    /// λ*_ij, rad.
+    pub los_rad: f64,
+    /// k_i, the weight of this neighbour.
+    pub weight: f64,
+}
+
+/// The formation error of eq. (2): `Σ k (r'_ij − ρ* [cos(λ* + ψ), sin(λ* + ψ)])`.
+pub fn formation_error(terms: &[FormationTerm], heading_rad: f64) -> [f64; 2] {
+    let mut e = [0.0; 2];
+    for t in terms {
+        let (s, c) = libm::sincos(t.los_rad + heading_rad);
+        e[0] += t.weight * (t.rel_meas_m[0] - t.range_m * c);
+        e[1] += t.weight * (t.rel_meas_m[1] - t.range_m * s);
+    }
+    e
+}
+
+/// The follower's SPR operator h(s) = k_p + k_d s/(τ s + 1), per axis.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FollowerLaw {
+    lowpass: Option<[f64; 2]>,
+    decay: f64,
+}
+
+impl FollowerLaw {
+    /// A fresh operator for period `period_s`.
+    pub fn new(g: &ControlGains, period_s: f64) -> FollowerLaw {
+        FollowerLaw { lowpass: None, decay: libm::exp(-period_s / g.follower_tau_s) }
+    }
+
+    /// Restarts the filter (after a re-attachment), so the derivative does not kick.
+    pub fn reset(&mut self) {
+        self.lowpass = None;
+    }
+
+    /// Tilt commands from the formation error of this sample.
+    pub fn tilt(&mut self, g: &ControlGains, error_m: [f64; 2]) -> [f64; 2] {
+        let w = self.lowpass.unwrap_or(error_m);
+        let u = [0, 1].map(|i| {
+            g.follower_kp_rad_per_m * error_m[i]
+                + g.follower_kd_rads_per_m * (error_m[i] - w[i]) / g.follower_tau_s
+        });
+        let a = self.decay;
+        self.lowpass = Some([0, 1].map(|i| a * w[i] + (1.0 - a) * error_m[i]));
+        clamp_tilt(u, g.tilt_rad_max)
+    }
+}
+
+/// The heading ψ that rotates formation offsets: the estimated course, frozen below a minimum
+/// speed (atan2 is ill-conditioned at hover and take-off; paper-notes A5).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct HeadingHold {
+    heading_rad: f64,
+}
+
+impl HeadingHold {
+    /// Starts at `initial_rad` (the formation's initial heading).
+    pub fn new(initial_rad: f64) -> HeadingHold {
+        HeadingHold { heading_rad: initial_rad }
+    }
+
+    /// Follows `course_rad` while `speed_mps ≥ min`, else holds the last value.
+    pub fn update(&mut self, speed_mps: f64, course_rad: f64, speed_mps_min: f64) -> f64 {
+        if speed_mps >= speed_mps_min {
+            self.heading_rad = course_rad;
+        }
+        self.heading_rad
+    }
+}
+
+/// Altitude, attitude and yaw PID loops and the mixer of one vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightControl {
+    period_s: f64,
+    altitude_integral_ms: f64,
+    attitude_integral_rads: [f64; 2],
+}
+
+impl FlightControl {
+    /// A controller at rest for period `period_s`.
+    pub fn new(period_s: f64) -> FlightControl {
+        FlightControl { period_s, altitude_integral_ms: 0.0, attitude_integral_rads: [0.0; 2] }
+    }
+
+    /// Motor force commands (saturated to [0, F_max]) that hold altitude `z_ref_m` (z down) and
+    /// track the tilt commands `(γ*, φ*)`.
+    pub fn forces(
+        &mut self,
+        p: &PlantParams,
+        g: &ControlGains,
+        m: &OwnMeasurement,
+        z_ref_m: f64,
+        tilt_cmd_rad: [f64; 2],
+    ) -> [f64; 4] {
+        let ez = m.pos_m[2] - z_ref_m;
+        let iz_max = g.altitude_integral_n_max / g.altitude_ki_n_per_ms.max(f64::MIN_POSITIVE);
+        self.altitude_integral_ms = (self.altitude_integral_ms + ez * self.period_s).clamp(-iz_max, iz_max);
+        let thrust = p.hover_thrust_n()
+            + g.altitude_kp_n_per_m * ez
+            + g.altitude_kd_ns_per_m * m.vz_mps
+            + g.altitude_ki_n_per_ms * self.altitude_integral_ms;
+        let ia_max = g.attitude_integral_nm_max / g.attitude_ki_nm_per_rads.max(f64::MIN_POSITIVE);
+        let mut tau = [0.0; 2];
+        for (axis, tau_axis) in tau.iter_mut().enumerate() {
+            let e = tilt_cmd_rad[axis] - m.att_rad[1 + axis];
+            let integral = &mut self.attitude_integral_rads[axis];
+            *integral = (*integral + e * self.period_s).clamp(-ia_max, ia_max);
+            *tau_axis = g.attitude_kp_nm_per_rad * e - g.attitude_kd_nms_per_rad * m.rates_radps[1 + axis]
+                + g.attitude_ki_nm_per_rads * *integral;
+        }
+        let tau_yaw = -g.yaw_kp_nm_per_rad * m.att_rad[0] - g.yaw_kd_nms_per_rad * m.rates_radps[0];
+        saturate(&mix(&[thrust, tau_yaw, tau[0], tau[1]], p), p.thrust_n_max)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_follower_error_vanishes_in_its_slot() {
+        // Leader 3 m ahead along a heading of 30°, LOS 0: error zero.
+        let psi = 30f64.to_radians();
+        let t = FormationTerm {
+            rel_meas_m: [3.0 * libm::cos(psi), 3.0 * libm::sin(psi)],
+            range_m: 3.0,
+            los_rad: 0.0,
+            weight: 1.0,
+        };
+        let e = formation_error(&[t], psi);
+        assert!(e[0].abs() < 1e-12 && e[1].abs() < 1e-12, "{e:?}");
+    }
+
+    #[test]
+    fn the_spr_operator_is_proportional_at_rest_and_damps_a_step() {
+        let g = ControlGains::default();
+        let mut h = FollowerLaw::new(&g, 0.1);
+        // A constant error gives exactly k_p e (no derivative kick at the first sample).
+        assert!((h.tilt(&g, [1.0, 0.0])[0] - 0.15).abs() < 1e-12);
+        assert!((h.tilt(&g, [1.0, 0.0])[0] - 0.15).abs() < 1e-12);
+        // A step adds k_d/τ on its first sample, then decays geometrically by e^{−T/τ}.
+        let u1 = h.tilt(&g, [1.05, 0.0])[0];
+        let u2 = h.tilt(&g, [1.05, 0.0])[0];
+        let a = libm::exp(-0.1 / 0.2);
+        assert!((u1 - (0.15 * 1.05 + 0.3 * 0.05 / 0.2)).abs() < 1e-12, "{u1}");
+        assert!((u2 - (0.15 * 1.05 + 0.3 * 0.05 * a / 0.2)).abs() < 1e-12, "{u2}");
+        // and the command is clamped to the tilt bound
+        assert_eq!(h.tilt(&g, [9.0, -9.0]), [0.25, -0.25]);
+    }
+
+    #[test]
+    fn heading_hold_freezes_below_the_speed_floor() {
+        let mut h = HeadingHold::new(0.5);
+        assert_eq!(h.update(0.1, 2.0, 0.2), 0.5);
+        assert_eq!(h.update(0.3, 2.0, 0.2), 2.0);
+        assert_eq!(h.update(0.0, -1.0, 0.2), 2.0);
+    }
+
+    #[test]
+    fn at_hover_on_target_the_controller_commands_hover_thrust_evenly() {
+        let p = PlantParams::default();
+        let g = ControlGains::default();
+        let mut fc = FlightControl::new(0.1);
+        let m = OwnMeasurement { pos_m: [0.0, 0.0, -5.0], ..OwnMeasurement::default() };
+        let f = fc.forces(&p, &g, &m, -5.0, [0.0, 0.0]);
+        for fi in f {
+            assert!((fi - p.hover_thrust_n() / 4.0).abs() < 1e-12, "{f:?}");
+        }
+    }
+}

@@ -1,0 +1,10 @@
+//! One airship: parameters, equations of motion, mixer, flight control, heading estimator.
+//!
+//! Pure functions and small filters; the event-handling models that use them are
+//! [`crate::plant`] (the physical world) and [`crate::onboard`] (each vehicle's computer).
+
+pub mod control;
+pub mod dynamics;
+pub mod heading;
+pub mod mixer;
+pub mod params;

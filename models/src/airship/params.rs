@@ -1,0 +1,169 @@
+//! Physical parameters of one airship and the gains of its flight control.
+//!
+//! No public ALTAV data exist (paper-notes §0); every default below is the [DEFAULT] of
+//! paper-notes §1.2 (plant) and §1.3/§3 (control), verified stable by `altav_sanity.py`.
+//! Units are in the names; angles are radians, z points down.
+
+use core::f64::consts::PI;
+
+use serde::Deserialize;
+
+/// Physical parameters of an airship (paper-notes §1.2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantParams {
+    /// M, kg. Default 2.0.
+    pub mass_kg: f64,
+    /// g, m/s². Default 9.81.
+    pub gravity_mps2: f64,
+    /// F_B, N. Default 0.85·M·g = 16.677 ("almost lighter than air").
+    pub buoyancy_n: f64,
+    /// Thrust limit of each motor, N; thrust ∈ [0, max]. Default 3.5 (the paper's hard-over value).
+    pub thrust_n_max: f64,
+    /// Moment arms l₁..l₄ of the motors, m. Default 0.6 each.
+    pub arm_m: [f64; 4],
+    /// l_B, height of the centre of buoyancy above the centre of gravity, m. Default 0.15.
+    pub buoyancy_arm_m: f64,
+    /// ρ, tilt of each thrust line from the vertical (gives the yaw torque), rad. Default 10°.
+    pub thrust_tilt_rad: f64,
+    /// J_θ, yaw inertia, kg·m². Default 0.56.
+    pub inertia_yaw_kgm2: f64,
+    /// J_γ, pitch inertia, kg·m². Default 0.28.
+    pub inertia_pitch_kgm2: f64,
+    /// J_φ, roll inertia, kg·m². Default 0.28.
+    pub inertia_roll_kgm2: f64,
+    /// C_x, C_y, C_z, linear drag, N·s/m. Default 0.5, 0.5, 1.5.
+    pub drag_ns_per_m: [f64; 3],
+    /// C_θ, C_γ, C_φ, angular drag, N·m·s/rad. Default 0.2 each.
+    pub drag_nms_per_rad: [f64; 3],
+}
+
+impl Default for PlantParams {
+    fn default() -> PlantParams {
+        PlantParams {
+            mass_kg: 2.0,
+            gravity_mps2: 9.81,
+            buoyancy_n: 0.85 * 2.0 * 9.81,
+            thrust_n_max: 3.5,
+            arm_m: [0.6; 4],
+            buoyancy_arm_m: 0.15,
+            thrust_tilt_rad: 10.0 * PI / 180.0,
+            inertia_yaw_kgm2: 0.56,
+            inertia_pitch_kgm2: 0.28,
+            inertia_roll_kgm2: 0.28,
+            drag_ns_per_m: [0.5, 0.5, 1.5],
+            drag_nms_per_rad: [0.2; 3],
+        }
+    }
+}
+
+impl PlantParams {
+    /// M g − F_B: the thrust that holds a level hover, N.
+    pub fn hover_thrust_n(&self) -> f64 {
+        self.mass_kg * self.gravity_mps2 - self.buoyancy_n
+    }
+}
+
+/// Gains of the onboard flight control and guidance (paper-notes §1.3, §3). Also the schema of
+/// a scenario's `control` section: any field left out takes its default.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ControlGains {
+    /// K_pz, N/m. Default 2.
+    pub altitude_kp_n_per_m: f64,
+    /// K_dz, N·s/m. Default 3.
+    pub altitude_kd_ns_per_m: f64,
+    /// K_iz, N/(m·s). Default 0.3.
+    pub altitude_ki_n_per_ms: f64,
+    /// Bound on the altitude integral term K_iz ∫(z − z*), N (anti-windup, [DEFAULT]). Default 2.
+    pub altitude_integral_n_max: f64,
+    /// K_pa, N·m/rad (pitch and roll). Default 2.
+    pub attitude_kp_nm_per_rad: f64,
+    /// K_da, N·m·s/rad. Default 0.8.
+    pub attitude_kd_nms_per_rad: f64,
+    /// K_ia, N·m/(rad·s). Default 1.
+    pub attitude_ki_nm_per_rads: f64,
+    /// Bound on the attitude integral terms, N·m (anti-windup, [DEFAULT]). Default 1.
+    pub attitude_integral_nm_max: f64,
+    /// K_py, N·m/rad. Default 0.5.
+    pub yaw_kp_nm_per_rad: f64,
+    /// K_dy, N·m·s/rad. Default 0.5.
+    pub yaw_kd_nms_per_rad: f64,
+    /// Leader outer loop k_p, rad/m. Default 0.15.
+    pub leader_kp_rad_per_m: f64,
+    /// Leader outer loop k_d, rad·s/m. Default 0.3.
+    pub leader_kd_rads_per_m: f64,
+    /// Leader velocity feed-forward k_d ẋ* (paper-notes A8; not in the paper). Default false.
+    pub leader_velocity_feedforward: bool,
+    /// Follower SPR operator h(s) = k_p + k_d s/(τ s + 1): k_p, rad/m. Default 0.15.
+    pub follower_kp_rad_per_m: f64,
+    /// Follower k_d, rad·s/m. Default 0.3.
+    pub follower_kd_rads_per_m: f64,
+    /// Follower τ, s. Default 0.2.
+    pub follower_tau_s: f64,
+    /// Bound on each tilt command |γ*|, |φ*|, rad. Default 0.25.
+    pub tilt_rad_max: f64,
+    /// Below this estimated speed the heading ψ that rotates formation offsets is frozen, m/s
+    /// (paper-notes A5). Default 0.2.
+    pub heading_speed_mps_min: f64,
+    /// 1/a_γ = 1/a_φ, the attitude filter time constant of the heading estimator, eq. (9), s
+    /// (paper-notes A22). Default 0.3.
+    pub heading_filter_tau_s: f64,
+}
+
+impl Default for ControlGains {
+    fn default() -> ControlGains {
+        ControlGains {
+            altitude_kp_n_per_m: 2.0,
+            altitude_kd_ns_per_m: 3.0,
+            altitude_ki_n_per_ms: 0.3,
+            altitude_integral_n_max: 2.0,
+            attitude_kp_nm_per_rad: 2.0,
+            attitude_kd_nms_per_rad: 0.8,
+            attitude_ki_nm_per_rads: 1.0,
+            attitude_integral_nm_max: 1.0,
+            yaw_kp_nm_per_rad: 0.5,
+            yaw_kd_nms_per_rad: 0.5,
+            leader_kp_rad_per_m: 0.15,
+            leader_kd_rads_per_m: 0.3,
+            leader_velocity_feedforward: false,
+            follower_kp_rad_per_m: 0.15,
+            follower_kd_rads_per_m: 0.3,
+            follower_tau_s: 0.2,
+            tilt_rad_max: 0.25,
+            heading_speed_mps_min: 0.2,
+            heading_filter_tau_s: 0.3,
+        }
+    }
+}
+
+/// Standard deviations of the onboard sensors (paper-notes §1.2 and A4). Also the schema of a
+/// scenario's `sensors` section: any field left out takes its default.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SensorNoise {
+    /// GPS x and y, m. Default 0.3 (the paper: "poor standard deviation").
+    pub gps_m: f64,
+    /// Altitude (sonar/baro), m. Default 0.1 ([DEFAULT], not in the paper).
+    pub altitude_m: f64,
+    /// Attitude θ, γ, φ, rad. Default 0.01.
+    pub attitude_rad: f64,
+    /// Gyro rates θ̇, γ̇, φ̇ for the PID D-terms, rad/s ([DEFAULT]: paper-notes §10). Default 0.01.
+    pub gyro_radps: f64,
+    /// Vertical speed ż for the altitude D-term, m/s ([DEFAULT]: paper-notes §10). Default 0.05.
+    pub vertical_speed_mps: f64,
+    /// Relative position of a sensed neighbour (proximity: video/sonar), m, per axis. Default 0.1.
+    pub proximity_m: f64,
+}
+
+impl Default for SensorNoise {
+    fn default() -> SensorNoise {
+        SensorNoise {
+            gps_m: 0.3,
+            altitude_m: 0.1,
+            attitude_rad: 0.01,
+            gyro_radps: 0.01,
+            vertical_speed_mps: 0.05,
+            proximity_m: 0.1,
+        }
+    }
+}

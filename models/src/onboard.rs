@@ -1,0 +1,172 @@
+//! Each vehicle's own computer: guidance, flight control and the course estimator.
+//!
+//! [`OnboardCore`] is the math; [`OnboardModel`] the shell:
+//! - `Measured` (lane SENSOR): keeps the sample and asks itself for a `ControlTick` at the same
+//!   instant (lane CONTROL), so that later issues' detectors (lane DETECT) act in between;
+//! - `ControlTick` (lane CONTROL): guidance (leader law or follower law eq. (2)), the PID loops
+//!   and the mixer, then sends the motor commands to the plant, held until the next tick.
+//!
+//! Per tick: the heading ψ is the eq. (9) course estimate of the previous tick, frozen below
+//! the speed floor; after the forces are computed the estimator advances with this sample's
+//! attitude and these forces.
+
+use engine::{Context, Model, ModelId};
+
+use crate::airship::control::{
+    FlightControl, FollowerLaw, FormationTerm, HeadingHold, formation_error, leader_tilt,
+};
+use crate::airship::heading::HeadingEstimator;
+use crate::airship::params::{ControlGains, PlantParams};
+use crate::event::Ev;
+use crate::reference::Reference;
+use crate::sensors::Measurement;
+
+/// A vehicle this one follows, with the geometry of eq. (2).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FollowSpec {
+    /// Index of the followed vehicle.
+    pub vehicle: u32,
+    /// ρ*, m.
+    pub range_m: f64,
+    /// λ*, rad (line of sight from the heading).
+    pub los_rad: f64,
+}
+
+/// What a vehicle's guidance does.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Role {
+    /// Tracks a reference with the leader law.
+    Leader(Reference),
+    /// Keeps its offsets to the vehicles it follows (eq. (2)).
+    Follower(Vec<FollowSpec>),
+}
+
+/// The onboard computer of one vehicle.
+#[derive(Clone, Debug)]
+pub struct OnboardCore {
+    /// Index of this vehicle.
+    pub vehicle: u32,
+    /// Its guidance role.
+    pub role: Role,
+    /// Commanded altitude as z (down), m.
+    pub z_ref_m: f64,
+    params: PlantParams,
+    gains: ControlGains,
+    flight: FlightControl,
+    follower: FollowerLaw,
+    estimator: HeadingEstimator,
+    heading: HeadingHold,
+    last: Option<Measurement>,
+    terms: Vec<FormationTerm>,
+}
+
+impl OnboardCore {
+    /// A computer at rest, for control period `period_s`, with the formation's initial heading.
+    pub fn new(
+        vehicle: u32,
+        role: Role,
+        z_ref_m: f64,
+        params: PlantParams,
+        gains: ControlGains,
+        period_s: f64,
+        initial_heading_rad: f64,
+    ) -> OnboardCore {
+        OnboardCore {
+            vehicle,
+            role,
+            z_ref_m,
+            params,
+            gains,
+            flight: FlightControl::new(period_s),
+            follower: FollowerLaw::new(&gains, period_s),
+            estimator: HeadingEstimator::new(&params, gains.heading_filter_tau_s, period_s),
+            heading: HeadingHold::new(initial_heading_rad),
+            last: None,
+            terms: Vec::new(),
+        }
+    }
+
+    /// Keeps the measurement of this sample.
+    pub fn measured(&mut self, m: Measurement) {
+        self.last = Some(m);
+    }
+
+    /// The eq. (9) estimator (course and velocity).
+    pub fn estimator(&self) -> &HeadingEstimator {
+        &self.estimator
+    }
+
+    /// Guidance and flight control at `now_s` from the last sample: motor force commands.
+    pub fn control(&mut self, now_s: f64) -> Option<[f64; 4]> {
+        let m = self.last.take()?;
+        let g = &self.gains;
+        let heading = self.heading.update(
+            self.estimator.speed_mps(),
+            self.estimator.course_rad(),
+            g.heading_speed_mps_min,
+        );
+        let pos = [m.own.pos_m[0], m.own.pos_m[1]];
+        let tilt = match &self.role {
+            Role::Leader(reference) => {
+                let r = reference.sample(now_s);
+                leader_tilt(g, r.pos_m, r.vel_mps, pos, self.estimator.velocity_mps())
+            }
+            Role::Follower(follows) => {
+                self.terms.clear();
+                for f in follows {
+                    if let Some(n) = m.neighbours.iter().find(|n| n.vehicle == f.vehicle) {
+                        self.terms.push(FormationTerm {
+                            rel_meas_m: n.rel_m,
+                            range_m: f.range_m,
+                            los_rad: f.los_rad,
+                            weight: 1.0,
+                        });
+                    }
+                }
+                if self.terms.is_empty() {
+                    [0.0, 0.0]
+                } else {
+                    self.follower.tilt(g, formation_error(&self.terms, heading))
+                }
+            }
+        };
+        let forces = self.flight.forces(&self.params, g, &m.own, self.z_ref_m, tilt);
+        self.estimator.advance(m.own.att_rad[1], m.own.att_rad[2], forces.iter().sum());
+        Some(forces)
+    }
+}
+
+/// The onboard computer as an event-handling model.
+#[derive(Debug)]
+pub struct OnboardModel {
+    /// The computer's math.
+    pub core: OnboardCore,
+    plant: ModelId,
+}
+
+impl OnboardModel {
+    /// A computer that sends its commands to `plant`.
+    pub fn new(core: OnboardCore, plant: ModelId) -> OnboardModel {
+        OnboardModel { core, plant }
+    }
+}
+
+impl Model<Ev> for OnboardModel {
+    fn handle(&mut self, event: Ev, cx: &mut Context<'_, Ev>) {
+        match event {
+            Ev::Measured(m) => {
+                self.core.measured(*m);
+                let me = cx.me();
+                cx.send(me, Ev::ControlTick);
+            }
+            Ev::ControlTick => {
+                if let Some(forces_n) = self.core.control(cx.now().as_secs_f64()) {
+                    cx.send(self.plant, Ev::Command { vehicle: self.core.vehicle, forces_n });
+                }
+            }
+            Ev::Phold | Ev::Step | Ev::Sample | Ev::Command { .. } => {
+                panic!("onboard {}: unexpected event {event:?}", self.core.vehicle)
+            }
+        }
+    }
+}

@@ -1,0 +1,343 @@
+//! The physical world: the truth state of every airship, its actuators and its sensors.
+//!
+//! [`PlantCore`] holds the truth and does the math (integration, ground contact, sampling,
+//! metrics); [`PlantModel`] is the thin event-handling shell around it:
+//! - `Step` (lane DYNAMICS, every h): integrates every airship from t − h to t by RK4, the motor
+//!   outputs held since the last command (ZOH);
+//! - `Sample` (lane SENSOR, every T_s): updates the metrics from the truth at t, then sends each
+//!   onboard computer its noisy measurements;
+//! - `Command` (lane CONTROL): stores a vehicle's motor commands for the coming interval.
+//!
+//! Ground: a vehicle starts resting on the ground (z = 0). Once airborne (altitude above
+//! [`AIRBORNE_ALTITUDE_M`]) a return to the ground is a crash: the vehicle is lost and stays put.
+//! A lost vehicle is neither integrated nor sampled.
+
+use engine::{Context, Model, ModelId, SimDuration};
+
+use crate::airship::dynamics::{
+    Coefficients, PITCH, PITCH_RATE, ROLL, ROLL_RATE, State, VX, VY, VZ, X, Y, YAW, YAW_RATE, Z,
+    first_non_finite, rk4_step,
+};
+use crate::airship::mixer::saturate;
+use crate::airship::params::{PlantParams, SensorNoise};
+use crate::event::Ev;
+use crate::sensors::{Measurement, NeighbourMeasurement, SensorStreams};
+
+/// Altitude above which a vehicle counts as airborne (and a ground contact as a crash), m.
+pub const AIRBORNE_ALTITUDE_M: f64 = 0.5;
+
+/// Altitude a vehicle must have for its separations to count in `min_separation_m`, m.
+pub const SEPARATION_ALTITUDE_M: f64 = 1.0;
+
+/// Within this distance of its commanded altitude a vehicle has taken off, m.
+pub const TAKEOFF_TOLERANCE_M: f64 = 0.5;
+
+/// Health of a vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Status {
+    /// Flying (or waiting on the ground to take off).
+    Healthy,
+    /// Lost at this time, s.
+    Lost {
+        /// When it was lost, s.
+        at_s: f64,
+    },
+}
+
+/// One airship in the plant.
+#[derive(Clone, Debug)]
+pub struct Vehicle {
+    /// The paper's vehicle id.
+    pub id: u32,
+    /// Its formation id.
+    pub formation: u32,
+    /// Commanded altitude as z (down), m: for the take-off metric.
+    pub z_ref_m: f64,
+    /// Truth state.
+    pub state: State,
+    /// Motor forces applied until the next command, N.
+    pub forces_n: [f64; 4],
+    /// Current buoyancy, N.
+    pub buoyancy_n: f64,
+    /// Health.
+    pub status: Status,
+    /// Whether it has left the ground.
+    pub airborne: bool,
+    /// First time within [`TAKEOFF_TOLERANCE_M`] of its commanded altitude, s.
+    pub takeoff_s: Option<f64>,
+    /// Indices of the vehicles its proximity sensors see.
+    pub senses: Vec<u32>,
+    streams: SensorStreams,
+}
+
+/// A follower–leader pair whose spacing is scored.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpacingPair {
+    /// Follower index.
+    pub follower: u32,
+    /// Index of the vehicle it follows.
+    pub leader: u32,
+    /// Prescribed range ρ*, m.
+    pub range_m: f64,
+}
+
+/// Formation figures accumulated from the truth at every sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Metrics {
+    /// Samples before this time are the initial transient and not scored, s.
+    pub from_s: f64,
+    spacing_sq_sum_m2: f64,
+    spacing_count: u64,
+    /// Smallest distance between two healthy airborne vehicles so far, m (∞ if none).
+    pub min_separation_m: f64,
+}
+
+impl Metrics {
+    /// RMS over healthy followers and samples after the transient of |distance| − ρ*, m.
+    pub fn spacing_error_rms_m(&self) -> Option<f64> {
+        (self.spacing_count > 0).then(|| (self.spacing_sq_sum_m2 / self.spacing_count as f64).sqrt())
+    }
+}
+
+/// The truth of every airship and the math that moves and measures it.
+#[derive(Clone, Debug)]
+pub struct PlantCore {
+    /// Parameters shared by all airships.
+    pub params: PlantParams,
+    coefficients: Coefficients,
+    noise: SensorNoise,
+    /// The airships, by index.
+    pub vehicles: Vec<Vehicle>,
+    pairs: Vec<SpacingPair>,
+    /// Formation figures so far.
+    pub metrics: Metrics,
+    order_scratch: Vec<u32>,
+}
+
+/// How to build one vehicle of the plant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleInit {
+    /// The paper's id.
+    pub id: u32,
+    /// Formation id.
+    pub formation: u32,
+    /// Commanded altitude as z, m.
+    pub z_ref_m: f64,
+    /// Start position on the ground, m.
+    pub start_m: [f64; 2],
+    /// Indices of the vehicles it senses.
+    pub senses: Vec<u32>,
+}
+
+impl PlantCore {
+    /// A plant with vehicles resting on the ground.
+    pub fn new(
+        params: PlantParams,
+        noise: SensorNoise,
+        seed: u64,
+        vehicles: &[VehicleInit],
+        pairs: Vec<SpacingPair>,
+        metrics_from_s: f64,
+    ) -> PlantCore {
+        let vehicles = vehicles
+            .iter()
+            .map(|v| {
+                let mut state = [0.0; 12];
+                state[X] = v.start_m[0];
+                state[Y] = v.start_m[1];
+                Vehicle {
+                    id: v.id,
+                    formation: v.formation,
+                    z_ref_m: v.z_ref_m,
+                    state,
+                    forces_n: [0.0; 4],
+                    buoyancy_n: params.buoyancy_n,
+                    status: Status::Healthy,
+                    airborne: false,
+                    takeoff_s: None,
+                    senses: v.senses.clone(),
+                    streams: SensorStreams::new(seed, v.id),
+                }
+            })
+            .collect();
+        PlantCore {
+            coefficients: Coefficients::new(&params),
+            params,
+            noise,
+            vehicles,
+            pairs,
+            metrics: Metrics {
+                from_s: metrics_from_s,
+                spacing_sq_sum_m2: 0.0,
+                spacing_count: 0,
+                min_separation_m: f64::INFINITY,
+            },
+            order_scratch: Vec::new(),
+        }
+    }
+
+    /// Integrates every live airship over `h_s`, ending at `now_s`. Returns the first
+    /// non-finite state as `(vehicle id, component)`.
+    pub fn step(&mut self, h_s: f64, now_s: f64) -> Result<(), (u32, &'static str)> {
+        for v in &mut self.vehicles {
+            if v.status != Status::Healthy {
+                continue;
+            }
+            let next = rk4_step(&v.state, &v.forces_n, v.buoyancy_n, &self.coefficients, h_s);
+            if let Some(field) = first_non_finite(&next) {
+                return Err((v.id, field));
+            }
+            v.state = next;
+            if -v.state[Z] > AIRBORNE_ALTITUDE_M {
+                v.airborne = true;
+            }
+            if v.state[Z] >= 0.0 {
+                v.state[Z] = 0.0;
+                if v.airborne {
+                    // A crash: the vehicle stays where it hit the ground.
+                    v.status = Status::Lost { at_s: now_s };
+                    for i in [VX, VY, VZ, YAW_RATE, PITCH_RATE, ROLL_RATE] {
+                        v.state[i] = 0.0;
+                    }
+                } else {
+                    // Resting on the ground before take-off: it can only go up.
+                    v.state[VZ] = v.state[VZ].min(0.0);
+                    for i in [VX, VY, YAW, PITCH, ROLL, YAW_RATE, PITCH_RATE, ROLL_RATE] {
+                        v.state[i] = 0.0;
+                    }
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// Stores a vehicle's motor commands (clamped to the motor range) for the coming interval.
+    pub fn command(&mut self, vehicle: u32, forces_n: [f64; 4]) {
+        let max = self.params.thrust_n_max;
+        self.vehicles[vehicle as usize].forces_n = saturate(&forces_n, max);
+    }
+
+    /// Updates the metrics at `now_s` and measures every live vehicle.
+    pub fn sample(&mut self, now_s: f64) -> Vec<Measurement> {
+        self.update_metrics(now_s);
+        let mut out = Vec::with_capacity(self.vehicles.len());
+        for i in 0..self.vehicles.len() {
+            if self.vehicles[i].status != Status::Healthy {
+                continue;
+            }
+            let me = self.vehicles[i].state;
+            let senses = std::mem::take(&mut self.vehicles[i].senses);
+            let mut neighbours = Vec::with_capacity(senses.len());
+            for &j in &senses {
+                let other = &self.vehicles[j as usize];
+                if other.status == Status::Healthy {
+                    let other_state = other.state;
+                    let rel_m = self.vehicles[i].streams.relative(&me, &other_state, &self.noise);
+                    neighbours.push(NeighbourMeasurement { vehicle: j, rel_m });
+                }
+            }
+            let v = &mut self.vehicles[i];
+            v.senses = senses;
+            let own = v.streams.own(&me, &self.noise);
+            out.push(Measurement { vehicle: i as u32, own, neighbours });
+        }
+        out
+    }
+
+    fn update_metrics(&mut self, now_s: f64) {
+        for v in &mut self.vehicles {
+            if v.takeoff_s.is_none() && (v.state[Z] - v.z_ref_m).abs() <= TAKEOFF_TOLERANCE_M {
+                v.takeoff_s = Some(now_s);
+            }
+        }
+        if now_s >= self.metrics.from_s {
+            for p in &self.pairs {
+                let (f, l) = (&self.vehicles[p.follower as usize], &self.vehicles[p.leader as usize]);
+                if f.status == Status::Healthy && l.status == Status::Healthy {
+                    let d = libm::hypot(l.state[X] - f.state[X], l.state[Y] - f.state[Y]);
+                    self.metrics.spacing_sq_sum_m2 += (d - p.range_m) * (d - p.range_m);
+                    self.metrics.spacing_count += 1;
+                }
+            }
+        }
+        // Closest approach: a sweep along x over healthy airborne vehicles, stopping each scan
+        // once the x gap alone exceeds the best distance so far.
+        let order = &mut self.order_scratch;
+        order.clear();
+        let vs = &self.vehicles;
+        order.extend((0..vs.len() as u32).filter(|&i| {
+            let v = &vs[i as usize];
+            v.status == Status::Healthy && -v.state[Z] >= SEPARATION_ALTITUDE_M
+        }));
+        order.sort_by(|a, b| vs[*a as usize].state[X].total_cmp(&vs[*b as usize].state[X]).then(a.cmp(b)));
+        let mut best = self.metrics.min_separation_m;
+        for (k, &i) in order.iter().enumerate() {
+            let a = &vs[i as usize].state;
+            for &j in &order[k + 1..] {
+                let b = &vs[j as usize].state;
+                let dx = b[X] - a[X];
+                if dx >= best {
+                    break;
+                }
+                let d = (dx * dx + (b[Y] - a[Y]) * (b[Y] - a[Y]) + (b[Z] - a[Z]) * (b[Z] - a[Z])).sqrt();
+                best = best.min(d);
+            }
+        }
+        self.metrics.min_separation_m = best;
+    }
+}
+
+/// The plant as an event-handling model.
+#[derive(Debug)]
+pub struct PlantModel {
+    /// The truth and its math.
+    pub core: PlantCore,
+    onboards: Vec<ModelId>,
+    step: SimDuration,
+    sample: SimDuration,
+}
+
+impl PlantModel {
+    /// A plant that integrates every `step` and samples every `sample`, sending measurement `i`
+    /// to `onboards[i]`.
+    pub fn new(
+        core: PlantCore,
+        onboards: Vec<ModelId>,
+        step: SimDuration,
+        sample: SimDuration,
+    ) -> PlantModel {
+        PlantModel { core, onboards, step, sample }
+    }
+}
+
+impl Model<Ev> for PlantModel {
+    fn init(&mut self, cx: &mut Context<'_, Ev>) {
+        let me = cx.me();
+        cx.schedule_in(self.step, me, Ev::Step);
+        cx.send(me, Ev::Sample);
+    }
+
+    fn handle(&mut self, event: Ev, cx: &mut Context<'_, Ev>) {
+        let me = cx.me();
+        match event {
+            Ev::Step => {
+                if let Err((id, field)) = self.core.step(self.step.as_secs_f64(), cx.now().as_secs_f64()) {
+                    cx.abort(format!("vehicle {id}: non-finite {field}"));
+                    return;
+                }
+                cx.schedule_in(self.step, me, Ev::Step);
+            }
+            Ev::Sample => {
+                for m in self.core.sample(cx.now().as_secs_f64()) {
+                    let to = self.onboards[m.vehicle as usize];
+                    cx.send(to, Ev::Measured(Box::new(m)));
+                }
+                cx.schedule_in(self.sample, me, Ev::Sample);
+            }
+            Ev::Command { vehicle, forces_n } => self.core.command(vehicle, forces_n),
+            Ev::Phold | Ev::Measured(_) | Ev::ControlTick => {
+                panic!("plant: unexpected event {event:?}")
+            }
+        }
+    }
+}

@@ -1,0 +1,125 @@
+//! Leader references: the trajectory x*(t), y*(t) a formation leader tracks, with its velocity.
+//!
+//! [`Reference`] is the interface the controllers see; this module ships a constant-speed
+//! polyline through waypoints (sharp corners). The Pythagorean-hodograph paths of the PH issue
+//! plug in as another variant without touching the controllers.
+
+/// Where the reference is at one time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RefSample {
+    /// x*, y*, m.
+    pub pos_m: [f64; 2],
+    /// ẋ*, ẏ*, m/s.
+    pub vel_mps: [f64; 2],
+}
+
+/// A polyline flown at constant speed from `start_s`; before it, the reference holds at the
+/// first waypoint. An open polyline ends at its last waypoint; a closed one loops.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Polyline {
+    points_m: Vec<[f64; 2]>,
+    /// Arc length at each point, m (closed: one more entry, the closing segment).
+    cumulative_m: Vec<f64>,
+    speed_mps: f64,
+    start_s: f64,
+    closed: bool,
+}
+
+impl Polyline {
+    /// A polyline through `points_m` (≥ 2, no zero-length segment: validated by the scenario).
+    pub fn new(points_m: Vec<[f64; 2]>, speed_mps: f64, start_s: f64, closed: bool) -> Polyline {
+        let mut cumulative_m = vec![0.0];
+        let n = points_m.len();
+        let segments = if closed { n } else { n - 1 };
+        for i in 0..segments {
+            let (a, b) = (points_m[i], points_m[(i + 1) % n]);
+            let len = libm::hypot(b[0] - a[0], b[1] - a[1]);
+            cumulative_m.push(cumulative_m[i] + len);
+        }
+        Polyline { points_m, cumulative_m, speed_mps, start_s, closed }
+    }
+
+    /// Total length, m.
+    pub fn length_m(&self) -> f64 {
+        self.cumulative_m[self.cumulative_m.len() - 1]
+    }
+
+    fn sample(&self, t_s: f64) -> RefSample {
+        let n = self.points_m.len();
+        let travelled = (t_s - self.start_s).max(0.0) * self.speed_mps;
+        let total = self.length_m();
+        let s = if self.closed { travelled % total } else { travelled.min(total) };
+        let moving = t_s > self.start_s && (self.closed || travelled < total);
+        // The segment that contains arc length s (the last one at the very end).
+        let seg = self.cumulative_m.partition_point(|c| *c <= s).clamp(1, self.cumulative_m.len() - 1) - 1;
+        let (a, b) = (self.points_m[seg], self.points_m[(seg + 1) % n]);
+        let len = self.cumulative_m[seg + 1] - self.cumulative_m[seg];
+        let u = ((s - self.cumulative_m[seg]) / len).clamp(0.0, 1.0);
+        let dir = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        let v = if moving { self.speed_mps } else { 0.0 };
+        RefSample {
+            pos_m: [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])],
+            vel_mps: [v * dir[0], v * dir[1]],
+        }
+    }
+
+    /// Direction of the first segment, rad.
+    fn initial_heading_rad(&self) -> f64 {
+        let (a, b) = (self.points_m[0], self.points_m[1]);
+        libm::atan2(b[1] - a[1], b[0] - a[0])
+    }
+}
+
+/// A leader reference.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Reference {
+    /// Constant speed along straight segments.
+    Polyline(Polyline),
+}
+
+impl Reference {
+    /// The reference at time `t_s`.
+    pub fn sample(&self, t_s: f64) -> RefSample {
+        match self {
+            Reference::Polyline(p) => p.sample(t_s),
+        }
+    }
+
+    /// The heading the formation starts with (its offsets are laid out along it), rad.
+    pub fn initial_heading_rad(&self) -> f64 {
+        match self {
+            Reference::Polyline(p) => p.initial_heading_rad(),
+        }
+    }
+
+    /// The start point, m.
+    pub fn start_m(&self) -> [f64; 2] {
+        self.sample(0.0).pos_m
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_closed_polyline_holds_then_moves_at_constant_speed_and_loops() {
+        let sq = Polyline::new(vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]], 1.0, 5.0, true);
+        let r = Reference::Polyline(sq);
+        assert_eq!(r.sample(0.0), RefSample { pos_m: [0.0, 0.0], vel_mps: [0.0, 0.0] });
+        assert_eq!(r.sample(10.0).pos_m, [5.0, 0.0]);
+        assert_eq!(r.sample(10.0).vel_mps, [1.0, 0.0]);
+        let s = r.sample(20.0);
+        assert!((s.pos_m[0] - 10.0).abs() < 1e-12 && (s.pos_m[1] - 5.0).abs() < 1e-12, "{s:?}");
+        assert!((s.vel_mps[1] - 1.0).abs() < 1e-12);
+        let lap = r.sample(45.0 + 5.0);
+        assert!((lap.pos_m[0] - 5.0).abs() < 1e-9 && lap.pos_m[1].abs() < 1e-9, "{lap:?}");
+        assert_eq!(r.initial_heading_rad(), 0.0);
+    }
+
+    #[test]
+    fn an_open_polyline_stops_at_its_end() {
+        let r = Reference::Polyline(Polyline::new(vec![[0.0, 0.0], [0.0, 4.0]], 2.0, 0.0, false));
+        assert_eq!(r.sample(100.0), RefSample { pos_m: [0.0, 4.0], vel_mps: [0.0, 0.0] });
+    }
+}

@@ -1,0 +1,441 @@
+//! Validation of the airship world: time settings, parameters, formation graphs, references,
+//! and the initial layout on the ground.
+
+use std::collections::BTreeMap;
+
+use engine::SimDuration;
+
+use super::schema::{EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, TimeSpec};
+use super::validate::Checker;
+use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
+use crate::onboard::{FollowSpec, Role};
+use crate::plant::SpacingPair;
+use crate::reference::{Polyline, Reference};
+
+/// Closest two vehicles may start on the ground, m.
+pub const START_SEPARATION_M_MIN: f64 = 1.0;
+
+/// Most vehicles in one scenario.
+pub const VEHICLES_MAX: usize = 100_000;
+
+/// One vehicle, validated and laid out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleSpec {
+    /// The paper's id.
+    pub id: u32,
+    /// Formation id.
+    pub formation: u32,
+    /// Commanded altitude as z (down), m.
+    pub z_ref_m: f64,
+    /// Start position on the ground, m.
+    pub start_m: [f64; 2],
+    /// Guidance role.
+    pub role: Role,
+    /// The formation's initial heading, rad.
+    pub initial_heading_rad: f64,
+    /// Indices of the vehicles its proximity sensors see.
+    pub senses: Vec<u32>,
+}
+
+/// A validated airship world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AirshipWorld {
+    /// Integration step h.
+    pub step: SimDuration,
+    /// Sensor and control period T_s.
+    pub sample: SimDuration,
+    /// p in T_n = p·T_s.
+    pub network_period_samples: u32,
+    /// Plant parameters.
+    pub plant: PlantParams,
+    /// Control gains.
+    pub gains: ControlGains,
+    /// Sensor noise.
+    pub noise: SensorNoise,
+    /// Every vehicle, by index (formation order, then member order).
+    pub vehicles: Vec<VehicleSpec>,
+    /// Follower–leader pairs scored for spacing (each follower's first edge).
+    pub pairs: Vec<SpacingPair>,
+    /// Spacing is scored from this time, s.
+    pub metrics_from_s: f64,
+}
+
+fn period(c: &mut Checker, path: &str, ms: f64) -> SimDuration {
+    if !(ms.is_finite() && ms > 0.0) {
+        c.fail(path, format!("must be a finite number of ms > 0, got {ms}"));
+        return SimDuration::ZERO;
+    }
+    c.duration_s(path, ms / 1e3)
+}
+
+fn time(c: &mut Checker, t: &TimeSpec) -> (SimDuration, SimDuration, u32) {
+    let step = period(c, "world.Airships.time.step_ms", t.step_ms);
+    let sample = period(c, "world.Airships.time.sample_ms", t.sample_ms);
+    if step > SimDuration::ZERO && sample > SimDuration::ZERO && !step.divides(sample) {
+        c.fail(
+            "world.Airships.time.sample_ms",
+            format!("T_s = {} ms must be a whole multiple of the step h = {} ms", t.sample_ms, t.step_ms),
+        );
+    }
+    if t.network_period_samples == 0 {
+        c.fail(
+            "world.Airships.time.network_period_samples",
+            "p in T_n = p·T_s must be a positive integer, got 0",
+        );
+    }
+    (step, sample, t.network_period_samples)
+}
+
+fn plant(c: &mut Checker, p: &PlantSpec) -> PlantParams {
+    let base = "world.Airships.plant";
+    for (name, v) in [
+        ("mass_kg", p.mass_kg),
+        ("gravity_mps2", p.gravity_mps2),
+        ("thrust_n_max", p.thrust_n_max),
+        ("arm_m", p.arm_m),
+        ("inertia_yaw_kgm2", p.inertia_yaw_kgm2),
+        ("inertia_pitch_kgm2", p.inertia_pitch_kgm2),
+        ("inertia_roll_kgm2", p.inertia_roll_kgm2),
+        ("thrust_tilt_deg", p.thrust_tilt_deg),
+    ] {
+        c.positive(&format!("{base}.{name}"), v);
+    }
+    for (name, v) in [
+        ("buoyancy_ratio", p.buoyancy_ratio),
+        ("buoyancy_arm_m", p.buoyancy_arm_m),
+        ("drag_x_ns_per_m", p.drag_x_ns_per_m),
+        ("drag_y_ns_per_m", p.drag_y_ns_per_m),
+        ("drag_z_ns_per_m", p.drag_z_ns_per_m),
+        ("drag_yaw_nms_per_rad", p.drag_yaw_nms_per_rad),
+        ("drag_pitch_nms_per_rad", p.drag_pitch_nms_per_rad),
+        ("drag_roll_nms_per_rad", p.drag_roll_nms_per_rad),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            c.fail(format!("{base}.{name}"), format!("must be a finite number ≥ 0, got {v}"));
+        }
+    }
+    for (name, v) in [("drag_x_ns_per_m", p.drag_x_ns_per_m), ("drag_y_ns_per_m", p.drag_y_ns_per_m)] {
+        if v == 0.0 {
+            c.fail(format!("{base}.{name}"), "must be > 0: the heading estimator of eq. (9) divides by it");
+        }
+    }
+    if p.thrust_tilt_deg >= 90.0 {
+        c.fail(format!("{base}.thrust_tilt_deg"), format!("must be below 90°, got {}", p.thrust_tilt_deg));
+    }
+    let params = PlantParams {
+        mass_kg: p.mass_kg,
+        gravity_mps2: p.gravity_mps2,
+        buoyancy_n: p.buoyancy_ratio * p.mass_kg * p.gravity_mps2,
+        thrust_n_max: p.thrust_n_max,
+        arm_m: [p.arm_m; 4],
+        buoyancy_arm_m: p.buoyancy_arm_m,
+        thrust_tilt_rad: p.thrust_tilt_deg.to_radians(),
+        inertia_yaw_kgm2: p.inertia_yaw_kgm2,
+        inertia_pitch_kgm2: p.inertia_pitch_kgm2,
+        inertia_roll_kgm2: p.inertia_roll_kgm2,
+        drag_ns_per_m: [p.drag_x_ns_per_m, p.drag_y_ns_per_m, p.drag_z_ns_per_m],
+        drag_nms_per_rad: [p.drag_yaw_nms_per_rad, p.drag_pitch_nms_per_rad, p.drag_roll_nms_per_rad],
+    };
+    let hover = params.hover_thrust_n();
+    if hover.is_finite() && hover > 4.0 * params.thrust_n_max {
+        c.fail(
+            format!("{base}.thrust_n_max"),
+            format!(
+                "4 motors × {} N cannot lift the net weight M g − F_B = {hover:.3} N",
+                params.thrust_n_max
+            ),
+        );
+    }
+    params
+}
+
+fn gains(c: &mut Checker, g: &ControlGains) {
+    let base = "world.Airships.control";
+    for (name, v) in [
+        ("follower_tau_s", g.follower_tau_s),
+        ("tilt_rad_max", g.tilt_rad_max),
+        ("heading_filter_tau_s", g.heading_filter_tau_s),
+    ] {
+        c.positive(&format!("{base}.{name}"), v);
+    }
+    for (name, v) in [
+        ("altitude_kp_n_per_m", g.altitude_kp_n_per_m),
+        ("altitude_kd_ns_per_m", g.altitude_kd_ns_per_m),
+        ("altitude_ki_n_per_ms", g.altitude_ki_n_per_ms),
+        ("altitude_integral_n_max", g.altitude_integral_n_max),
+        ("attitude_kp_nm_per_rad", g.attitude_kp_nm_per_rad),
+        ("attitude_kd_nms_per_rad", g.attitude_kd_nms_per_rad),
+        ("attitude_ki_nm_per_rads", g.attitude_ki_nm_per_rads),
+        ("attitude_integral_nm_max", g.attitude_integral_nm_max),
+        ("yaw_kp_nm_per_rad", g.yaw_kp_nm_per_rad),
+        ("yaw_kd_nms_per_rad", g.yaw_kd_nms_per_rad),
+        ("leader_kp_rad_per_m", g.leader_kp_rad_per_m),
+        ("leader_kd_rads_per_m", g.leader_kd_rads_per_m),
+        ("follower_kp_rad_per_m", g.follower_kp_rad_per_m),
+        ("follower_kd_rads_per_m", g.follower_kd_rads_per_m),
+        ("heading_speed_mps_min", g.heading_speed_mps_min),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            c.fail(format!("{base}.{name}"), format!("must be a finite number ≥ 0, got {v}"));
+        }
+    }
+}
+
+fn noise(c: &mut Checker, n: &SensorNoise) {
+    for (name, v) in [
+        ("gps_m", n.gps_m),
+        ("altitude_m", n.altitude_m),
+        ("attitude_rad", n.attitude_rad),
+        ("gyro_radps", n.gyro_radps),
+        ("vertical_speed_mps", n.vertical_speed_mps),
+        ("proximity_m", n.proximity_m),
+    ] {
+        if !(v.is_finite() && v >= 0.0) {
+            c.fail(format!("world.Airships.sensors.{name}"), format!("must be a finite σ ≥ 0, got {v}"));
+        }
+    }
+}
+
+fn reference(c: &mut Checker, path: &str, r: &ReferenceSpec) -> Option<Reference> {
+    match r {
+        ReferenceSpec::Polyline { speed_mps, start_s, waypoints, closed } => {
+            let p = format!("{path}.Polyline");
+            c.positive(&format!("{p}.speed_mps"), *speed_mps);
+            if !(start_s.is_finite() && *start_s >= 0.0) {
+                c.fail(format!("{p}.start_s"), format!("must be a finite time ≥ 0 s, got {start_s}"));
+            }
+            if waypoints.len() < 2 {
+                c.fail(
+                    format!("{p}.waypoints"),
+                    format!("needs at least 2 waypoints, got {}", waypoints.len()),
+                );
+                return None;
+            }
+            let mut ok = true;
+            for (i, w) in waypoints.iter().enumerate() {
+                if !(w.0.is_finite() && w.1.is_finite()) {
+                    c.fail(format!("{p}.waypoints[{i}]"), format!("must be finite, got ({}, {})", w.0, w.1));
+                    ok = false;
+                }
+            }
+            let n = waypoints.len();
+            let segments = if *closed { n } else { n - 1 };
+            for i in 0..segments {
+                let (a, b) = (waypoints[i], waypoints[(i + 1) % n]);
+                if a == b {
+                    c.fail(
+                        format!("{p}.waypoints[{}]", (i + 1) % n),
+                        format!("repeats waypoint {i} ({}, {}): a segment of zero length", a.0, a.1),
+                    );
+                    ok = false;
+                }
+            }
+            ok.then(|| {
+                let points = waypoints.iter().map(|w| [w.0, w.1]).collect();
+                Reference::Polyline(Polyline::new(points, *speed_mps, start_s.max(0.0), *closed))
+            })
+        }
+    }
+}
+
+/// Checks one formation's graph: every member but the leader follows a member, the leader
+/// follows no one, and every follower chain reaches the leader. Returns the first edge of each
+/// follower (by member id) when the graph is sound.
+fn graph<'a>(c: &mut Checker, path: &str, f: &'a FormationSpec) -> Option<BTreeMap<u32, &'a EdgeSpec>> {
+    let before = c.error_count();
+    if !f.members.contains(&f.leader) {
+        c.fail(
+            format!("{path}.leader"),
+            format!("leader {} is not a member of formation {}", f.leader, f.id),
+        );
+    }
+    let mut first: BTreeMap<u32, &EdgeSpec> = BTreeMap::new();
+    let mut seen: Vec<(u32, u32)> = Vec::new();
+    for (k, e) in f.edges.iter().enumerate() {
+        let ep = format!("{path}.edges[{k}]");
+        for (field, v) in [("follower", e.follower), ("leader", e.leader)] {
+            if !f.members.contains(&v) {
+                c.fail(format!("{ep}.{field}"), format!("vehicle {v} is not a member of formation {}", f.id));
+            }
+        }
+        if e.follower == e.leader {
+            c.fail(ep.clone(), format!("vehicle {} follows itself", e.follower));
+        }
+        if e.follower == f.leader {
+            c.fail(
+                format!("{ep}.follower"),
+                format!("vehicle {} is the formation leader and follows no one", f.leader),
+            );
+        }
+        if seen.contains(&(e.follower, e.leader)) {
+            c.fail(ep.clone(), format!("duplicate edge {} → {}", e.follower, e.leader));
+        }
+        seen.push((e.follower, e.leader));
+        c.positive(&format!("{ep}.range_m"), e.range_m);
+        if !e.los_deg.is_finite() {
+            c.fail(format!("{ep}.los_deg"), format!("must be finite, got {}", e.los_deg));
+        }
+        first.entry(e.follower).or_insert(e);
+    }
+    for m in &f.members {
+        if *m != f.leader && !first.contains_key(m) {
+            c.fail(
+                format!("{path}.edges"),
+                format!(
+                    "vehicle {m} of formation {} follows no one and is not its leader {}",
+                    f.id, f.leader
+                ),
+            );
+        }
+    }
+    if c.error_count() > before {
+        return None;
+    }
+    // Every chain of first edges must end at the leader.
+    for m in &f.members {
+        let mut chain = vec![*m];
+        let mut at = *m;
+        while at != f.leader {
+            at = first[&at].leader;
+            if chain.contains(&at) {
+                chain.push(at);
+                let text: Vec<String> = chain.iter().map(u32::to_string).collect();
+                c.fail(
+                    format!("{path}.edges"),
+                    format!("follower chain {} never reaches leader {}", text.join(" → "), f.leader),
+                );
+                return None;
+            }
+            chain.push(at);
+        }
+    }
+    Some(first)
+}
+
+pub(crate) fn validate(
+    c: &mut Checker,
+    time_spec: &TimeSpec,
+    plant_spec: &PlantSpec,
+    control: &ControlGains,
+    sensors: &SensorNoise,
+    formations: &[FormationSpec],
+    metrics_from_s: f64,
+) -> AirshipWorld {
+    let (step, sample, p) = time(c, time_spec);
+    let params = plant(c, plant_spec);
+    gains(c, control);
+    noise(c, sensors);
+    if !(metrics_from_s.is_finite() && metrics_from_s >= 0.0) {
+        c.fail("world.Airships.metrics_from_s", format!("must be a finite time ≥ 0 s, got {metrics_from_s}"));
+    }
+    if formations.is_empty() {
+        c.fail("world.Airships.formations", "needs at least one formation");
+    }
+    // Vehicle ids are unique across the whole scenario.
+    let mut index_of: BTreeMap<u32, u32> = BTreeMap::new();
+    let mut formation_ids: Vec<u32> = Vec::new();
+    for (fi, f) in formations.iter().enumerate() {
+        let path = format!("world.Airships.formations[{fi}]");
+        if formation_ids.contains(&f.id) {
+            c.fail(format!("{path}.id"), format!("duplicate formation id {}", f.id));
+        }
+        formation_ids.push(f.id);
+        if f.members.is_empty() {
+            c.fail(format!("{path}.members"), format!("formation {} has no members", f.id));
+        }
+        for (mi, m) in f.members.iter().enumerate() {
+            if index_of.contains_key(m) {
+                c.fail(format!("{path}.members[{mi}]"), format!("duplicate vehicle id {m}"));
+            } else if index_of.len() < VEHICLES_MAX {
+                index_of.insert(*m, index_of.len() as u32);
+            }
+        }
+        c.positive(&format!("{path}.altitude_m"), f.altitude_m);
+    }
+    if index_of.len() >= VEHICLES_MAX {
+        c.fail("world.Airships.formations", format!("more than {VEHICLES_MAX} vehicles"));
+    }
+    let mut vehicles: Vec<Option<VehicleSpec>> = vec![None; index_of.len()];
+    let mut pairs = Vec::new();
+    for (fi, f) in formations.iter().enumerate() {
+        let path = format!("world.Airships.formations[{fi}]");
+        let reference = reference(c, &format!("{path}.reference"), &f.reference);
+        let (Some(first), Some(reference)) = (graph(c, &path, f), reference) else { continue };
+        let heading = reference.initial_heading_rad();
+        // Lay the formation out on the ground: the leader at the reference start, each follower
+        // at its offset behind the vehicle it follows, along the initial heading.
+        let mut start: BTreeMap<u32, [f64; 2]> = BTreeMap::new();
+        start.insert(f.leader, reference.start_m());
+        while start.len() < f.members.len() {
+            for m in &f.members {
+                if start.contains_key(m) {
+                    continue;
+                }
+                let e = first[m];
+                if let Some(l) = start.get(&e.leader).copied() {
+                    let a = e.los_deg.to_radians() + heading;
+                    start.insert(*m, [l[0] - e.range_m * libm::cos(a), l[1] - e.range_m * libm::sin(a)]);
+                }
+            }
+        }
+        for m in &f.members {
+            let Some(&idx) = index_of.get(m) else { continue };
+            let follows: Vec<FollowSpec> = f
+                .edges
+                .iter()
+                .filter(|e| e.follower == *m)
+                .filter_map(|e| {
+                    Some(FollowSpec {
+                        vehicle: *index_of.get(&e.leader)?,
+                        range_m: e.range_m,
+                        los_rad: e.los_deg.to_radians(),
+                    })
+                })
+                .collect();
+            if let Some(e) = first.get(m) {
+                pairs.push(SpacingPair { follower: idx, leader: index_of[&e.leader], range_m: e.range_m });
+            }
+            let senses = follows.iter().map(|f| f.vehicle).collect();
+            let role = if *m == f.leader { Role::Leader(reference.clone()) } else { Role::Follower(follows) };
+            vehicles[idx as usize] = Some(VehicleSpec {
+                id: *m,
+                formation: f.id,
+                z_ref_m: -f.altitude_m,
+                start_m: start[m],
+                role,
+                initial_heading_rad: heading,
+                senses,
+            });
+        }
+    }
+    let vehicles: Vec<VehicleSpec> = vehicles.into_iter().flatten().collect();
+    // Nobody starts on top of anybody else.
+    let mut clashes = 0;
+    for (i, a) in vehicles.iter().enumerate() {
+        for b in &vehicles[i + 1..] {
+            let d = libm::hypot(a.start_m[0] - b.start_m[0], a.start_m[1] - b.start_m[1]);
+            if d < START_SEPARATION_M_MIN && clashes < 5 {
+                clashes += 1;
+                c.fail(
+                    "world.Airships.formations",
+                    format!(
+                        "vehicles {} and {} start {d:.3} m apart (at least {START_SEPARATION_M_MIN} m needed)",
+                        a.id, b.id
+                    ),
+                );
+            }
+        }
+    }
+    pairs.sort_by_key(|p| p.follower);
+    AirshipWorld {
+        step,
+        sample,
+        network_period_samples: p,
+        plant: params,
+        gains: *control,
+        noise: *sensors,
+        vehicles,
+        pairs,
+        metrics_from_s,
+    }
+}

@@ -1,0 +1,98 @@
+//! Onboard sensors: what each vehicle measures at T_s, drawn from its own random streams.
+//!
+//! Each vehicle has three streams, named after it so that adding a vehicle or a sensor never
+//! shifts another's draws: `airship/{id}/gps` (x, y), `airship/{id}/imu` (z, attitude, gyro
+//! rates, vertical speed) and `airship/{id}/proximity` (relative positions of the neighbours it
+//! senses). Noise is zero-mean Gaussian with the σ of [`SensorNoise`].
+
+use engine::Stream;
+
+use crate::airship::control::OwnMeasurement;
+use crate::airship::dynamics::{PITCH, PITCH_RATE, ROLL, ROLL_RATE, State, VZ, X, Y, YAW, YAW_RATE, Z};
+use crate::airship::params::SensorNoise;
+
+/// One neighbour's relative position as measured by a proximity sensor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NeighbourMeasurement {
+    /// Index of the sensed vehicle.
+    pub vehicle: u32,
+    /// (x_j − x_i, y_j − y_i) + noise, m.
+    pub rel_m: [f64; 2],
+}
+
+/// Everything one vehicle measures at a sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurement {
+    /// Index of the measuring vehicle.
+    pub vehicle: u32,
+    /// Its own state, noisy.
+    pub own: OwnMeasurement,
+    /// The neighbours it senses, in the order of its sensing list.
+    pub neighbours: Vec<NeighbourMeasurement>,
+}
+
+impl Measurement {
+    /// Appends the canonical bytes (floats as bits) for the fingerprint.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.vehicle.to_le_bytes());
+        let o = &self.own;
+        for v in o.pos_m.iter().chain(&o.att_rad).chain(&o.rates_radps).chain(std::iter::once(&o.vz_mps)) {
+            out.extend_from_slice(&v.to_bits().to_le_bytes());
+        }
+        out.extend_from_slice(&(self.neighbours.len() as u32).to_le_bytes());
+        for n in &self.neighbours {
+            out.extend_from_slice(&n.vehicle.to_le_bytes());
+            out.extend_from_slice(&n.rel_m[0].to_bits().to_le_bytes());
+            out.extend_from_slice(&n.rel_m[1].to_bits().to_le_bytes());
+        }
+    }
+}
+
+/// The random streams of one vehicle's sensors.
+#[derive(Clone, Debug)]
+pub struct SensorStreams {
+    gps: Stream,
+    imu: Stream,
+    proximity: Stream,
+}
+
+impl SensorStreams {
+    /// The streams of vehicle `id` under the master seed.
+    pub fn new(seed: u64, id: u32) -> SensorStreams {
+        SensorStreams {
+            gps: Stream::new(seed, &format!("airship/{id}/gps")),
+            imu: Stream::new(seed, &format!("airship/{id}/imu")),
+            proximity: Stream::new(seed, &format!("airship/{id}/proximity")),
+        }
+    }
+
+    /// A noisy reading of the vehicle's own state.
+    pub fn own(&mut self, s: &State, n: &SensorNoise) -> OwnMeasurement {
+        OwnMeasurement {
+            pos_m: [
+                self.gps.normal(s[X], n.gps_m),
+                self.gps.normal(s[Y], n.gps_m),
+                self.imu.normal(s[Z], n.altitude_m),
+            ],
+            att_rad: [
+                self.imu.normal(s[YAW], n.attitude_rad),
+                self.imu.normal(s[PITCH], n.attitude_rad),
+                self.imu.normal(s[ROLL], n.attitude_rad),
+            ],
+            rates_radps: [
+                self.imu.normal(s[YAW_RATE], n.gyro_radps),
+                self.imu.normal(s[PITCH_RATE], n.gyro_radps),
+                self.imu.normal(s[ROLL_RATE], n.gyro_radps),
+            ],
+            vz_mps: self.imu.normal(s[VZ], n.vertical_speed_mps),
+        }
+    }
+
+    /// A noisy relative position of neighbour state `other` seen from `me`.
+    pub fn relative(&mut self, me: &State, other: &State, n: &SensorNoise) -> [f64; 2] {
+        [
+            self.proximity.normal(other[X] - me[X], n.proximity_m),
+            self.proximity.normal(other[Y] - me[Y], n.proximity_m),
+        ]
+    }
+}
