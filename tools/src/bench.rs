@@ -18,7 +18,9 @@ use std::io::Write;
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use engine::{NoRecorder, SimDuration, SimTime, Stream};
+use models::assemble::airship_cores;
 use models::phold::{PholdParams, increment_ns, lp_name, next_hop};
+use models::plant::PlantCore;
 use models::{Built, Scenario, World};
 
 use crate::clock::Stopwatch;
@@ -28,6 +30,28 @@ use crate::clock::Stopwatch;
 pub enum BenchCommand {
     /// PHOLD on the engine and on a bare binary heap, side by side.
     Phold(PholdArgs),
+    /// An N-airship string on the engine and in a plain loop, side by side.
+    Airship(AirshipArgs),
+}
+
+/// Arguments of `idcfd bench airship`.
+#[derive(Debug, Args, Clone)]
+pub struct AirshipArgs {
+    /// Airships in the string.
+    #[arg(long, default_value_t = 9)]
+    pub vehicles: u32,
+    /// Integration step h, ms (T_s is 100 ms).
+    #[arg(long, default_value_t = 10.0)]
+    pub step_ms: f64,
+    /// Simulated seconds.
+    #[arg(long, default_value_t = 60.0)]
+    pub seconds: f64,
+    /// Master seed.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+    /// Repetitions (each runs engine and plain loop once); medians are reported.
+    #[arg(long, default_value_t = 5)]
+    pub reps: u32,
 }
 
 /// Arguments of `idcfd bench phold`.
@@ -68,6 +92,7 @@ pub struct SideResult {
 pub fn bench(cmd: &BenchCommand, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
     match cmd {
         BenchCommand::Phold(a) => phold(a, out, err),
+        BenchCommand::Airship(a) => airship(a, out, err),
     }
 }
 
@@ -193,6 +218,138 @@ fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
         a.events,
         median(&eng),
         median(&heap),
+        median(&ratio)
+    )?;
+    Ok(())
+}
+
+/// The scenario text of an N-airship string on a straight 100 km leg (no corners, so that the
+/// figures do not depend on where the string is).
+pub fn string_scenario(vehicles: u32, step_ms: f64, seconds: f64) -> String {
+    let members: Vec<String> = (1..=vehicles).map(|i| i.to_string()).collect();
+    let edges: Vec<String> = (2..=vehicles)
+        .map(|i| format!("(follower: {i}, leader: {}, range_m: 3.0, los_deg: 0.0)", i - 1))
+        .collect();
+    format!(
+        "(name: \"bench-string{vehicles}\", duration_s: {seconds:?}, world: Airships(\
+         time: (step_ms: {step_ms:?}, sample_ms: 100.0), formations: [(id: 1, altitude_m: 5.0, leader: 1, \
+         members: [{}], edges: [{}], reference: Polyline(speed_mps: 0.8, start_s: 10.0, \
+         waypoints: [(0.0, 0.0), (100000.0, 0.0)]))]))",
+        members.join(", "),
+        edges.join(", ")
+    )
+}
+
+/// What one side of an airship repetition measured.
+#[derive(Debug, Clone)]
+pub struct AirshipSide {
+    /// Wall seconds of the timed run.
+    pub wall_s: f64,
+    /// The plant at the end, to check both sides did the same work.
+    pub plant: PlantCore,
+}
+
+/// The string on the engine: events delivered and the end state.
+pub fn airship_engine(scenario: &Scenario, seed: u64) -> Result<(AirshipSide, u64)> {
+    let mut built = Built::new(scenario, seed)?;
+    let end = built.end();
+    let watch = Stopwatch::start();
+    let stats = built.sim.run_until(end, &mut NoRecorder)?;
+    let wall_s = watch.seconds();
+    let plant = built.plant().expect("an airship world").clone();
+    Ok((AirshipSide { wall_s, plant }, stats.delivered))
+}
+
+/// The same plant, sensors and controllers called in a plain loop, in the kernel's order: at
+/// each step time the integration step, then at each sample time the samples of every vehicle,
+/// every controller in vehicle order, and the commands.
+pub fn airship_plain(scenario: &Scenario, seed: u64) -> Result<AirshipSide> {
+    let World::Airships(w) = &scenario.world else { bail!("not an airship scenario") };
+    let (mut plant, mut onboards) = airship_cores(w, seed);
+    let (h, ts, end) = (w.step.as_ns(), w.sample.as_ns(), scenario.duration.as_ns());
+    let h_s = w.step.as_secs_f64();
+    let mut order: Vec<u32> = Vec::with_capacity(onboards.len());
+    let mut commands: Vec<(u32, [f64; 4])> = Vec::with_capacity(onboards.len());
+    let watch = Stopwatch::start();
+    let mut t = 0u64;
+    while t <= end {
+        let now_s = SimTime::from_ns(t).as_secs_f64();
+        if t > 0 && plant.step(h_s, now_s).is_err() {
+            bail!("non-finite state in the plain loop at {now_s} s");
+        }
+        if t.is_multiple_of(ts) {
+            order.clear();
+            commands.clear();
+            for m in plant.sample(now_s) {
+                order.push(m.vehicle);
+                onboards[m.vehicle as usize].measured(m);
+            }
+            for &i in &order {
+                if let Some(f) = onboards[i as usize].control(now_s) {
+                    commands.push((i, f));
+                }
+            }
+            for &(i, f) in &commands {
+                plant.command(i, f);
+            }
+        }
+        t += h;
+    }
+    Ok(AirshipSide { wall_s: watch.seconds(), plant })
+}
+
+fn same_state(a: &PlantCore, b: &PlantCore) -> bool {
+    a.vehicles.len() == b.vehicles.len()
+        && a.vehicles.iter().zip(&b.vehicles).all(|(x, y)| {
+            x.state.iter().zip(&y.state).all(|(p, q)| p.to_bits() == q.to_bits()) && x.status == y.status
+        })
+        && a.metrics == b.metrics
+}
+
+fn airship(a: &AirshipArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
+    if a.vehicles == 0 || a.reps == 0 {
+        bail!("--vehicles and --reps must be at least 1");
+    }
+    let text = string_scenario(a.vehicles, a.step_ms, a.seconds);
+    let scenario = Scenario::parse(&text, "<bench airship>")?;
+    let (mut eng, mut plain, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    let mut events = 0;
+    for rep in 0..a.reps {
+        let (e, ev) = airship_engine(&scenario, a.seed)?;
+        let p = airship_plain(&scenario, a.seed)?;
+        if !same_state(&e.plant, &p.plant) {
+            bail!(
+                "engine and plain loop ended in different states: the benchmark would compare different work"
+            );
+        }
+        writeln!(
+            err,
+            "rep {rep}: engine {:.4} s, plain loop {:.4} s, ratio {:.3}",
+            e.wall_s,
+            p.wall_s,
+            e.wall_s / p.wall_s
+        )?;
+        events = ev;
+        eng.push(e.wall_s);
+        plain.push(p.wall_s);
+        ratio.push(e.wall_s / p.wall_s);
+    }
+    let wall = median(&eng);
+    let per_vehicle_us = wall / (f64::from(a.vehicles) * a.seconds) * 1e6;
+    writeln!(
+        out,
+        "airship detail: same_work=yes reps={} engine_wall_s={wall:.4} plain_wall_s={:.4} us_per_vehicle_sim_s={per_vehicle_us:.3}",
+        a.reps,
+        median(&plain)
+    )?;
+    writeln!(
+        out,
+        "airship vehicles={} step_ms={} sim_s={} events={events} ev_per_s={:.0} realtime_factor={:.1} overhead_ratio={:.3}",
+        a.vehicles,
+        a.step_ms,
+        a.seconds,
+        events as f64 / wall,
+        a.seconds / wall,
         median(&ratio)
     )?;
     Ok(())

@@ -20,7 +20,7 @@ pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("
 
 /// The built-in default scenario of a bare `idcfd run`.
 pub const DEFAULT_SCENARIO: (&str, &str) =
-    ("<built-in phold_small>", include_str!("../../scenarios/phold_small.ron"));
+    ("<built-in string9>", include_str!("../../scenarios/string9.ron"));
 
 #[derive(Debug, Parser)]
 #[command(name = "idcfd", version = VERSION, about = "Deterministic co-simulation of cooperating airship formations (I-DCFD).")]

@@ -93,6 +93,9 @@ fn check_accepts_a_good_scenario() {
     let (code, out, _) = idcfd(&["check", &scenario("phold_small.ron")]);
     assert_eq!(code, 0);
     assert!(out.contains("ok (phold_small, 200 s simulated)"), "{out}");
+    let (code, out, _) = idcfd(&["check", &scenario("three_formations.ron")]);
+    assert_eq!(code, 0);
+    assert!(out.contains("ok (three_formations, 240 s simulated)"), "{out}");
 }
 
 #[test]
@@ -117,4 +120,32 @@ fn bench_phold_prints_its_key_value_line_last() {
         ["lps", "init", "remote", "events", "engine_ev_per_s", "heap_ev_per_s", "ratio", "bytes_per_pending"]
     );
     assert!(last.starts_with("phold lps=20 init=4 remote=0.9 events=5000 "), "{last}");
+}
+
+#[test]
+fn bench_airship_prints_its_key_value_line_last() {
+    let (code, out, err) =
+        idcfd(&["bench", "airship", "--vehicles", "3", "--step-ms", "10", "--seconds", "5", "--reps", "1"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("same_work=yes"), "{out}");
+    let last = out.lines().last().unwrap();
+    let keys: Vec<&str> = last.split_whitespace().skip(1).map(|kv| kv.split('=').next().unwrap()).collect();
+    assert_eq!(
+        keys,
+        ["vehicles", "step_ms", "sim_s", "events", "ev_per_s", "realtime_factor", "overhead_ratio"]
+    );
+}
+
+#[test]
+fn airship_run_json_lists_every_vehicle_and_the_formation_figures() {
+    let (code, out, err) = idcfd(&["run", &scenario("string9.ron"), "--until", "30", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["vehicles"].as_array().unwrap().len(), 9);
+    for key in ["id", "formation", "status", "lost_at_s", "final_altitude_m"] {
+        assert!(v["vehicles"][0].get(key).is_some(), "vehicle field {key} missing");
+    }
+    assert!(v["formation"]["min_separation_m"].is_number());
+    assert!(v["faults"].as_array().unwrap().is_empty());
+    assert!(v["detections"].as_array().unwrap().is_empty());
 }

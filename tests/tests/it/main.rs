@@ -1,5 +1,6 @@
 //! The one integration-test binary of idcfd. Modules by subject; each test names what must hold.
 
+mod airships;
 mod cli;
 mod determinism;
 mod kernel;

@@ -1,0 +1,155 @@
+//! The airship layer through the scenario boundary: formation figures of the shipped
+//! scenarios, the cross-check against `reference/checks/altav_sanity.py`, and bad input.
+
+use engine::{NoRecorder, SimTime};
+use models::airship::dynamics::{PITCH, VX};
+use models::{Built, RunSummary, Scenario};
+
+fn scenario_text(name: &str) -> String {
+    std::fs::read_to_string(format!("{}/../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+}
+
+fn run(text: &str, seed: u64, until_s: Option<f64>) -> (Built, RunSummary) {
+    let scenario = Scenario::parse(text, "test.ron").unwrap();
+    let mut built = Built::new(&scenario, seed).unwrap();
+    let end = until_s.map_or(built.end(), |s| SimTime::from_secs_f64(s).unwrap());
+    built.sim.run_until(end, &mut NoRecorder).unwrap();
+    let summary = built.summary();
+    (built, summary)
+}
+
+#[test]
+fn string9_flies_healthy_at_5_m_without_collisions_and_takes_off_within_20_s() {
+    let (_, s) = run(&scenario_text("string9.ron"), 1, None);
+    assert_eq!(s.vehicles.len(), 9);
+    for v in &s.vehicles {
+        assert_eq!(v.status, "healthy", "vehicle {}", v.id);
+        assert!((v.final_altitude_m - 5.0).abs() <= 0.3, "vehicle {} ends at {} m", v.id, v.final_altitude_m);
+        let takeoff = v.takeoff_s.expect("took off");
+        assert!(takeoff <= 20.0, "vehicle {} took {takeoff} s to reach 5 ± 0.5 m", v.id);
+    }
+    let f = s.formation.as_ref().unwrap();
+    assert!(f.min_separation_m.unwrap() >= 1.5, "min separation {:?}", f.min_separation_m);
+}
+
+#[test]
+fn string9_formation_figures_are_pinned() {
+    // The issue asks for spacing_error_rms_m ≤ 1.0; the paper's follower law with the
+    // paper-notes defaults gives about 1.28 (docs/model.md, "Formation figures"). Pinned so that
+    // any change to the plant, sensors or control shows up as a reviewed diff.
+    let mut lines = Vec::new();
+    for seed in 1..=3 {
+        let (_, s) = run(&scenario_text("string9.ron"), seed, None);
+        let f = s.formation.unwrap();
+        lines.push(format!(
+            "seed {seed}: spacing_error_rms_m={:.3} min_separation_m={:.3} fingerprint={}",
+            f.spacing_error_rms_m.unwrap(),
+            f.min_separation_m.unwrap(),
+            s.fingerprint
+        ));
+    }
+    crate::golden!("string9_formation_figures", lines.join("\n"));
+}
+
+#[test]
+fn three_formations_settle_at_5_7_and_9_m_by_formation() {
+    let (_, s) = run(&scenario_text("three_formations.ron"), 1, None);
+    assert_eq!(s.vehicles.len(), 9);
+    for v in &s.vehicles {
+        let target = match v.formation {
+            1 => 5.0,
+            2 => 7.0,
+            3 => 9.0,
+            other => panic!("unexpected formation {other}"),
+        };
+        assert_eq!(v.status, "healthy", "vehicle {}", v.id);
+        assert!((v.final_altitude_m - target).abs() <= 0.3, "vehicle {} at {} m", v.id, v.final_altitude_m);
+    }
+}
+
+#[test]
+fn cruise_tilt_and_motor_forces_agree_with_altav_sanity_py() {
+    // altav_sanity.py (same parameters and gains, truth feedback at 100 Hz) cruises at
+    // 0.8 m/s with pitch 7.7° and motor forces [1.02, 0.74, 0.46, 0.74] N (printed to two
+    // decimals). Here: a noise-free leader on a long straight, control at 10 Hz.
+    let text = scenario_text("string9.ron")
+        .replace(
+            "formations: [",
+            "sensors: (gps_m: 0.0, altitude_m: 0.0, attitude_rad: 0.0, gyro_radps: 0.0, \
+             vertical_speed_mps: 0.0, proximity_m: 0.0),\n        formations: [",
+        )
+        .replace(
+            "waypoints: [(0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (0.0, 100.0)],\n                    closed: true,",
+            "waypoints: [(0.0, 0.0), (1000.0, 0.0)],",
+        );
+    let (built, _) = run(&text, 1, Some(150.0));
+    let leader = &built.plant().unwrap().vehicles[0];
+    let pitch_deg = leader.state[PITCH].to_degrees();
+    assert!((leader.state[VX] - 0.8).abs() < 0.01, "cruise speed {}", leader.state[VX]);
+    assert!((pitch_deg - 7.7).abs() < 0.1, "cruise pitch {pitch_deg}°");
+    let expected = [1.02, 0.74, 0.46, 0.74];
+    for (f, e) in leader.forces_n.iter().zip(expected) {
+        assert!((f - e).abs() < 0.01, "motor forces {:?} vs {expected:?}", leader.forces_n);
+    }
+}
+
+fn errors_of(text: &str) -> String {
+    match Scenario::parse(text, "bad.ron") {
+        Ok(_) => panic!("accepted a bad scenario"),
+        Err(e) => e.to_string(),
+    }
+}
+
+fn string9_with(from: &str, to: &str) -> String {
+    let text = scenario_text("string9.ron");
+    assert!(text.contains(from), "string9.ron no longer contains {from:?}");
+    text.replacen(from, to, 1)
+}
+
+#[test]
+fn bad_airship_inputs_are_field_path_errors() {
+    let cases = [
+        (
+            string9_with("time: (", "plant: (mass_kg: -2.0), time: ("),
+            "bad.ron: world.Airships.plant.mass_kg: must be a finite number > 0, got -2",
+        ),
+        (
+            string9_with("step_ms: 10.0", "step_ms: 0.0"),
+            "bad.ron: world.Airships.time.step_ms: must be a finite number of ms > 0, got 0",
+        ),
+        (
+            string9_with("step_ms: 10.0", "step_ms: 30.0"),
+            "bad.ron: world.Airships.time.sample_ms: T_s = 100 ms must be a whole multiple of the step h = 30 ms",
+        ),
+        (
+            string9_with("network_period_samples: 5", "network_period_samples: 0"),
+            "bad.ron: world.Airships.time.network_period_samples: p in T_n = p·T_s must be a positive integer, got 0",
+        ),
+        (
+            string9_with("(follower: 5, leader: 4,", "(follower: 5, leader: 42,"),
+            "bad.ron: world.Airships.formations[0].edges[3].leader: vehicle 42 is not a member of formation 1",
+        ),
+        (
+            string9_with("(follower: 2, leader: 1,", "(follower: 2, leader: 3,"),
+            "bad.ron: world.Airships.formations[0].edges: follower chain 2 → 3 → 2 never reaches leader 1",
+        ),
+        (
+            string9_with("members: [1, 2, 3,", "members: [1, 2, 2,"),
+            "bad.ron: world.Airships.formations[0].members[2]: duplicate vehicle id 2",
+        ),
+        (
+            string9_with("(follower: 9, leader: 8, range_m: 3.0, los_deg: 0.0),", ""),
+            "bad.ron: world.Airships.formations[0].edges: vehicle 9 of formation 1 follows no one and is not its leader 1",
+        ),
+    ];
+    for (text, expected) in cases {
+        let msg = errors_of(&text);
+        assert!(msg.contains(expected), "expected {expected:?} in:\n{msg}");
+    }
+}
+
+#[test]
+fn a_wrong_type_is_positioned() {
+    let msg = errors_of(&string9_with("network_period_samples: 5", "network_period_samples: 2.5"));
+    assert!(msg.starts_with("bad.ron:9:"), "{msg}");
+}
