@@ -60,6 +60,7 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
                 v.z_ref_m,
                 w.plant,
                 w.gains,
+                &w.noise,
                 period_s,
                 v.initial_heading_rad,
             )

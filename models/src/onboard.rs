@@ -13,10 +13,11 @@
 use engine::{Context, Model, ModelId};
 
 use crate::airship::control::{
-    FlightControl, FollowerLaw, FormationTerm, HeadingHold, formation_error, leader_tilt,
+    AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, alpha_beta_gains, formation_error,
+    leader_tilt,
 };
 use crate::airship::heading::HeadingEstimator;
-use crate::airship::params::{ControlGains, PlantParams};
+use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
 use crate::event::Ev;
 use crate::reference::Reference;
 use crate::sensors::Measurement;
@@ -58,20 +59,35 @@ pub struct OnboardCore {
     heading: HeadingHold,
     last: Option<Measurement>,
     terms: Vec<FormationTerm>,
+    /// One tracker per followed vehicle, in the order of the role's list.
+    trackers: Vec<AlphaBeta>,
 }
 
 impl OnboardCore {
     /// A computer at rest, for control period `period_s`, with the formation's initial heading.
+    /// The proximity trackers' gains follow from the sensor noise (`alpha_beta_gains`).
+    #[allow(clippy::too_many_arguments)] // one constructor call, in assembly
     pub fn new(
         vehicle: u32,
         role: Role,
         z_ref_m: f64,
         params: PlantParams,
         gains: ControlGains,
+        noise: &SensorNoise,
         period_s: f64,
         initial_heading_rad: f64,
     ) -> OnboardCore {
+        let tracker_gains = if gains.proximity_tracker {
+            alpha_beta_gains(gains.proximity_tracker_accel_mps2, noise.proximity_m, period_s)
+        } else {
+            (1.0, 0.0)
+        };
+        let followed = match &role {
+            Role::Leader(_) => 0,
+            Role::Follower(f) => f.len(),
+        };
         OnboardCore {
+            trackers: vec![AlphaBeta::new(tracker_gains, period_s); followed],
             vehicle,
             role,
             z_ref_m,
@@ -113,10 +129,10 @@ impl OnboardCore {
             }
             Role::Follower(follows) => {
                 self.terms.clear();
-                for f in follows {
+                for (f, tracker) in follows.iter().zip(&mut self.trackers) {
                     if let Some(n) = m.neighbours.iter().find(|n| n.vehicle == f.vehicle) {
                         self.terms.push(FormationTerm {
-                            rel_meas_m: n.rel_m,
+                            rel_meas_m: tracker.update(n.rel_m),
                             range_m: f.range_m,
                             los_rad: f.los_rad,
                             weight: 1.0,

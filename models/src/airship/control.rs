@@ -109,6 +109,60 @@ impl FollowerLaw {
     }
 }
 
+/// The steady-state gains (α, β) of the α–β tracker for white measurement noise `sigma_meas`
+/// and white process acceleration `sigma_accel` at period `period_s` (Kalata 1984): with the
+/// tracking index λ = σ_a T²/σ_n, r = √(λ² + 8λ),
+/// `α = −(λ² + 8λ − (λ + 4) r)/8` and `β = (λ² + 4λ − λ r)/4`. A noise-free sensor (σ_n = 0)
+/// gives α = 1: the measurement is taken as it is.
+pub fn alpha_beta_gains(sigma_accel: f64, sigma_meas: f64, period_s: f64) -> (f64, f64) {
+    if sigma_meas <= 0.0 {
+        return (1.0, 0.0);
+    }
+    let l = sigma_accel * period_s * period_s / sigma_meas;
+    let r = (l * l + 8.0 * l).sqrt();
+    (-(l * l + 8.0 * l - (l + 4.0) * r) / 8.0, (l * l + 4.0 * l - l * r) / 4.0)
+}
+
+/// An α–β tracker of a relative position (constant-velocity model): it smooths the noisy
+/// proximity measurement without a steady lag on a constant relative velocity.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AlphaBeta {
+    alpha: f64,
+    beta: f64,
+    period_s: f64,
+    state: Option<([f64; 2], [f64; 2])>,
+}
+
+impl AlphaBeta {
+    /// A tracker with gains (α, β) at period `period_s`.
+    pub fn new((alpha, beta): (f64, f64), period_s: f64) -> AlphaBeta {
+        AlphaBeta { alpha, beta, period_s, state: None }
+    }
+
+    /// Forgets the track (the next measurement starts it again).
+    pub fn reset(&mut self) {
+        self.state = None;
+    }
+
+    /// Takes a measurement; returns the filtered position.
+    pub fn update(&mut self, meas: [f64; 2]) -> [f64; 2] {
+        let (pos, vel) = match self.state {
+            None => (meas, [0.0; 2]),
+            Some((p, v)) => {
+                let t = self.period_s;
+                let pred = [p[0] + t * v[0], p[1] + t * v[1]];
+                let res = [meas[0] - pred[0], meas[1] - pred[1]];
+                (
+                    [pred[0] + self.alpha * res[0], pred[1] + self.alpha * res[1]],
+                    [v[0] + self.beta / t * res[0], v[1] + self.beta / t * res[1]],
+                )
+            }
+        };
+        self.state = Some((pos, vel));
+        pos
+    }
+}
+
 /// The heading ψ that rotates formation offsets: the estimated course, frozen below a minimum
 /// speed (atan2 is ill-conditioned at hover and take-off; paper-notes A5).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -209,6 +263,21 @@ mod tests {
         assert!((u2 - (0.15 * 1.05 + 0.3 * 0.05 * a / 0.2)).abs() < 1e-12, "{u2}");
         // and the command is clamped to the tilt bound
         assert_eq!(h.tilt(&g, [9.0, -9.0]), [0.25, -0.25]);
+    }
+
+    #[test]
+    fn alpha_beta_gains_follow_kalata_and_track_a_ramp_without_lag() {
+        // λ = 0.4 · 0.01 / 0.1 = 0.04: r = √(0.0016 + 0.32) = 0.56710.
+        let (a, b) = alpha_beta_gains(0.4, 0.1, 0.1);
+        assert!((a - 0.24618).abs() < 1e-5 && (b - 0.034734).abs() < 1e-6, "{a} {b}");
+        assert_eq!(alpha_beta_gains(0.4, 0.0, 0.1), (1.0, 0.0));
+        let mut t = AlphaBeta::new((a, b), 0.1);
+        let mut out = [0.0; 2];
+        for k in 0..400 {
+            out = t.update([3.0 + 0.05 * k as f64, -1.0]);
+        }
+        assert!((out[0] - (3.0 + 0.05 * 399.0)).abs() < 1e-9, "{out:?}");
+        assert!((out[1] + 1.0).abs() < 1e-12);
     }
 
     #[test]

@@ -94,12 +94,20 @@ pub struct ControlGains {
     pub leader_kd_rads_per_m: f64,
     /// Leader velocity feed-forward k_d ẋ* (paper-notes A8; not in the paper). Default false.
     pub leader_velocity_feedforward: bool,
-    /// Follower SPR operator h(s) = k_p + k_d s/(τ s + 1): k_p, rad/m. Default 0.15.
+    /// Follower SPR operator h(s) = k_p + k_d s/(τ s + 1): k_p, rad/m. Default 0.3 (paper-notes
+    /// A7's alternative to 0.15: halves the drag bias γ_ss/k_p; docs/model.md).
     pub follower_kp_rad_per_m: f64,
-    /// Follower k_d, rad·s/m. Default 0.3.
+    /// Follower k_d, rad·s/m. Default 0.6: a single follower's damping ratio ζ = 0.85 at
+    /// k_p = 0.3 (the paper-notes pair 0.15/0.3 has ζ = 0.74).
     pub follower_kd_rads_per_m: f64,
     /// Follower τ, s. Default 0.2.
     pub follower_tau_s: f64,
+    /// Whether each measured relative position passes an α–β tracker before eq. (2). Default
+    /// true ([DEPARTURE]: without it the derivative of h turns proximity noise into tilt noise).
+    pub proximity_tracker: bool,
+    /// σ of the relative acceleration of two vehicles, the tracker's process noise, m/s².
+    /// Default 0.4 (about the acceleration at the tilt limit, T sin 0.25 / M).
+    pub proximity_tracker_accel_mps2: f64,
     /// Bound on each tilt command |γ*|, |φ*|, rad. Default 0.25.
     pub tilt_rad_max: f64,
     /// Below this estimated speed the heading ψ that rotates formation offsets is frozen, m/s
@@ -126,9 +134,11 @@ impl Default for ControlGains {
             leader_kp_rad_per_m: 0.15,
             leader_kd_rads_per_m: 0.3,
             leader_velocity_feedforward: false,
-            follower_kp_rad_per_m: 0.15,
-            follower_kd_rads_per_m: 0.3,
+            follower_kp_rad_per_m: 0.3,
+            follower_kd_rads_per_m: 0.6,
             follower_tau_s: 0.2,
+            proximity_tracker: true,
+            proximity_tracker_accel_mps2: 0.4,
             tilt_rad_max: 0.25,
             heading_speed_mps_min: 0.2,
             heading_filter_tau_s: 0.3,

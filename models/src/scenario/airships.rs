@@ -174,6 +174,7 @@ fn gains(c: &mut Checker, g: &ControlGains) {
         ("follower_kp_rad_per_m", g.follower_kp_rad_per_m),
         ("follower_kd_rads_per_m", g.follower_kd_rads_per_m),
         ("heading_speed_mps_min", g.heading_speed_mps_min),
+        ("proximity_tracker_accel_mps2", g.proximity_tracker_accel_mps2),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             c.fail(format!("{base}.{name}"), format!("must be a finite number ≥ 0, got {v}"));

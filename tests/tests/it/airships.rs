@@ -19,7 +19,7 @@ fn run(text: &str, seed: u64, until_s: Option<f64>) -> (Built, RunSummary) {
 }
 
 #[test]
-fn string9_flies_healthy_at_5_m_without_collisions_and_takes_off_within_20_s() {
+fn string9_flies_healthy_at_5_m_keeps_spacing_and_takes_off_within_20_s() {
     let (_, s) = run(&scenario_text("string9.ron"), 1, None);
     assert_eq!(s.vehicles.len(), 9);
     for v in &s.vehicles {
@@ -30,13 +30,13 @@ fn string9_flies_healthy_at_5_m_without_collisions_and_takes_off_within_20_s() {
     }
     let f = s.formation.as_ref().unwrap();
     assert!(f.min_separation_m.unwrap() >= 1.5, "min separation {:?}", f.min_separation_m);
+    assert!(f.spacing_error_rms_m.unwrap() <= 1.0, "spacing error {:?}", f.spacing_error_rms_m);
 }
 
 #[test]
 fn string9_formation_figures_are_pinned() {
-    // The issue asks for spacing_error_rms_m ≤ 1.0; the paper's follower law with the
-    // paper-notes defaults gives about 1.28 (docs/model.md, "Formation figures"). Pinned so that
-    // any change to the plant, sensors or control shows up as a reviewed diff.
+    // Pinned so that any change to the plant, sensors or control shows up as a reviewed diff
+    // (docs/model.md, "Formation figures", has the distribution over 100 seeds).
     let mut lines = Vec::new();
     for seed in 1..=3 {
         let (_, s) = run(&scenario_text("string9.ron"), seed, None);
@@ -69,21 +69,26 @@ fn three_formations_settle_at_5_7_and_9_m_by_formation() {
 
 #[test]
 fn cruise_tilt_and_motor_forces_agree_with_altav_sanity_py() {
-    // altav_sanity.py (same parameters and gains, truth feedback at 100 Hz) cruises at
-    // 0.8 m/s with pitch 7.7° and motor forces [1.02, 0.74, 0.46, 0.74] N (printed to two
-    // decimals). Here: a noise-free leader on a long straight, control at 10 Hz.
+    // altav_sanity.py (truth feedback at 100 Hz, follower gains k_p 0.15, k_d 0.3 on the true
+    // velocity difference) cruises at 0.8 m/s with pitch 7.7°, motor forces
+    // [1.02, 0.74, 0.46, 0.74] N and a follower gap of 3.90 m (37.51 − 33.61). Here: noise-free,
+    // control at 10 Hz, the script's follower gains, no proximity tracker, a long straight.
     let text = scenario_text("string9.ron")
         .replace(
             "formations: [",
             "sensors: (gps_m: 0.0, altitude_m: 0.0, attitude_rad: 0.0, gyro_radps: 0.0, \
-             vertical_speed_mps: 0.0, proximity_m: 0.0),\n        formations: [",
+             vertical_speed_mps: 0.0, proximity_m: 0.0),\n        control: (follower_kp_rad_per_m: 0.15, \
+             follower_kd_rads_per_m: 0.3, proximity_tracker: false),\n        formations: [",
         )
         .replace(
             "waypoints: [(0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (0.0, 100.0)],\n                    closed: true,",
             "waypoints: [(0.0, 0.0), (1000.0, 0.0)],",
         );
     let (built, _) = run(&text, 1, Some(150.0));
-    let leader = &built.plant().unwrap().vehicles[0];
+    let vehicles = &built.plant().unwrap().vehicles;
+    let leader = &vehicles[0];
+    let gap = leader.state[models::airship::dynamics::X] - vehicles[1].state[models::airship::dynamics::X];
+    assert!((gap - 3.90).abs() < 0.01, "follower gap {gap} m");
     let pitch_deg = leader.state[PITCH].to_degrees();
     assert!((leader.state[VX] - 0.8).abs() < 0.01, "cruise speed {}", leader.state[VX]);
     assert!((pitch_deg - 7.7).abs() < 0.1, "cruise pitch {pitch_deg}°");
