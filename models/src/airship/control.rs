@@ -250,7 +250,12 @@ mod tests {
 
     #[test]
     fn the_spr_operator_is_proportional_at_rest_and_damps_a_step() {
-        let g = ControlGains::default();
+        let g = ControlGains {
+            follower_kp_rad_per_m: 0.15,
+            follower_kd_rads_per_m: 0.3,
+            follower_tau_s: 0.2,
+            ..ControlGains::default()
+        };
         let mut h = FollowerLaw::new(&g, 0.1);
         // A constant error gives exactly k_p e (no derivative kick at the first sample).
         assert!((h.tilt(&g, [1.0, 0.0])[0] - 0.15).abs() < 1e-12);
@@ -267,9 +272,10 @@ mod tests {
 
     #[test]
     fn alpha_beta_gains_follow_kalata_and_track_a_ramp_without_lag() {
-        // λ = 0.4 · 0.01 / 0.1 = 0.04: r = √(0.0016 + 0.32) = 0.56710.
+        // λ = 0.4 · 0.01 / 0.1 = 0.04, r = √(0.0016 + 0.32) = 0.567098:
+        // α = −(0.3216 − 4.04 r)/8 = 0.246184, β = (0.1616 − 0.04 r)/4 = 0.034729.
         let (a, b) = alpha_beta_gains(0.4, 0.1, 0.1);
-        assert!((a - 0.24618).abs() < 1e-5 && (b - 0.034734).abs() < 1e-6, "{a} {b}");
+        assert!((a - 0.246184).abs() < 1e-6 && (b - 0.034729).abs() < 1e-6, "{a} {b}");
         assert_eq!(alpha_beta_gains(0.4, 0.0, 0.1), (1.0, 0.0));
         let mut t = AlphaBeta::new((a, b), 0.1);
         let mut out = [0.0; 2];
