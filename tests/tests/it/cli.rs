@@ -149,3 +149,16 @@ fn airship_run_json_lists_every_vehicle_and_the_formation_figures() {
     assert!(v["faults"].as_array().unwrap().is_empty());
     assert!(v["detections"].as_array().unwrap().is_empty());
 }
+
+#[test]
+fn an_invalid_airship_scenario_exits_3_naming_the_field() {
+    let text =
+        std::fs::read_to_string(scenario("string9.ron")).unwrap().replace("step_ms: 10.0", "step_ms: 30.0");
+    let p = temp_file("bad_step.ron", &text);
+    let (code, _, err) = idcfd(&["run", p.to_str().unwrap()]);
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains("bad_step.ron: world.Airships.time.sample_ms: T_s = 100 ms must be a whole multiple"),
+        "{err}"
+    );
+}
