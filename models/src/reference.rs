@@ -1,8 +1,10 @@
 //! Leader references: the trajectory x*(t), y*(t) a formation leader tracks, with its velocity.
 //!
-//! [`Reference`] is the interface the controllers see; this module ships a constant-speed
-//! polyline through waypoints (sharp corners). The Pythagorean-hodograph paths of the PH issue
-//! plug in as another variant without touching the controllers.
+//! [`Reference`] is the interface the controllers see: a PH path flown at constant speed (the
+//! default in every shipped scenario) or a constant-speed polyline through waypoints (sharp
+//! corners).
+
+use crate::ph::PhReference;
 
 /// Where the reference is at one time.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -75,6 +77,8 @@ impl Polyline {
 pub enum Reference {
     /// Constant speed along straight segments.
     Polyline(Polyline),
+    /// Constant speed along a G1 path of PH quintics (paper-notes §4.4).
+    Ph(PhReference),
 }
 
 impl Reference {
@@ -82,6 +86,10 @@ impl Reference {
     pub fn sample(&self, t_s: f64) -> RefSample {
         match self {
             Reference::Polyline(p) => p.sample(t_s),
+            Reference::Ph(p) => {
+                let (pos, vel) = p.sample(t_s);
+                RefSample { pos_m: [pos.re, pos.im], vel_mps: [vel.re, vel.im] }
+            }
         }
     }
 
@@ -89,6 +97,7 @@ impl Reference {
     pub fn initial_heading_rad(&self) -> f64 {
         match self {
             Reference::Polyline(p) => p.initial_heading_rad(),
+            Reference::Ph(p) => p.path.tangent_at(0.0).arg(),
         }
     }
 

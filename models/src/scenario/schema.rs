@@ -206,4 +206,47 @@ pub enum ReferenceSpec {
         #[serde(default)]
         closed: bool,
     },
+    /// Pythagorean-hodograph quintics through waypoint poses, flown at constant speed.
+    Ph {
+        /// Speed along the path, m/s (> 0).
+        speed_mps: f64,
+        /// Time the reference starts moving, s (≥ 0).
+        start_s: f64,
+        /// (x m, y m, heading degrees) poses; at least two, consecutive positions distinct.
+        waypoints: Vec<(f64, f64, f64)>,
+        /// Whether the path loops back to its first pose (default false).
+        #[serde(default)]
+        closed: bool,
+        /// Tangent scale k (|r'| = k·chord at both ends); omitted: tuned per segment against
+        /// κ_max = lateral_accel_mps2_max / V².
+        #[serde(default)]
+        tangent_scale: Option<f64>,
+        /// Lateral acceleration the formation can fly, m/s² (default 0.36: T̄ sin 0.25 / M).
+        #[serde(default = "default_lateral_accel")]
+        lateral_accel_mps2_max: f64,
+    },
+    /// A closed rounded square (paper-notes §7.3): four straight legs joined by PH corners,
+    /// counter-clockwise from `origin_m` heading +x.
+    RoundedSquare {
+        /// Speed along the path, m/s (> 0).
+        speed_mps: f64,
+        /// Time the reference starts moving, s (≥ 0).
+        start_s: f64,
+        /// Start of the first straight leg, (x, y) m.
+        origin_m: (f64, f64),
+        /// Length of each straight leg, m (> 0).
+        straight_m: f64,
+        /// Each corner joins points this far before and after the square's corner, m (> 0).
+        corner_m: f64,
+        /// Tangent scale of the corners; omitted: tuned against κ_max.
+        #[serde(default)]
+        tangent_scale: Option<f64>,
+        /// Lateral acceleration the formation can fly, m/s² (default 0.36).
+        #[serde(default = "default_lateral_accel")]
+        lateral_accel_mps2_max: f64,
+    },
+}
+
+fn default_lateral_accel() -> f64 {
+    0.36
 }

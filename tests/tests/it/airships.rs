@@ -73,17 +73,16 @@ fn cruise_tilt_and_motor_forces_agree_with_altav_sanity_py() {
     // velocity difference) cruises at 0.8 m/s with pitch 7.7°, motor forces
     // [1.02, 0.74, 0.46, 0.74] N and a follower gap of 3.90 m (37.51 − 33.61). Here: noise-free,
     // control at 10 Hz, the script's follower gains, no proximity tracker, a long straight.
-    let text = scenario_text("string9.ron")
-        .replace(
-            "formations: [",
-            "sensors: (gps_m: 0.0, altitude_m: 0.0, attitude_rad: 0.0, gyro_radps: 0.0, \
-             vertical_speed_mps: 0.0, proximity_m: 0.0),\n        control: (follower_kp_rad_per_m: 0.15, \
-             follower_kd_rads_per_m: 0.3, proximity_tracker: false),\n        formations: [",
-        )
-        .replace(
-            "waypoints: [(0.0, 0.0), (100.0, 0.0), (100.0, 100.0), (0.0, 100.0)],\n                    closed: true,",
-            "waypoints: [(0.0, 0.0), (1000.0, 0.0)],",
-        );
+    let square = "reference: RoundedSquare(\n                    speed_mps: 0.8,\n                    start_s: 20.0,\n                    origin_m: (0.0, 0.0),\n                    straight_m: 84.0,\n                    corner_m: 8.0,\n                ),";
+    let straight =
+        "reference: Polyline(speed_mps: 0.8, start_s: 20.0, waypoints: [(0.0, 0.0), (1000.0, 0.0)]),";
+    let text = string9_with(square, straight).replacen(
+        "formations: [",
+        "sensors: (gps_m: 0.0, altitude_m: 0.0, attitude_rad: 0.0, gyro_radps: 0.0, \
+         vertical_speed_mps: 0.0, proximity_m: 0.0),\n        control: (follower_kp_rad_per_m: 0.15, \
+         follower_kd_rads_per_m: 0.3, proximity_tracker: false),\n        formations: [",
+        1,
+    );
     let (built, _) = run(&text, 1, Some(150.0));
     let vehicles = &built.plant().unwrap().vehicles;
     let leader = &vehicles[0];
@@ -155,6 +154,8 @@ fn bad_airship_inputs_are_field_path_errors() {
 
 #[test]
 fn a_wrong_type_is_positioned() {
-    let msg = errors_of(&string9_with("network_period_samples: 5", "network_period_samples: 2.5"));
-    assert!(msg.starts_with("bad.ron:9:"), "{msg}");
+    let text = string9_with("network_period_samples: 5", "network_period_samples: 2.5");
+    let line = text.lines().position(|l| l.contains("network_period_samples: 2.5")).unwrap() + 1;
+    let msg = errors_of(&text);
+    assert!(msg.starts_with(&format!("bad.ron:{line}:")), "expected line {line}: {msg}");
 }

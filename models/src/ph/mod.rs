@@ -1,0 +1,10 @@
+//! Pythagorean-hodograph trajectories (paper-notes §4): the PH quintic, paths through poses,
+//! flyability, and the constant-speed time law.
+
+pub mod complex;
+pub mod path;
+pub mod quintic;
+
+pub use complex::C64;
+pub use path::{PhError, PhPath, PhReference, Tangents, rounded_square};
+pub use quintic::{PhQuintic, Pose, hermite, hermite_solutions};
