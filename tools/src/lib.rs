@@ -2,12 +2,13 @@
 //! clock and the terminal. Main entry: [`main_with`], which runs one command line and returns
 //! its exit code, so tests can drive the binary's logic in-process.
 //!
-//! Commands: `run`, `check`, `bench phold`. Errors are `anyhow` values here; [`exit::code_of`]
+//! Commands: `run`, `check`, `path`, `bench phold`, `bench airship`. Errors are `anyhow` values here; [`exit::code_of`]
 //! maps them to the exit codes of DESIGN.md.
 
 pub mod bench;
 pub mod clock;
 pub mod exit;
+pub mod path;
 pub mod run;
 
 use std::ffi::OsString;
@@ -35,6 +36,8 @@ enum Command {
     Run(run::RunArgs),
     /// Validate a scenario file without running it.
     Check(run::CheckArgs),
+    /// Plan a PH path through poses, optionally around threats.
+    Path(path::PathArgs),
     /// Benchmarks that print `key=value` figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -62,6 +65,7 @@ where
     let result = match cli.command {
         Command::Run(a) => run::run(&a, out, err),
         Command::Check(a) => run::check(&a, out),
+        Command::Path(a) => path::path(&a, out),
         Command::Bench(b) => bench::bench(&b, out, err),
     };
     match result {

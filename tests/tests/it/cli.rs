@@ -162,3 +162,53 @@ fn an_invalid_airship_scenario_exits_3_naming_the_field() {
         "{err}"
     );
 }
+
+#[test]
+fn path_reproduces_the_worked_example_of_paper_notes_4_2() {
+    let (code, out, err) =
+        idcfd(&["path", "--waypoints", "0,0,0;10,5,90", "--tangent-scale", "1.2", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let near = |key: &str, want: f64| {
+        let got = v[key].as_f64().unwrap();
+        assert!((got - want).abs() <= 0.005 * want, "{key} = {got}, want {want} ± 0.5 %");
+    };
+    near("abs_rotation_index", 0.251);
+    near("kappa_max_per_m", 0.2416);
+    near("length_m", 12.5624);
+    assert_eq!(v["replanned"], false);
+    assert!(v["min_clearance_m"].is_null());
+    assert_eq!(v["segments"].as_array().unwrap().len(), 1);
+}
+
+#[test]
+fn path_around_a_threat_replans_keeps_clear_and_draws_svg() {
+    let svg = std::env::temp_dir().join(format!("idcfd-it-{}-fig2.svg", std::process::id()));
+    let (code, out, err) = idcfd(&[
+        "path",
+        "--waypoints",
+        "0,0,0;100,0,0",
+        "--threat",
+        "50,1,8",
+        "--json",
+        "--svg",
+        svg.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(v["replanned"], true);
+    assert!(v["min_clearance_m"].as_f64().unwrap() >= 0.0);
+    assert!(v["kappa_max_per_m"].as_f64().unwrap() <= v["kappa_bound_per_m"].as_f64().unwrap());
+    let drawing = std::fs::read_to_string(&svg).unwrap();
+    assert!(drawing.contains("stroke=\"blue\"") && drawing.contains("stroke=\"green\""), "{drawing}");
+    assert!(drawing.contains("stroke-dasharray"), "safety circle missing");
+}
+
+#[test]
+fn an_unflyable_path_is_bad_input_and_a_malformed_pose_is_usage() {
+    let (code, _, err) = idcfd(&["path", "--waypoints", "0,0,0;0,2,180"]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("no tangent scale"), "{err}");
+    assert_eq!(idcfd(&["path", "--waypoints", "0,0;1,1,0"]).0, 2);
+    assert_eq!(idcfd(&["path", "--waypoints", "0,0,0;5,0,0", "--threat", "1,1,-2"]).0, 2);
+}
