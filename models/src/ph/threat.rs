@@ -12,6 +12,7 @@
 //!    within κ_max;
 //! 5. failing that, try M rotated about C by ±20°, ±40°, ±60° and margins ×1.5 and ×2, in that
 //!    fixed order, and return [`AvoidError`] when nothing is flyable.
+//!
 //! Several threats are handled in order, each on the segments the previous ones produced; at the
 //! end every segment is checked against every threat.
 
