@@ -31,7 +31,7 @@ use crate::onboard::{OnboardCore, OnboardModel};
 use crate::phold::{PholdLp, lp_name};
 use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
-use crate::summary::{FormationSummary, RunSummary, VehicleSummary};
+use crate::summary::{FormationSummary, ReplanSummary, RunSummary, VehicleSummary};
 
 /// The plant and onboard cores of an airship world: what the engine wires, and what a plain
 /// loop (the `bench airship` baseline) drives directly.
@@ -64,6 +64,7 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
                 period_s,
                 v.initial_heading_rad,
             )
+            .with_threats(w.threats.clone(), w.threat_margin_m)
         })
         .collect();
     (plant, onboards)
@@ -159,6 +160,18 @@ impl Built {
             None => ("phold", Vec::new(), None),
             Some(p) => ("airships", vehicle_summaries(p), Some(formation_summary(p))),
         };
+        let mut replans = Vec::new();
+        for (i, v) in vehicles.iter().enumerate() {
+            for r in self.onboard(i).map(|o| o.replans.as_slice()).unwrap_or(&[]) {
+                replans.push(ReplanSummary {
+                    vehicle: v.id,
+                    time_s: r.time_s,
+                    threat: r.threat,
+                    detoured: r.detoured,
+                    ok: r.ok,
+                });
+            }
+        }
         RunSummary {
             scenario: self.scenario.name.clone(),
             seed: self.seed,
@@ -170,6 +183,7 @@ impl Built {
             faults: Vec::new(),
             detections: Vec::new(),
             formation,
+            replans,
         }
     }
 }

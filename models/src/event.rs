@@ -67,6 +67,22 @@ pub enum Ev {
         /// F₁..F₄, N.
         forces_n: [f64; 4],
     },
+    /// Onboard (leaders): threat number `threat` of the scenario appears now.
+    ThreatAppears {
+        /// Index into the scenario's threats.
+        threat: u32,
+    },
+    /// Log: a leader re-planned its reference (sent to itself so that it is in the event log).
+    Replanned {
+        /// Vehicle index.
+        vehicle: u32,
+        /// The threat that caused it.
+        threat: u32,
+        /// Whether a detour was needed.
+        detoured: bool,
+        /// Whether a flyable path was found (if not, the old reference is kept).
+        ok: bool,
+    },
 }
 
 impl engine::Event for Ev {
@@ -76,6 +92,7 @@ impl engine::Event for Ev {
             Ev::Step => lanes::DYNAMICS,
             Ev::Sample | Ev::Measured(_) => lanes::SENSOR,
             Ev::ControlTick | Ev::Command { .. } => lanes::CONTROL,
+            Ev::ThreatAppears { .. } | Ev::Replanned { .. } => lanes::DECISION,
         }
     }
 
@@ -87,6 +104,8 @@ impl engine::Event for Ev {
             Ev::Measured(_) => "Measured",
             Ev::ControlTick => "ControlTick",
             Ev::Command { .. } => "Command",
+            Ev::ThreatAppears { .. } => "ThreatAppears",
+            Ev::Replanned { .. } => "Replanned",
         }
     }
 
@@ -106,6 +125,17 @@ impl engine::Event for Ev {
                 for f in forces_n {
                     out.extend_from_slice(&f.to_bits().to_le_bytes());
                 }
+            }
+            Ev::ThreatAppears { threat } => {
+                out.push(6);
+                out.extend_from_slice(&threat.to_le_bytes());
+            }
+            Ev::Replanned { vehicle, threat, detoured, ok } => {
+                out.push(7);
+                out.extend_from_slice(&vehicle.to_le_bytes());
+                out.extend_from_slice(&threat.to_le_bytes());
+                out.push(u8::from(*detoured));
+                out.push(u8::from(*ok));
             }
         }
     }

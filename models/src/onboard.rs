@@ -10,7 +10,7 @@
 //! the speed floor; after the forces are computed the estimator advances with this sample's
 //! attitude and these forces.
 
-use engine::{Context, Model, ModelId};
+use engine::{Context, Model, ModelId, SimTime};
 
 use crate::airship::control::{
     AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, alpha_beta_gains, formation_error,
@@ -19,7 +19,9 @@ use crate::airship::control::{
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
 use crate::event::Ev;
+use crate::ph::Threat;
 use crate::reference::Reference;
+use crate::scenario::ThreatEvent;
 use crate::sensors::Measurement;
 
 /// A vehicle this one follows, with the geometry of eq. (2).
@@ -61,6 +63,24 @@ pub struct OnboardCore {
     terms: Vec<FormationTerm>,
     /// One tracker per followed vehicle, in the order of the role's list.
     trackers: Vec<AlphaBeta>,
+    threats: Vec<ThreatEvent>,
+    threat_margin_m: f64,
+    known_threats: Vec<Threat>,
+    /// Re-plans so far.
+    pub replans: Vec<Replan>,
+}
+
+/// One re-plan of a leader's reference.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Replan {
+    /// When, s.
+    pub time_s: f64,
+    /// The threat that caused it.
+    pub threat: u32,
+    /// Whether a detour was needed.
+    pub detoured: bool,
+    /// Whether a flyable path was found.
+    pub ok: bool,
 }
 
 impl OnboardCore {
@@ -88,6 +108,10 @@ impl OnboardCore {
         };
         OnboardCore {
             trackers: vec![AlphaBeta::new(tracker_gains, period_s); followed],
+            threats: Vec::new(),
+            threat_margin_m: 0.0,
+            known_threats: Vec::new(),
+            replans: Vec::new(),
             vehicle,
             role,
             z_ref_m,
@@ -100,6 +124,34 @@ impl OnboardCore {
             last: None,
             terms: Vec::new(),
         }
+    }
+
+    /// The threats this computer will learn of, and the margin of its re-plans.
+    pub fn with_threats(mut self, threats: Vec<ThreatEvent>, margin_m: f64) -> OnboardCore {
+        self.threats = threats;
+        self.threat_margin_m = margin_m;
+        self
+    }
+
+    /// Threat `k` appears at `now_s`: a leader re-plans its PH reference from its current pose
+    /// around every threat known so far; if no flyable path exists it keeps the old one.
+    pub fn threat_appears(&mut self, k: u32, now_s: f64) -> Replan {
+        self.known_threats.push(self.threats[k as usize].threat);
+        let (detoured, ok) = match &mut self.role {
+            Role::Leader(Reference::Ph(r)) => {
+                match r.replanned(now_s, &self.known_threats, self.threat_margin_m) {
+                    Ok((next, detoured)) => {
+                        *r = next;
+                        (detoured, true)
+                    }
+                    Err(_) => (false, false),
+                }
+            }
+            Role::Leader(Reference::Polyline(_)) | Role::Follower(_) => (false, false),
+        };
+        let replan = Replan { time_s: now_s, threat: k, detoured, ok };
+        self.replans.push(replan);
+        replan
     }
 
     /// Keeps the measurement of this sample.
@@ -168,8 +220,27 @@ impl OnboardModel {
 }
 
 impl Model<Ev> for OnboardModel {
+    fn init(&mut self, cx: &mut Context<'_, Ev>) {
+        if matches!(self.core.role, Role::Leader(_)) {
+            let me = cx.me();
+            for (k, t) in self.core.threats.iter().enumerate() {
+                // Validated: inside the run, so never in the past.
+                let _ = cx.schedule_at(SimTime::ZERO + t.at, me, Ev::ThreatAppears { threat: k as u32 });
+            }
+        }
+    }
+
     fn handle(&mut self, event: Ev, cx: &mut Context<'_, Ev>) {
         match event {
+            Ev::ThreatAppears { threat } => {
+                let r = self.core.threat_appears(threat, cx.now().as_secs_f64());
+                let me = cx.me();
+                cx.send(
+                    me,
+                    Ev::Replanned { vehicle: self.core.vehicle, threat, detoured: r.detoured, ok: r.ok },
+                );
+            }
+            Ev::Replanned { .. } => {}
             Ev::Measured(m) => {
                 self.core.measured(*m);
                 let me = cx.me();

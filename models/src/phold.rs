@@ -80,7 +80,13 @@ impl Model<Ev> for PholdLp {
                 let to = ModelId(self.first.0 + target);
                 cx.schedule_in(SimDuration::from_ns(dt), to, Ev::Phold);
             }
-            Ev::Step | Ev::Sample | Ev::Measured(_) | Ev::ControlTick | Ev::Command { .. } => {
+            Ev::Step
+            | Ev::Sample
+            | Ev::Measured(_)
+            | Ev::ControlTick
+            | Ev::Command { .. }
+            | Ev::ThreatAppears { .. }
+            | Ev::Replanned { .. } => {
                 panic!("PHOLD LP {}: unexpected event {event:?}", self.index)
             }
         }

@@ -335,7 +335,11 @@ impl Model<Ev> for PlantModel {
                 cx.schedule_in(self.sample, me, Ev::Sample);
             }
             Ev::Command { vehicle, forces_n } => self.core.command(vehicle, forces_n),
-            Ev::Phold | Ev::Measured(_) | Ev::ControlTick => {
+            Ev::Phold
+            | Ev::Measured(_)
+            | Ev::ControlTick
+            | Ev::ThreatAppears { .. }
+            | Ev::Replanned { .. } => {
                 panic!("plant: unexpected event {event:?}")
             }
         }

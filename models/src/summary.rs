@@ -28,6 +28,23 @@ pub struct RunSummary {
     /// Formation figures (airship worlds only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub formation: Option<FormationSummary>,
+    /// Leader re-plans around threats, in vehicle order.
+    pub replans: Vec<ReplanSummary>,
+}
+
+/// One re-plan of a leader's reference.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReplanSummary {
+    /// The leader's id.
+    pub vehicle: u32,
+    /// When, s.
+    pub time_s: f64,
+    /// Index of the threat in the scenario.
+    pub threat: u32,
+    /// Whether a detour was needed.
+    pub detoured: bool,
+    /// Whether a flyable path was found (if not, the old reference was kept).
+    pub ok: bool,
 }
 
 /// One vehicle at the end of a run.

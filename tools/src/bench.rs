@@ -223,7 +223,7 @@ fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
     Ok(())
 }
 
-/// The scenario text of an N-airship string on a straight 100 km leg (no corners, so that the
+/// The scenario text of an N-airship string on a straight 100 km PH leg (no corners, so that the
 /// figures do not depend on where the string is).
 pub fn string_scenario(vehicles: u32, step_ms: f64, seconds: f64) -> String {
     let members: Vec<String> = (1..=vehicles).map(|i| i.to_string()).collect();
@@ -233,8 +233,8 @@ pub fn string_scenario(vehicles: u32, step_ms: f64, seconds: f64) -> String {
     format!(
         "(name: \"bench-string{vehicles}\", duration_s: {seconds:?}, world: Airships(\
          time: (step_ms: {step_ms:?}, sample_ms: 100.0), formations: [(id: 1, altitude_m: 5.0, leader: 1, \
-         members: [{}], edges: [{}], reference: Polyline(speed_mps: 0.8, start_s: 10.0, \
-         waypoints: [(0.0, 0.0), (100000.0, 0.0)]))]))",
+         members: [{}], edges: [{}], reference: Ph(speed_mps: 0.8, start_s: 10.0, \
+         waypoints: [(0.0, 0.0, 0.0), (100000.0, 0.0, 0.0)], tangent_scale: Some(1.0)))]))",
         members.join(", "),
         edges.join(", ")
     )

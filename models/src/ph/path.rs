@@ -107,6 +107,29 @@ pub fn segment(a: Pose, b: Pose, index: usize, tangents: Tangents) -> Result<(Ph
 }
 
 impl PhPath {
+    /// A path made of given segments (consecutive ones must join).
+    pub fn from_segments(segments: Vec<PhQuintic>, closed: bool) -> PhPath {
+        let mut cumulative_m = vec![0.0];
+        let mut tangent_scales = Vec::with_capacity(segments.len());
+        for q in &segments {
+            cumulative_m.push(cumulative_m[cumulative_m.len() - 1] + q.length());
+            tangent_scales.push(q.speed(0.0) / (q.position(1.0) - q.p0).abs());
+        }
+        PhPath { segments, tangent_scales, cumulative_m, closed }
+    }
+
+    /// The pose at the start of each segment, and (open paths) the end pose of the last.
+    pub fn poses(&self) -> Vec<Pose> {
+        let mut poses: Vec<Pose> =
+            self.segments.iter().map(|q| Pose { pos: q.p0, heading_rad: q.tangent(0.0).arg() }).collect();
+        if !self.closed
+            && let Some(q) = self.segments.last()
+        {
+            poses.push(Pose { pos: q.position(1.0), heading_rad: q.tangent(1.0).arg() });
+        }
+        poses
+    }
+
     /// A path through `poses` (closed: back to the first).
     pub fn through(poses: &[Pose], closed: bool, tangents: Tangents) -> Result<PhPath, PhError> {
         if poses.len() < 2 {
@@ -197,9 +220,50 @@ pub struct PhReference {
     pub speed_mps: f64,
     /// Time it starts moving, s.
     pub start_s: f64,
+    /// How its segments' tangents were chosen (re-plans use the same rule).
+    pub tangents: Tangents,
+    /// κ_max the path must respect, 1/m.
+    pub kappa_max_per_m: f64,
 }
 
 impl PhReference {
+    /// A re-plan at `now_s` from the reference's current pose through the rest of its poses
+    /// (a closed path loops back round to the current pose), around `threats`. Returns the new
+    /// reference (moving from `now_s`) and whether any detour was needed.
+    pub fn replanned(
+        &self,
+        now_s: f64,
+        threats: &[super::threat::Threat],
+        margin_m: f64,
+    ) -> Result<(PhReference, bool), super::threat::AvoidError> {
+        let s = (now_s - self.start_s).max(0.0) * self.speed_mps;
+        let (seg, _) = self.path.locate(s);
+        let here = Pose { pos: self.path.position_at(s), heading_rad: self.path.tangent_at(s).arg() };
+        let old = self.path.poses();
+        let n = self.path.segments.len();
+        let mut poses = vec![here];
+        if self.path.closed {
+            // The end of the current segment, round the loop, to the start of the current one.
+            poses.extend((1..=n).map(|k| old[(seg + k) % n]));
+        } else {
+            poses.extend(old[seg + 1..].iter().copied());
+        }
+        // Drop a next pose that coincides with the current one (a re-plan exactly at a joint).
+        poses.dedup_by(|b, a| (b.pos - a.pos).abs() < 1e-6);
+        let closed = self.path.closed;
+        if poses.len() < 2 {
+            return Ok((PhReference { start_s: now_s, ..self.clone() }, false));
+        }
+        let avoid = super::threat::Avoidance {
+            margin_m,
+            kappa_max_per_m: self.kappa_max_per_m,
+            tangents: self.tangents,
+        };
+        let (segments, detoured) = super::threat::avoid_path(&poses, closed, threats, &avoid)?;
+        let path = PhPath::from_segments(segments, closed);
+        Ok((PhReference { path, start_s: now_s, ..self.clone() }, detoured))
+    }
+
     /// Position, m, and feed-forward velocity, m/s, at `t_s`: s* = V (t − t₀), then
     /// x* + i y* = r(t_u(s*)) and ẋ* + i ẏ* = V r'/|r'| (paper-notes §4.4). An open path ends
     /// at rest at its last point.
@@ -245,7 +309,13 @@ mod tests {
     fn the_time_law_moves_at_constant_speed_along_the_path() {
         let poses = rounded_square(C64::new(0.0, 0.0), 80.0, 8.0);
         let path = PhPath::through(&poses, true, Tangents::Fixed(1.25)).unwrap();
-        let r = PhReference { path, speed_mps: 0.8, start_s: 10.0 };
+        let r = PhReference {
+            path,
+            speed_mps: 0.8,
+            start_s: 10.0,
+            tangents: Tangents::Fixed(1.25),
+            kappa_max_per_m: 1.0,
+        };
         let (p0, v0) = r.sample(0.0);
         assert_eq!((p0, v0), (C64::new(0.0, 0.0), C64::default()));
         // Along a straight: exactly V (t − t0) from the start.

@@ -5,11 +5,11 @@ use std::collections::BTreeMap;
 
 use engine::SimDuration;
 
-use super::schema::{EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, TimeSpec};
+use super::schema::{EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ThreatSpec, TimeSpec};
 use super::validate::Checker;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
 use crate::onboard::{FollowSpec, Role};
-use crate::ph::{C64, PhPath, PhReference, Pose, Tangents, rounded_square};
+use crate::ph::{C64, PhPath, PhReference, Pose, Tangents, Threat, rounded_square};
 use crate::plant::SpacingPair;
 use crate::reference::{Polyline, Reference};
 
@@ -59,6 +59,73 @@ pub struct AirshipWorld {
     pub pairs: Vec<SpacingPair>,
     /// Spacing is scored from this time, s.
     pub metrics_from_s: f64,
+    /// Threats that appear during the run, in time order of the file.
+    pub threats: Vec<ThreatEvent>,
+    /// Safety margin of re-planned paths, m.
+    pub threat_margin_m: f64,
+}
+
+/// A threat and when it appears.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ThreatEvent {
+    /// Appearance time.
+    pub at: SimDuration,
+    /// The disc.
+    pub threat: Threat,
+}
+
+/// Validates the threats: times inside the run, finite centres, positive radii, and PH
+/// references for the leaders that must re-plan around them.
+pub(crate) fn threats(
+    c: &mut Checker,
+    specs: &[ThreatSpec],
+    margin_m: f64,
+    duration: SimDuration,
+    w: &AirshipWorld,
+) -> Vec<ThreatEvent> {
+    if !(margin_m.is_finite() && margin_m >= 0.0) {
+        c.fail("world.Airships.threat_margin_m", format!("must be a finite number ≥ 0, got {margin_m}"));
+    }
+    if !specs.is_empty() {
+        for v in &w.vehicles {
+            if let Role::Leader(Reference::Polyline(_)) = v.role {
+                c.fail(
+                    "world.Airships.threats",
+                    format!("leader {} of formation {} must fly a Ph or RoundedSquare reference to re-plan around threats", v.id, v.formation),
+                );
+            }
+        }
+    }
+    let mut out = Vec::new();
+    for (i, t) in specs.iter().enumerate() {
+        let p = format!("world.Airships.threats[{i}]");
+        c.positive(&format!("{p}.radius_m"), t.radius_m);
+        if !(t.centre_m.0.is_finite() && t.centre_m.1.is_finite()) {
+            c.fail(
+                format!("{p}.centre_m"),
+                format!("must be finite, got ({}, {})", t.centre_m.0, t.centre_m.1),
+            );
+        }
+        let at = match SimDuration::from_secs_f64(t.appears_s) {
+            Ok(at) if at <= duration => at,
+            Ok(_) => {
+                c.fail(
+                    format!("{p}.appears_s"),
+                    format!("{} s is after the end of the scenario ({duration})", t.appears_s),
+                );
+                continue;
+            }
+            Err(e) => {
+                c.fail(format!("{p}.appears_s"), e.to_string());
+                continue;
+            }
+        };
+        out.push(ThreatEvent {
+            at,
+            threat: Threat { centre: C64::new(t.centre_m.0, t.centre_m.1), radius_m: t.radius_m },
+        });
+    }
+    out
 }
 
 fn period(c: &mut Checker, path: &str, ms: f64) -> SimDuration {
@@ -229,7 +296,13 @@ fn ph_reference(
         None => Tangents::Tuned { kappa_max_per_m: lateral_accel_mps2_max / (speed_mps * speed_mps) },
     };
     match PhPath::through(poses, closed, tangents) {
-        Ok(path) => Some(Reference::Ph(PhReference { path, speed_mps, start_s })),
+        Ok(path) => Some(Reference::Ph(PhReference {
+            path,
+            speed_mps,
+            start_s,
+            tangents,
+            kappa_max_per_m: lateral_accel_mps2_max / (speed_mps * speed_mps),
+        })),
         Err(e) => {
             c.fail(p.to_owned(), e.to_string());
             None
@@ -542,5 +615,7 @@ pub(crate) fn validate(
         vehicles,
         pairs,
         metrics_from_s,
+        threats: Vec::new(),
+        threat_margin_m: 2.0,
     }
 }

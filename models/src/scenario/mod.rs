@@ -16,8 +16,10 @@ use engine::SimDuration;
 
 use crate::phold::PholdParams;
 
-pub use airships::{AirshipWorld, VehicleSpec};
-pub use schema::{EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ScenarioFile, TimeSpec, WorldSpec};
+pub use airships::{AirshipWorld, ThreatEvent, VehicleSpec};
+pub use schema::{
+    EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ScenarioFile, ThreatSpec, TimeSpec, WorldSpec,
+};
 
 /// Largest scenario file accepted, in bytes.
 pub const FILE_BYTES_MAX: usize = 4 << 20;

@@ -62,7 +62,29 @@ pub enum WorldSpec {
         /// initial take-off and acceleration transient is not scored.
         #[serde(default = "default_metrics_from_s")]
         metrics_from_s: f64,
+        /// Threats that appear during the run; every leader re-plans around them (default none).
+        #[serde(default)]
+        threats: Vec<ThreatSpec>,
+        /// Safety margin R_s − R_T of the re-planned paths, m (default 2: paper-notes A17).
+        #[serde(default = "default_threat_margin_m")]
+        threat_margin_m: f64,
     },
+}
+
+fn default_threat_margin_m() -> f64 {
+    2.0
+}
+
+/// A threat disc that appears at a given time.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ThreatSpec {
+    /// When it appears, s (≥ 0, before the end).
+    pub appears_s: f64,
+    /// Centre (x, y), m.
+    pub centre_m: (f64, f64),
+    /// Radius R_T, m (> 0).
+    pub radius_m: f64,
 }
 
 fn default_metrics_from_s() -> f64 {

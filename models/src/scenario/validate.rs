@@ -101,16 +101,21 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
                 mean_increment_ns: mean_increment_s * NS_PER_S as f64,
             })
         }
-        WorldSpec::Airships { time, plant, control, sensors, formations, metrics_from_s } => {
-            World::Airships(Box::new(super::airships::validate(
-                &mut c,
-                time,
-                plant,
-                control,
-                sensors,
-                formations,
-                *metrics_from_s,
-            )))
+        WorldSpec::Airships {
+            time,
+            plant,
+            control,
+            sensors,
+            formations,
+            metrics_from_s,
+            threats,
+            threat_margin_m,
+        } => {
+            let mut w =
+                super::airships::validate(&mut c, time, plant, control, sensors, formations, *metrics_from_s);
+            w.threats = super::airships::threats(&mut c, threats, *threat_margin_m, duration, &w);
+            w.threat_margin_m = *threat_margin_m;
+            World::Airships(Box::new(w))
         }
     };
     c.finish(Scenario { name: raw.name.clone(), seed: raw.seed, duration, world })

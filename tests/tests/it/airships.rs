@@ -159,3 +159,35 @@ fn a_wrong_type_is_positioned() {
     let msg = errors_of(&text);
     assert!(msg.starts_with(&format!("bad.ron:{line}:")), "expected line {line}: {msg}");
 }
+
+#[test]
+fn a_threat_makes_the_leader_replan_and_the_string_stays_out_of_the_disc() {
+    let text = scenario_text("string9_threat.ron");
+    let scenario = Scenario::parse(&text, "string9_threat.ron").unwrap();
+    let mut built = Built::new(&scenario, 1).unwrap();
+    let (centre, radius) = ((60.0, 1.0), 5.0);
+    let mut clearance = f64::INFINITY;
+    for k in 1..=3000 {
+        built.sim.run_until(SimTime::from_ns(k * 100_000_000), &mut NoRecorder).unwrap();
+        for v in &built.plant().unwrap().vehicles {
+            let d = libm::hypot(v.state[0] - centre.0, v.state[1] - centre.1) - radius;
+            clearance = clearance.min(d);
+        }
+    }
+    let s = built.summary();
+    assert_eq!(s.replans.len(), 1, "{:?}", s.replans);
+    let r = &s.replans[0];
+    assert!(r.ok && r.detoured && r.vehicle == 1 && r.time_s == 40.0, "{r:?}");
+    assert!(clearance >= 0.0, "a vehicle entered the threat disc: clearance {clearance} m");
+    assert!(s.vehicles.iter().all(|v| v.status == "healthy"));
+}
+
+#[test]
+fn threats_need_ph_leaders_and_must_appear_inside_the_run() {
+    let text = scenario_text("string9_threat.ron").replace("appears_s: 40.0", "appears_s: 400.0");
+    assert!(
+        errors_of(&text).contains("bad.ron: world.Airships.threats[0].appears_s: 400 s is after the end")
+    );
+    let text = scenario_text("string9_threat.ron").replace("radius_m: 5.0", "radius_m: 0.0");
+    assert!(errors_of(&text).contains("world.Airships.threats[0].radius_m: must be a finite number > 0"));
+}
