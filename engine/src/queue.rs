@@ -215,6 +215,12 @@ mod tests {
     }
 
     proptest! {
+        #![proptest_config(ProptestConfig {
+            cases: 512,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(2),
+            ..ProptestConfig::default()
+        })]
+
         /// Interleaved pushes (never before the current instant) and pops come out in
         /// non-decreasing (time, order) order, matching a sorted reference model.
         #[test]

@@ -48,12 +48,21 @@ impl C64 {
         C64::new(self.re * k, self.im * k)
     }
 
-    /// The principal square root (branch cut on the negative real axis).
+    /// The principal square root (branch cut on the negative real axis). The larger component
+    /// comes from `√((|z| ± re)/2)` without cancellation and the smaller one from `im / (2t)`:
+    /// near the negative real axis `|z| + re` cancels, which would cost most of the digits.
     pub fn sqrt(self) -> C64 {
+        if self.re == 0.0 && self.im == 0.0 {
+            return C64::default();
+        }
         let r = self.abs();
-        let re = ((r + self.re) * 0.5).max(0.0).sqrt();
-        let im = ((r - self.re) * 0.5).max(0.0).sqrt();
-        C64::new(re, if self.im < 0.0 { -im } else { im })
+        if self.re >= 0.0 {
+            let t = ((r + self.re) * 0.5).sqrt();
+            C64::new(t, self.im / (2.0 * t))
+        } else {
+            let t = ((r - self.re) * 0.5).sqrt();
+            C64::new(self.im.abs() / (2.0 * t), if self.im < 0.0 { -t } else { t })
+        }
     }
 }
 
@@ -91,11 +100,27 @@ mod tests {
 
     #[test]
     fn sqrt_squares_back_and_takes_the_principal_branch() {
-        for z in [C64::new(3.0, 4.0), C64::new(-2.0, 0.5), C64::new(-2.0, -0.5), C64::new(0.0, -9.0)] {
+        for z in [
+            C64::new(3.0, 4.0),
+            C64::new(-2.0, 0.5),
+            C64::new(-2.0, -0.5),
+            C64::new(0.0, -9.0),
+            C64::default(),
+        ] {
             let r = z.sqrt();
             let back = r * r;
             assert!((back - z).abs() < 1e-12, "{z:?}");
             assert!(r.re >= 0.0);
         }
+    }
+
+    #[test]
+    fn sqrt_keeps_its_digits_next_to_the_branch_cut() {
+        // z = e^{i(π − 1e-7)}: √z = e^{i(π − 1e-7)/2}. The naive √((|z| + re)/2) loses about
+        // half the digits of the real part here.
+        let z = C64::expi(core::f64::consts::PI - 1e-7);
+        let r = z.sqrt();
+        let want = C64::expi((core::f64::consts::PI - 1e-7) / 2.0);
+        assert!((r - want).abs() < 1e-15, "{r:?} vs {want:?}");
     }
 }

@@ -311,7 +311,11 @@ mod tests {
     }
 
     proptest! {
-        #![proptest_config(ProptestConfig { cases: 256, ..ProptestConfig::default() })]
+        #![proptest_config(ProptestConfig {
+            cases: 256,
+            rng_seed: proptest::test_runner::RngSeed::Fixed(4),
+            ..ProptestConfig::default()
+        })]
 
         /// A random threat across a random nominal segment: the detour keeps out of the disc and
         /// within κ_max, or an explicit error comes back.

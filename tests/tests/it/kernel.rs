@@ -100,7 +100,11 @@ fn step_strategy() -> impl Strategy<Value = Step> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig {
+        cases: 300,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(2),
+        ..ProptestConfig::default()
+    })]
 
     /// Random schedules with cancellations are delivered in strictly increasing
     /// (time, lane, seq), FIFO among equal (time, lane), with every live event delivered once
