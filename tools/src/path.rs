@@ -223,10 +223,10 @@ pub fn path(a: &PathArgs, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
-fn polyline(points: &[C64], colour: &str) -> String {
+fn polyline(points: &[C64], colour: &str, width: f64) -> String {
     let pts: Vec<String> = points.iter().map(|p| format!("{:.3},{:.3}", p.re, -p.im)).collect();
     format!(
-        "<polyline fill=\"none\" stroke=\"{colour}\" stroke-width=\"0.4\" points=\"{}\"/>\n",
+        "<polyline fill=\"none\" stroke=\"{colour}\" stroke-width=\"{width:.3}\" points=\"{}\"/>\n",
         pts.join(" ")
     )
 }
@@ -253,33 +253,48 @@ pub fn draw(nominal: &PhPath, replanned: Option<&[PhQuintic]>, threats: &[Threat
         y0 = y0.min(p.im);
         y1 = y1.max(p.im);
     }
-    let pad = 0.1 * (x1 - x0).max(y1 - y0).max(1.0);
+    let extent = (x1 - x0).max(y1 - y0).max(1.0);
+    let pad = 0.1 * extent;
+    let (w, h) = (x1 - x0 + 2.0 * pad, y1 - y0 + 2.0 * pad);
+    // Line widths in metres, scaled to the drawing so that they read at any size.
+    let line = 0.006 * extent;
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{:.3} {:.3} {:.3} {:.3}\" width=\"800\">",
+        "<svg xmlns=\"http://www.w3.org/2000/svg\" viewBox=\"{:.3} {:.3} {w:.3} {h:.3}\" width=\"800\" height=\"{:.0}\">",
         x0 - pad,
         -y1 - pad,
-        x1 - x0 + 2.0 * pad,
-        y1 - y0 + 2.0 * pad
+        800.0 * h / w
+    );
+    let _ = writeln!(
+        s,
+        "<rect x=\"{:.3}\" y=\"{:.3}\" width=\"{w:.3}\" height=\"{h:.3}\" fill=\"white\"/>",
+        x0 - pad,
+        -y1 - pad
     );
     for t in threats {
         let _ = writeln!(
             s,
-            "<circle cx=\"{:.3}\" cy=\"{:.3}\" r=\"{:.3}\" fill=\"red\" fill-opacity=\"0.25\" stroke=\"red\" stroke-width=\"0.3\"/>",
-            t.centre.re, -t.centre.im, t.radius_m
+            "<circle cx=\"{:.3}\" cy=\"{:.3}\" r=\"{:.3}\" fill=\"red\" fill-opacity=\"0.25\" stroke=\"red\" stroke-width=\"{:.3}\"/>",
+            t.centre.re,
+            -t.centre.im,
+            t.radius_m,
+            0.5 * line
         );
         let _ = writeln!(
             s,
-            "<circle cx=\"{:.3}\" cy=\"{:.3}\" r=\"{:.3}\" fill=\"none\" stroke=\"red\" stroke-width=\"0.2\" stroke-dasharray=\"1,1\"/>",
+            "<circle cx=\"{:.3}\" cy=\"{:.3}\" r=\"{:.3}\" fill=\"none\" stroke=\"red\" stroke-width=\"{:.3}\" stroke-dasharray=\"{:.3},{:.3}\"/>",
             t.centre.re,
             -t.centre.im,
-            t.radius_m + margin_m
+            t.radius_m + margin_m,
+            0.5 * line,
+            2.0 * line,
+            2.0 * line
         );
     }
-    s.push_str(&polyline(&nom, "blue"));
+    s.push_str(&polyline(&nom, "blue", line));
     if !re.is_empty() {
-        s.push_str(&polyline(&re, "green"));
+        s.push_str(&polyline(&re, "green", line));
     }
     s.push_str("</svg>\n");
     s
