@@ -31,7 +31,7 @@ use crate::onboard::{OnboardCore, OnboardModel};
 use crate::phold::{PholdLp, lp_name};
 use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
-use crate::summary::{FormationSummary, ReplanSummary, RunSummary, VehicleSummary};
+use crate::summary::{FaultSummary, FormationSummary, ReplanSummary, RunSummary, VehicleSummary};
 
 /// The plant and onboard cores of an airship world: what the engine wires, and what a plain
 /// loop (the `bench airship` baseline) drives directly.
@@ -47,7 +47,8 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             senses: v.senses.clone(),
         })
         .collect();
-    let plant = PlantCore::new(w.plant, w.noise, seed, &inits, w.pairs.clone(), w.metrics_from_s);
+    let plant = PlantCore::new(w.plant, w.noise, seed, &inits, w.pairs.clone(), w.metrics_from_s)
+        .with_faults(&w.faults);
     let period_s = w.sample.as_secs_f64();
     let onboards = w
         .vehicles
@@ -180,7 +181,7 @@ impl Built {
             fingerprint: self.sim.fingerprint().to_string(),
             world,
             vehicles,
-            faults: Vec::new(),
+            faults: self.plant().map(fault_summaries).unwrap_or_default(),
             detections: Vec::new(),
             formation,
             replans,
@@ -192,8 +193,10 @@ impl Built {
 pub fn vehicle_summaries(p: &PlantCore) -> Vec<VehicleSummary> {
     p.vehicles
         .iter()
-        .map(|v| {
+        .enumerate()
+        .map(|(i, v)| {
             let (status, lost_at_s) = match v.status {
+                Status::Healthy if p.is_faulty(i) => ("faulty", None),
                 Status::Healthy => ("healthy", None),
                 Status::Lost { at_s } => ("lost", Some(at_s)),
             };
@@ -205,6 +208,20 @@ pub fn vehicle_summaries(p: &PlantCore) -> Vec<VehicleSummary> {
                 final_altitude_m: -v.state[crate::airship::dynamics::Z],
                 takeoff_s: v.takeoff_s,
             }
+        })
+        .collect()
+}
+
+/// The faults that have begun, in scenario order.
+pub fn fault_summaries(p: &PlantCore) -> Vec<FaultSummary> {
+    p.faults
+        .iter()
+        .filter(|f| f.at_onset_n.is_some())
+        .map(|f| FaultSummary {
+            vehicle: p.vehicles[f.fault.vehicle as usize].id,
+            motor: f.fault.motor.map(|m| m + 1),
+            kind: f.fault.kind.name(),
+            onset_s: f.fault.onset_s,
         })
         .collect()
 }

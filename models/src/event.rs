@@ -67,6 +67,11 @@ pub enum Ev {
         /// F₁..F₄, N.
         forces_n: [f64; 4],
     },
+    /// Plant: fault number `fault` of the scenario begins now.
+    FaultOnset {
+        /// Index into the scenario's faults.
+        fault: u32,
+    },
     /// Onboard (leaders): threat number `threat` of the scenario appears now.
     ThreatAppears {
         /// Index into the scenario's threats.
@@ -93,6 +98,7 @@ impl engine::Event for Ev {
             Ev::Sample | Ev::Measured(_) => lanes::SENSOR,
             Ev::ControlTick | Ev::Command { .. } => lanes::CONTROL,
             Ev::ThreatAppears { .. } | Ev::Replanned { .. } => lanes::DECISION,
+            Ev::FaultOnset { .. } => lanes::FAULT,
         }
     }
 
@@ -105,6 +111,7 @@ impl engine::Event for Ev {
             Ev::ControlTick => "ControlTick",
             Ev::Command { .. } => "Command",
             Ev::ThreatAppears { .. } => "ThreatAppears",
+            Ev::FaultOnset { .. } => "FaultOnset",
             Ev::Replanned { .. } => "Replanned",
         }
     }
@@ -125,6 +132,10 @@ impl engine::Event for Ev {
                 for f in forces_n {
                     out.extend_from_slice(&f.to_bits().to_le_bytes());
                 }
+            }
+            Ev::FaultOnset { fault } => {
+                out.push(8);
+                out.extend_from_slice(&fault.to_le_bytes());
             }
             Ev::ThreatAppears { threat } => {
                 out.push(6);

@@ -9,6 +9,7 @@
 pub mod airship;
 pub mod assemble;
 pub mod event;
+pub mod faults;
 pub mod onboard;
 pub mod ph;
 pub mod phold;

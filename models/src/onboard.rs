@@ -251,7 +251,7 @@ impl Model<Ev> for OnboardModel {
                     cx.send(self.plant, Ev::Command { vehicle: self.core.vehicle, forces_n });
                 }
             }
-            Ev::Phold | Ev::Step | Ev::Sample | Ev::Command { .. } => {
+            Ev::Phold | Ev::Step | Ev::Sample | Ev::Command { .. } | Ev::FaultOnset { .. } => {
                 panic!("onboard {}: unexpected event {event:?}", self.core.vehicle)
             }
         }

@@ -86,7 +86,8 @@ impl Model<Ev> for PholdLp {
             | Ev::ControlTick
             | Ev::Command { .. }
             | Ev::ThreatAppears { .. }
-            | Ev::Replanned { .. } => {
+            | Ev::Replanned { .. }
+            | Ev::FaultOnset { .. } => {
                 panic!("PHOLD LP {}: unexpected event {event:?}", self.index)
             }
         }

@@ -21,6 +21,7 @@ use crate::airship::dynamics::{
 use crate::airship::mixer::saturate;
 use crate::airship::params::{PlantParams, SensorNoise};
 use crate::event::Ev;
+use crate::faults::{Fault, actuator_output, buoyancy};
 use crate::sensors::{Measurement, NeighbourMeasurement, SensorStreams};
 
 /// Altitude above which a vehicle counts as airborne (and a ground contact as a crash), m.
@@ -70,6 +71,16 @@ pub struct Vehicle {
     streams: SensorStreams,
 }
 
+/// A fault of the plant and, once its onset event has been delivered, the motor's output at
+/// the onset (what a lock-in-place keeps).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FaultState {
+    /// The fault.
+    pub fault: Fault,
+    /// `Some(F_jn(t_f))` once active (0 for buoyancy faults).
+    pub at_onset_n: Option<f64>,
+}
+
 /// A follower–leader pair whose spacing is scored.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct SpacingPair {
@@ -112,6 +123,10 @@ pub struct PlantCore {
     /// Formation figures so far.
     pub metrics: Metrics,
     order_scratch: Vec<u32>,
+    /// Every fault of the scenario, active or pending.
+    pub faults: Vec<FaultState>,
+    /// Indices into `faults` by vehicle.
+    faults_of: Vec<Vec<usize>>,
 }
 
 /// How to build one vehicle of the plant.
@@ -173,17 +188,67 @@ impl PlantCore {
                 min_separation_m: f64::INFINITY,
             },
             order_scratch: Vec::new(),
+            faults: Vec::new(),
+            faults_of: Vec::new(),
         }
+    }
+
+    /// The faults this plant will suffer.
+    pub fn with_faults(mut self, faults: &[Fault]) -> PlantCore {
+        self.faults = faults.iter().map(|f| FaultState { fault: *f, at_onset_n: None }).collect();
+        self.faults_of = vec![Vec::new(); self.vehicles.len()];
+        for (k, f) in faults.iter().enumerate() {
+            self.faults_of[f.vehicle as usize].push(k);
+        }
+        self
+    }
+
+    /// Fault `k` begins now: from here on the vehicle's outputs follow it.
+    pub fn fault_onset(&mut self, k: usize) {
+        let f = self.faults[k].fault;
+        let held = f.motor.map_or(0.0, |m| self.vehicles[f.vehicle as usize].forces_n[m as usize]);
+        self.faults[k].at_onset_n = Some(held);
+    }
+
+    /// Whether any of the vehicle's faults has begun.
+    pub fn is_faulty(&self, vehicle: usize) -> bool {
+        self.faults_of.get(vehicle).is_some_and(|ks| ks.iter().any(|k| self.faults[*k].at_onset_n.is_some()))
+    }
+
+    /// The motor outputs and buoyancy of a vehicle over an interval that starts at `t_s`: its
+    /// commands through its active faults (eq. (3)).
+    fn actual(&self, vehicle: usize, t_s: f64) -> ([f64; 4], f64) {
+        let v = &self.vehicles[vehicle];
+        let (mut forces, mut fb) = (v.forces_n, self.params.buoyancy_n);
+        for &k in self.faults_of.get(vehicle).map_or(&[][..], Vec::as_slice) {
+            let FaultState { fault, at_onset_n } = self.faults[k];
+            let Some(at_onset) = at_onset_n else { continue };
+            match fault.motor {
+                Some(m) => {
+                    let m = m as usize;
+                    forces[m] = actuator_output(&fault.kind, forces[m], at_onset, t_s, fault.onset_s);
+                }
+                None => fb = buoyancy(&fault.kind, fb, t_s, fault.onset_s),
+            }
+        }
+        (forces, fb)
     }
 
     /// Integrates every live airship over `h_s`, ending at `now_s`. Returns the first
     /// non-finite state as `(vehicle id, component)`.
     pub fn step(&mut self, h_s: f64, now_s: f64) -> Result<(), (u32, &'static str)> {
-        for v in &mut self.vehicles {
-            if v.status != Status::Healthy {
+        for i in 0..self.vehicles.len() {
+            if self.vehicles[i].status != Status::Healthy {
                 continue;
             }
-            let next = rk4_step(&v.state, &v.forces_n, v.buoyancy_n, &self.coefficients, h_s);
+            let (forces, fb) = if self.faults.is_empty() {
+                (self.vehicles[i].forces_n, self.vehicles[i].buoyancy_n)
+            } else {
+                self.actual(i, now_s - h_s)
+            };
+            let v = &mut self.vehicles[i];
+            v.buoyancy_n = fb;
+            let next = rk4_step(&v.state, &forces, fb, &self.coefficients, h_s);
             if let Some(field) = first_non_finite(&next) {
                 return Err((v.id, field));
             }
@@ -315,6 +380,12 @@ impl Model<Ev> for PlantModel {
         let me = cx.me();
         cx.schedule_in(self.step, me, Ev::Step);
         cx.send(me, Ev::Sample);
+        for (k, f) in self.core.faults.iter().enumerate() {
+            // Validated: finite, ≥ 0 and inside the run.
+            if let Ok(at) = SimDuration::from_secs_f64(f.fault.onset_s) {
+                cx.schedule_in(at, me, Ev::FaultOnset { fault: k as u32 });
+            }
+        }
     }
 
     fn handle(&mut self, event: Ev, cx: &mut Context<'_, Ev>) {
@@ -335,6 +406,7 @@ impl Model<Ev> for PlantModel {
                 cx.schedule_in(self.sample, me, Ev::Sample);
             }
             Ev::Command { vehicle, forces_n } => self.core.command(vehicle, forces_n),
+            Ev::FaultOnset { fault } => self.core.fault_onset(fault as usize),
             Ev::Phold
             | Ev::Measured(_)
             | Ev::ControlTick

@@ -21,7 +21,7 @@ pub struct RunSummary {
     pub world: &'static str,
     /// Every vehicle (empty for PHOLD).
     pub vehicles: Vec<VehicleSummary>,
-    /// Faults injected (the fault library arrives with the network/faults issue).
+    /// Faults that have begun, in scenario order.
     pub faults: Vec<FaultSummary>,
     /// Detections (the detectors arrive with the detection issue).
     pub detections: Vec<DetectionSummary>,
@@ -69,6 +69,8 @@ pub struct VehicleSummary {
 pub struct FaultSummary {
     /// Faulty vehicle id.
     pub vehicle: u32,
+    /// Motor 1..4 for actuator faults.
+    pub motor: Option<u8>,
     /// Fault kind.
     pub kind: &'static str,
     /// Onset, s.

@@ -5,9 +5,12 @@ use std::collections::BTreeMap;
 
 use engine::SimDuration;
 
-use super::schema::{EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ThreatSpec, TimeSpec};
+use super::schema::{
+    EdgeSpec, FaultKindSpec, FaultSpec, FormationSpec, PlantSpec, ReferenceSpec, ThreatSpec, TimeSpec,
+};
 use super::validate::Checker;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
+use crate::faults::{Fault, FaultKind};
 use crate::onboard::{FollowSpec, Role};
 use crate::ph::{C64, PhPath, PhReference, Pose, Tangents, Threat, rounded_square};
 use crate::plant::SpacingPair;
@@ -63,6 +66,99 @@ pub struct AirshipWorld {
     pub threats: Vec<ThreatEvent>,
     /// Safety margin of re-planned paths, m.
     pub threat_margin_m: f64,
+    /// Faults to inject, in file order.
+    pub faults: Vec<Fault>,
+}
+
+/// Validates the faults: a known vehicle, a motor 1..4 exactly for actuator faults, parameters
+/// in range, and an onset inside the run.
+pub(crate) fn faults(
+    c: &mut Checker,
+    specs: &[FaultSpec],
+    duration: SimDuration,
+    w: &AirshipWorld,
+) -> Vec<Fault> {
+    let fmax = w.plant.thrust_n_max;
+    let mut out = Vec::new();
+    for (i, f) in specs.iter().enumerate() {
+        let p = format!("world.Airships.faults[{i}]");
+        let before = c.error_count();
+        let vehicle = w.vehicles.iter().position(|v| v.id == f.vehicle);
+        if vehicle.is_none() {
+            c.fail(format!("{p}.vehicle"), format!("no vehicle {} in the scenario", f.vehicle));
+        }
+        let force = |c: &mut Checker, force_n: &Option<f64>| {
+            let v = force_n.unwrap_or(fmax);
+            if !(v.is_finite() && (0.0..=fmax).contains(&v)) {
+                c.fail(
+                    format!("{p}.kind.force_n"),
+                    format!("must be in [0, {fmax}] N (the motor range), got {v}"),
+                );
+            }
+            v
+        };
+        let kind = match &f.kind {
+            FaultKindSpec::LockInPlace => FaultKind::LockInPlace,
+            FaultKindSpec::HardOver { force_n } => FaultKind::HardOver { force_n: force(c, force_n) },
+            FaultKindSpec::HardOverRamp { force_n, ramp_s } => {
+                c.positive(&format!("{p}.kind.ramp_s"), *ramp_s);
+                FaultKind::HardOverRamp { force_n: force(c, force_n), ramp_s: *ramp_s }
+            }
+            FaultKindSpec::HardOverFirstOrder { force_n, tau_s } => {
+                c.positive(&format!("{p}.kind.tau_s"), *tau_s);
+                FaultKind::HardOverFirstOrder { force_n: force(c, force_n), tau_s: *tau_s }
+            }
+            FaultKindSpec::Float => FaultKind::Float,
+            FaultKindSpec::LossOfEffectiveness { factor } => {
+                if !(0.0..1.0).contains(factor) {
+                    c.fail(format!("{p}.kind.factor"), format!("κ_e must be in [0, 1), got {factor}"));
+                }
+                FaultKind::LossOfEffectiveness { factor: *factor }
+            }
+            FaultKindSpec::BuoyancyLossSudden { fraction } => {
+                c.probability(&format!("{p}.kind.fraction"), *fraction);
+                FaultKind::BuoyancyLossSudden { fraction: *fraction }
+            }
+            FaultKindSpec::BuoyancyLossGradual { fraction, duration_s } => {
+                c.probability(&format!("{p}.kind.fraction"), *fraction);
+                c.positive(&format!("{p}.kind.duration_s"), *duration_s);
+                FaultKind::BuoyancyLossGradual { fraction: *fraction, duration_s: *duration_s }
+            }
+        };
+        let motor = match (kind.is_actuator(), f.motor) {
+            (true, Some(m)) if (1..=4).contains(&m) => Some(m - 1),
+            (true, Some(m)) => {
+                c.fail(format!("{p}.motor"), format!("motor {m} does not exist: motors are 1..4"));
+                None
+            }
+            (true, None) => {
+                c.fail(format!("{p}.motor"), format!("a {} fault needs a motor (1..4)", kind.name()));
+                None
+            }
+            (false, Some(m)) => {
+                c.fail(
+                    format!("{p}.motor"),
+                    format!("a {} fault acts on the envelope, not on motor {m}", kind.name()),
+                );
+                None
+            }
+            (false, None) => None,
+        };
+        match SimDuration::from_secs_f64(f.onset_s) {
+            Ok(at) if at > duration => c.fail(
+                format!("{p}.onset_s"),
+                format!("{} s is after the end of the scenario ({duration})", f.onset_s),
+            ),
+            Ok(_) => {}
+            Err(e) => c.fail(format!("{p}.onset_s"), format!("{e} (vehicle {})", f.vehicle)),
+        }
+        if c.error_count() == before
+            && let Some(v) = vehicle
+        {
+            out.push(Fault { vehicle: v as u32, motor, kind, onset_s: f.onset_s });
+        }
+    }
+    out
 }
 
 /// A threat and when it appears.
@@ -617,5 +713,6 @@ pub(crate) fn validate(
         metrics_from_s,
         threats: Vec::new(),
         threat_margin_m: 2.0,
+        faults: Vec::new(),
     }
 }

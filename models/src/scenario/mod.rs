@@ -103,8 +103,12 @@ impl Scenario {
                 message: format!("file is {} bytes, more than the {FILE_BYTES_MAX} accepted", text.len()),
             }]));
         }
-        let raw: ScenarioFile =
-            ron::Options::default().with_recursion_limit(NESTING_MAX).from_str(text).map_err(|e| {
+        // Implicit `Some`: an optional field is written as its value (`motor: 1`, `force_n: 3.5`).
+        let raw: ScenarioFile = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .with_recursion_limit(NESTING_MAX)
+            .from_str(text)
+            .map_err(|e| {
                 fail(vec![ScenarioError {
                     path: String::new(),
                     line_col: Some((e.span.start.line, e.span.start.col)),

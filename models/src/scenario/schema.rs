@@ -68,7 +68,90 @@ pub enum WorldSpec {
         /// Safety margin R_s − R_T of the re-planned paths, m (default 2: paper-notes A17).
         #[serde(default = "default_threat_margin_m")]
         threat_margin_m: f64,
+        /// Faults injected into the plant (default none).
+        #[serde(default)]
+        faults: Vec<FaultSpec>,
     },
+}
+
+/// A fault of one vehicle (paper-notes §6), delivered as an event in lane FAULT at its onset.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FaultSpec {
+    /// The faulty vehicle's id.
+    pub vehicle: u32,
+    /// Motor 1..4 for actuator faults; left out for buoyancy losses.
+    #[serde(default)]
+    pub motor: Option<u8>,
+    /// What goes wrong.
+    pub kind: FaultKindSpec,
+    /// Onset t_f, s (≥ 0, not after the end).
+    pub onset_s: f64,
+}
+
+/// Fault kinds as written in a scenario.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum FaultKindSpec {
+    /// The motor output freezes at its value at the onset.
+    LockInPlace,
+    /// The motor jumps to `force_n` (default F_max).
+    HardOver {
+        /// F_HOF, N.
+        #[serde(default)]
+        force_n: Option<f64>,
+    },
+    /// The motor ramps to `force_n` (default F_max) over `ramp_s`.
+    HardOverRamp {
+        /// F_HOF, N.
+        #[serde(default)]
+        force_n: Option<f64>,
+        /// T_r, s (> 0).
+        ramp_s: f64,
+    },
+    /// The motor approaches `force_n` (default F_max) with time constant `tau_s`.
+    HardOverFirstOrder {
+        /// F_HOF, N.
+        #[serde(default)]
+        force_n: Option<f64>,
+        /// τ_r, s (> 0).
+        tau_s: f64,
+    },
+    /// The motor free-wheels: no thrust.
+    Float,
+    /// The motor delivers `factor` of its command (κ_e ∈ [0, 1); default 0.5).
+    LossOfEffectiveness {
+        /// κ_e.
+        #[serde(default = "default_effectiveness")]
+        factor: f64,
+    },
+    /// A step loss of `fraction` of the buoyancy (default 1: body damage).
+    BuoyancyLossSudden {
+        /// β ∈ [0, 1].
+        #[serde(default = "default_one")]
+        fraction: f64,
+    },
+    /// A linear loss of `fraction` (default 1) of the buoyancy over `duration_s` (default 60).
+    BuoyancyLossGradual {
+        /// β ∈ [0, 1].
+        #[serde(default = "default_one")]
+        fraction: f64,
+        /// T_LOB, s (> 0).
+        #[serde(default = "default_lob_duration_s")]
+        duration_s: f64,
+    },
+}
+
+fn default_effectiveness() -> f64 {
+    0.5
+}
+
+fn default_one() -> f64 {
+    1.0
+}
+
+fn default_lob_duration_s() -> f64 {
+    60.0
 }
 
 fn default_threat_margin_m() -> f64 {

@@ -191,3 +191,124 @@ fn threats_need_ph_leaders_and_must_appear_inside_the_run() {
     let text = scenario_text("string9_threat.ron").replace("radius_m: 5.0", "radius_m: 0.0");
     assert!(errors_of(&text).contains("world.Airships.threats[0].radius_m: must be a finite number > 0"));
 }
+
+/// string9 with faults inserted, run to `until_s`, stepping every 0.1 s and calling `each`.
+fn string9_with_faults(
+    faults: &str,
+    until_s: f64,
+    mut each: impl FnMut(f64, &models::plant::PlantCore),
+) -> RunSummary {
+    let text = string9_with(
+        "        metrics_from_s: 60.0,\n",
+        &format!("        metrics_from_s: 60.0,\n        faults: [{faults}],\n"),
+    );
+    let scenario = Scenario::parse(&text, "faults.ron").unwrap();
+    let mut built = Built::new(&scenario, 1).unwrap();
+    let steps = (until_s * 10.0).round() as u64;
+    for k in 1..=steps {
+        built.sim.run_until(SimTime::from_ns(k * 100_000_000), &mut NoRecorder).unwrap();
+        each(k as f64 / 10.0, built.plant().unwrap());
+    }
+    built.summary()
+}
+
+#[test]
+fn a_hard_over_on_motor_1_of_vehicle_2_pitches_it_beyond_30_degrees_within_5_s() {
+    let mut first = None;
+    let s = string9_with_faults(
+        "(vehicle: 2, motor: 1, kind: HardOver(force_n: 3.5), onset_s: 120.0)",
+        130.0,
+        |t, p| {
+            if first.is_none() && p.vehicles[1].state[PITCH].abs() > 30f64.to_radians() {
+                first = Some(t);
+            }
+        },
+    );
+    let t = first.expect("vehicle 2 never pitched beyond 30°");
+    assert!(t > 120.0 && t <= 125.0, "pitch beyond 30° at {t} s, onset 120 s");
+    assert_eq!(s.faults.len(), 1);
+    assert_eq!((s.faults[0].vehicle, s.faults[0].motor, s.faults[0].kind), (2, Some(1), "hard_over"));
+    assert_eq!(s.vehicles[1].status, "faulty");
+}
+
+#[test]
+fn a_float_on_motor_3_of_vehicle_6_deviates_slowly() {
+    // Deviation of vehicle 6 from its fault-free twin (same seed, same draws until the onset).
+    let mut healthy = Vec::new();
+    string9_with_faults("", 150.0, |_, p| {
+        healthy.push([p.vehicles[5].state[0], p.vehicles[5].state[1], p.vehicles[5].state[2]])
+    });
+    let mut deviation = Vec::new();
+    string9_with_faults("(vehicle: 6, motor: 3, kind: Float, onset_s: 120.0)", 150.0, |t, p| {
+        let h = healthy[deviation.len()];
+        let s = &p.vehicles[5].state;
+        let d = [s[0] - h[0], s[1] - h[1], s[2] - h[2]];
+        deviation.push((t, (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()));
+    });
+    let at = |t: f64| deviation.iter().find(|(u, _)| (*u - t).abs() < 1e-9).unwrap().1;
+    assert!(at(119.9) < 1e-12, "diverged before the onset: {}", at(119.9));
+    // Nonabrupt: well under a metre after one second, growing to metres within half a minute.
+    assert!(at(121.0) < 0.5, "deviation 1 s after onset {} m", at(121.0));
+    assert!(at(150.0) > 1.0, "deviation 30 s after onset only {} m", at(150.0));
+}
+
+#[test]
+fn a_sudden_total_loss_of_buoyancy_loses_the_vehicle_within_15_s() {
+    let s = string9_with_faults(
+        "(vehicle: 4, kind: BuoyancyLossSudden(fraction: 1.0), onset_s: 120.0)",
+        140.0,
+        |_, _| {},
+    );
+    let v = &s.vehicles[3];
+    assert_eq!(v.status, "lost");
+    let at = v.lost_at_s.unwrap();
+    assert!(at > 120.0 && at <= 135.0, "lost at {at} s");
+    assert!(v.final_altitude_m.abs() < 1e-9, "a lost vehicle stays on the ground");
+}
+
+#[test]
+fn bad_faults_are_field_path_errors() {
+    let with = |fault: &str| {
+        errors_of(&string9_with(
+            "        metrics_from_s: 60.0,\n",
+            &format!("        metrics_from_s: 60.0,\n        faults: [{fault}],\n"),
+        ))
+    };
+    for (fault, expected) in [
+        (
+            "(vehicle: 42, motor: 1, kind: Float, onset_s: 10.0)",
+            "world.Airships.faults[0].vehicle: no vehicle 42 in the scenario",
+        ),
+        (
+            "(vehicle: 2, motor: 5, kind: Float, onset_s: 10.0)",
+            "world.Airships.faults[0].motor: motor 5 does not exist",
+        ),
+        (
+            "(vehicle: 2, kind: Float, onset_s: 10.0)",
+            "world.Airships.faults[0].motor: a float fault needs a motor",
+        ),
+        (
+            "(vehicle: 2, motor: 1, kind: Float, onset_s: -1.0)",
+            "world.Airships.faults[0].onset_s: time must not be negative",
+        ),
+        (
+            "(vehicle: 2, motor: 1, kind: Float, onset_s: 301.0)",
+            "world.Airships.faults[0].onset_s: 301 s is after the end",
+        ),
+        (
+            "(vehicle: 2, motor: 1, kind: HardOver(force_n: 9.0), onset_s: 10.0)",
+            "world.Airships.faults[0].kind.force_n: must be in [0, 3.5] N",
+        ),
+        (
+            "(vehicle: 2, motor: 1, kind: LossOfEffectiveness(factor: 1.5), onset_s: 10.0)",
+            "world.Airships.faults[0].kind.factor",
+        ),
+        (
+            "(vehicle: 2, kind: BuoyancyLossSudden(fraction: NaN), onset_s: 10.0)",
+            "world.Airships.faults[0].kind.fraction: must be in [0, 1]",
+        ),
+    ] {
+        let msg = with(fault);
+        assert!(msg.contains(expected), "{fault}: expected {expected:?} in\n{msg}");
+    }
+}
