@@ -27,11 +27,14 @@
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
 use crate::event::Ev;
-use crate::onboard::{OnboardCore, OnboardModel};
+use crate::network::NetworkModel;
+use crate::onboard::{OnboardCore, OnboardModel, Role};
 use crate::phold::{PholdLp, lp_name};
 use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
-use crate::summary::{FaultSummary, FormationSummary, ReplanSummary, RunSummary, VehicleSummary};
+use crate::summary::{
+    FaultSummary, FormationSummary, NetworkSummary, ReplanSummary, RunSummary, VehicleSummary,
+};
 
 /// The plant and onboard cores of an airship world: what the engine wires, and what a plain
 /// loop (the `bench airship` baseline) drives directly.
@@ -66,16 +69,40 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
                 v.initial_heading_rad,
             )
             .with_threats(w.threats.clone(), w.threat_margin_m)
+            .with_network(receivers(w, i as u32), w.network.as_ref().map_or(0, |n| n.period_samples))
         })
         .collect();
     (plant, onboards)
+}
+
+/// The information graph: vehicle `k` sends to the vehicles that follow it and to the ones that
+/// follow those (what the nonabrupt detector of a vehicle two places behind needs: its leader's
+/// leader's heading), in index order.
+pub fn receivers(w: &AirshipWorld, k: u32) -> Vec<u32> {
+    let follows = |j: usize| -> Vec<u32> {
+        match &w.vehicles[j].role {
+            Role::Follower(f) => f.iter().map(|s| s.vehicle).collect(),
+            Role::Leader(_) => Vec::new(),
+        }
+    };
+    let direct: Vec<u32> =
+        (0..w.vehicles.len()).filter(|&j| follows(j).contains(&k)).map(|j| j as u32).collect();
+    let mut out: Vec<u32> = direct.clone();
+    for j in 0..w.vehicles.len() {
+        if follows(j).iter().any(|m| direct.contains(m)) {
+            out.push(j as u32);
+        }
+    }
+    out.sort_unstable();
+    out.dedup();
+    out
 }
 
 /// Which models a built simulation has, to read its results.
 #[derive(Debug, Clone, PartialEq)]
 enum Wiring {
     Phold { lps: Vec<ModelId> },
-    Airships { plant: ModelId, onboards: Vec<ModelId> },
+    Airships { plant: ModelId, onboards: Vec<ModelId>, network: Option<ModelId> },
 }
 
 /// A wired simulation and the ids needed to read its results.
@@ -109,12 +136,17 @@ impl Built {
                     .iter()
                     .map(|v| init.declare(format!("airship/{}/onboard", v.id)))
                     .collect::<Result<Vec<_>, _>>()?;
+                let network = w.network.as_ref().map(|_| init.declare("network")).transpose()?;
                 let (plant_core, onboard_cores) = airship_cores(w, seed);
                 init.install(plant, PlantModel::new(plant_core, onboards.clone(), w.step, w.sample))?;
                 for (id, core) in onboards.iter().zip(onboard_cores) {
-                    init.install(*id, OnboardModel::new(core, plant))?;
+                    init.install(*id, OnboardModel::new(core, plant, network))?;
                 }
-                Wiring::Airships { plant, onboards }
+                if let (Some(id), Some(options)) = (network, &w.network) {
+                    let ids = w.vehicles.iter().map(|v| v.id).collect();
+                    init.install(id, NetworkModel::new(options.clone(), seed, ids, onboards.clone()))?;
+                }
+                Wiring::Airships { plant, onboards, network }
             }
         };
         let sim = init.init(SimTime::ZERO)?;
@@ -144,6 +176,14 @@ impl Built {
         }
     }
 
+    /// The network model (airship worlds with a network).
+    pub fn network(&self) -> Option<&NetworkModel> {
+        match &self.wiring {
+            Wiring::Airships { network: Some(id), .. } => self.sim.model::<NetworkModel>(*id),
+            Wiring::Airships { network: None, .. } | Wiring::Phold { .. } => None,
+        }
+    }
+
     /// The onboard computer of vehicle index `i` (airship worlds only).
     pub fn onboard(&self, i: usize) -> Option<&OnboardCore> {
         match &self.wiring {
@@ -161,6 +201,7 @@ impl Built {
             None => ("phold", Vec::new(), None),
             Some(p) => ("airships", vehicle_summaries(p), Some(formation_summary(p))),
         };
+        let n_vehicles = vehicles.len();
         let mut replans = Vec::new();
         for (i, v) in vehicles.iter().enumerate() {
             for r in self.onboard(i).map(|o| o.replans.as_slice()).unwrap_or(&[]) {
@@ -185,6 +226,17 @@ impl Built {
             detections: Vec::new(),
             formation,
             replans,
+            network: self.network().map(|n| {
+                let t = n.totals();
+                let stale = (0..n_vehicles).filter_map(|i| self.onboard(i)).map(|o| o.stale_dropped).sum();
+                NetworkSummary {
+                    sent: t.sent,
+                    delivered: t.delivered,
+                    lost: t.lost_random + t.lost_outage,
+                    lost_outage: t.lost_outage,
+                    stale_dropped: stale,
+                }
+            }),
         }
     }
 }

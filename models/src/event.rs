@@ -6,6 +6,7 @@
 
 use engine::Lane;
 
+use crate::network::Packet;
 use crate::sensors::Measurement;
 
 /// The lanes of one co-simulation instant, lower first.
@@ -67,6 +68,10 @@ pub enum Ev {
         /// F₁..F₄, N.
         forces_n: [f64; 4],
     },
+    /// Network: an onboard hands a packet to the network now.
+    Send(Box<Packet>),
+    /// Onboard: a packet arrives.
+    Deliver(Box<Packet>),
     /// Plant: fault number `fault` of the scenario begins now.
     FaultOnset {
         /// Index into the scenario's faults.
@@ -99,6 +104,8 @@ impl engine::Event for Ev {
             Ev::ControlTick | Ev::Command { .. } => lanes::CONTROL,
             Ev::ThreatAppears { .. } | Ev::Replanned { .. } => lanes::DECISION,
             Ev::FaultOnset { .. } => lanes::FAULT,
+            Ev::Send(_) => lanes::CONTROL,
+            Ev::Deliver(_) => lanes::NETWORK,
         }
     }
 
@@ -112,6 +119,8 @@ impl engine::Event for Ev {
             Ev::Command { .. } => "Command",
             Ev::ThreatAppears { .. } => "ThreatAppears",
             Ev::FaultOnset { .. } => "FaultOnset",
+            Ev::Send(_) => "Send",
+            Ev::Deliver(_) => "Deliver",
             Ev::Replanned { .. } => "Replanned",
         }
     }
@@ -132,6 +141,14 @@ impl engine::Event for Ev {
                 for f in forces_n {
                     out.extend_from_slice(&f.to_bits().to_le_bytes());
                 }
+            }
+            Ev::Send(p) => {
+                out.push(9);
+                p.encode(out);
+            }
+            Ev::Deliver(p) => {
+                out.push(10);
+                p.encode(out);
             }
             Ev::FaultOnset { fault } => {
                 out.push(8);

@@ -10,6 +10,7 @@ pub mod airship;
 pub mod assemble;
 pub mod event;
 pub mod faults;
+pub mod network;
 pub mod onboard;
 pub mod ph;
 pub mod phold;

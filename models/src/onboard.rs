@@ -19,6 +19,7 @@ use crate::airship::control::{
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
 use crate::event::Ev;
+use crate::network::{Packet, Payload};
 use crate::ph::Threat;
 use crate::reference::Reference;
 use crate::scenario::ThreatEvent;
@@ -68,6 +69,16 @@ pub struct OnboardCore {
     known_threats: Vec<Threat>,
     /// Re-plans so far.
     pub replans: Vec<Replan>,
+    /// Vehicles this one sends its estimates to every T_n (the information graph).
+    pub sends_to: Vec<u32>,
+    network_period_samples: u64,
+    samples: u64,
+    sent_course_rad: f64,
+    sent_velocity_mps: [f64; 2],
+    /// The newest packet received from each sender.
+    pub received: std::collections::BTreeMap<u32, Packet>,
+    /// Packets dropped because a newer one from the same sender had arrived first.
+    pub stale_dropped: u64,
 }
 
 /// One re-plan of a leader's reference.
@@ -112,6 +123,13 @@ impl OnboardCore {
             threat_margin_m: 0.0,
             known_threats: Vec::new(),
             replans: Vec::new(),
+            sends_to: Vec::new(),
+            network_period_samples: 0,
+            samples: 0,
+            sent_course_rad: 0.0,
+            sent_velocity_mps: [0.0; 2],
+            received: std::collections::BTreeMap::new(),
+            stale_dropped: 0,
             vehicle,
             role,
             z_ref_m,
@@ -152,6 +170,46 @@ impl OnboardCore {
         let replan = Replan { time_s: now_s, threat: k, detoured, ok };
         self.replans.push(replan);
         replan
+    }
+
+    /// The receivers of this vehicle's packets and the network period in samples (0: no network).
+    pub fn with_network(mut self, sends_to: Vec<u32>, period_samples: u32) -> OnboardCore {
+        self.sends_to = sends_to;
+        self.network_period_samples = u64::from(period_samples);
+        self
+    }
+
+    /// After a control tick: every p-th sample, a packet for each receiver with this sample's
+    /// course and velocity estimates (and a leader's reference).
+    pub fn outgoing(&mut self, now_s: f64) -> Vec<Packet> {
+        self.samples += 1;
+        if self.network_period_samples == 0 || !(self.samples - 1).is_multiple_of(self.network_period_samples)
+        {
+            return Vec::new();
+        }
+        let reference = match &self.role {
+            Role::Leader(r) => {
+                let s = r.sample(now_s);
+                Some((s.pos_m, s.vel_mps))
+            }
+            Role::Follower(_) => None,
+        };
+        let payload =
+            Payload { course_rad: self.sent_course_rad, velocity_mps: self.sent_velocity_mps, reference };
+        self.sends_to
+            .iter()
+            .map(|&to| Packet { from: self.vehicle, to, seq: 0, sent_ns: 0, payload })
+            .collect()
+    }
+
+    /// A packet arrives: kept if it is the newest from its sender.
+    pub fn receive(&mut self, p: Packet) {
+        match self.received.get(&p.from) {
+            Some(old) if old.seq >= p.seq => self.stale_dropped += 1,
+            Some(_) | None => {
+                self.received.insert(p.from, p);
+            }
+        }
     }
 
     /// Keeps the measurement of this sample.
@@ -199,6 +257,9 @@ impl OnboardCore {
             }
         };
         let forces = self.flight.forces(&self.params, g, &m.own, self.z_ref_m, tilt);
+        // What this sample's packets carry: the estimate this tick used.
+        self.sent_course_rad = self.estimator.course_rad();
+        self.sent_velocity_mps = self.estimator.velocity_mps();
         self.estimator.advance(m.own.att_rad[1], m.own.att_rad[2], forces.iter().sum());
         Some(forces)
     }
@@ -210,12 +271,13 @@ pub struct OnboardModel {
     /// The computer's math.
     pub core: OnboardCore,
     plant: ModelId,
+    network: Option<ModelId>,
 }
 
 impl OnboardModel {
-    /// A computer that sends its commands to `plant`.
-    pub fn new(core: OnboardCore, plant: ModelId) -> OnboardModel {
-        OnboardModel { core, plant }
+    /// A computer that sends its commands to `plant` and its packets to `network`.
+    pub fn new(core: OnboardCore, plant: ModelId, network: Option<ModelId>) -> OnboardModel {
+        OnboardModel { core, plant, network }
     }
 }
 
@@ -241,17 +303,24 @@ impl Model<Ev> for OnboardModel {
                 );
             }
             Ev::Replanned { .. } => {}
+            Ev::Deliver(p) => self.core.receive(*p),
             Ev::Measured(m) => {
                 self.core.measured(*m);
                 let me = cx.me();
                 cx.send(me, Ev::ControlTick);
             }
             Ev::ControlTick => {
-                if let Some(forces_n) = self.core.control(cx.now().as_secs_f64()) {
+                let now_s = cx.now().as_secs_f64();
+                if let Some(forces_n) = self.core.control(now_s) {
                     cx.send(self.plant, Ev::Command { vehicle: self.core.vehicle, forces_n });
+                    if let Some(net) = self.network {
+                        for p in self.core.outgoing(now_s) {
+                            cx.send(net, Ev::Send(Box::new(p)));
+                        }
+                    }
                 }
             }
-            Ev::Phold | Ev::Step | Ev::Sample | Ev::Command { .. } | Ev::FaultOnset { .. } => {
+            Ev::Phold | Ev::Step | Ev::Sample | Ev::Command { .. } | Ev::FaultOnset { .. } | Ev::Send(_) => {
                 panic!("onboard {}: unexpected event {event:?}", self.core.vehicle)
             }
         }

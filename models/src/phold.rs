@@ -87,7 +87,9 @@ impl Model<Ev> for PholdLp {
             | Ev::Command { .. }
             | Ev::ThreatAppears { .. }
             | Ev::Replanned { .. }
-            | Ev::FaultOnset { .. } => {
+            | Ev::FaultOnset { .. }
+            | Ev::Send(_)
+            | Ev::Deliver(_) => {
                 panic!("PHOLD LP {}: unexpected event {event:?}", self.index)
             }
         }

@@ -411,7 +411,9 @@ impl Model<Ev> for PlantModel {
             | Ev::Measured(_)
             | Ev::ControlTick
             | Ev::ThreatAppears { .. }
-            | Ev::Replanned { .. } => {
+            | Ev::Replanned { .. }
+            | Ev::Send(_)
+            | Ev::Deliver(_) => {
                 panic!("plant: unexpected event {event:?}")
             }
         }

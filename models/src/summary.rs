@@ -30,6 +30,24 @@ pub struct RunSummary {
     pub formation: Option<FormationSummary>,
     /// Leader re-plans around threats, in vehicle order.
     pub replans: Vec<ReplanSummary>,
+    /// Network counters (airship worlds with a network).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub network: Option<NetworkSummary>,
+}
+
+/// Network counters over every link.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NetworkSummary {
+    /// Packets sent.
+    pub sent: u64,
+    /// Packets delivered (stale ones included).
+    pub delivered: u64,
+    /// Packets lost (random loss and outages).
+    pub lost: u64,
+    /// Of those, lost to outages.
+    pub lost_outage: u64,
+    /// Delivered packets dropped by receivers as older than one already received.
+    pub stale_dropped: u64,
 }
 
 /// One re-plan of a leader's reference.

@@ -224,7 +224,8 @@ fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
 }
 
 /// The scenario text of an N-airship string on a straight 100 km PH leg (no corners, so that the
-/// figures do not depend on where the string is).
+/// figures do not depend on where the string is), without a network: the plain loop compares
+/// the plant, sensors and controllers.
 pub fn string_scenario(vehicles: u32, step_ms: f64, seconds: f64) -> String {
     let members: Vec<String> = (1..=vehicles).map(|i| i.to_string()).collect();
     let edges: Vec<String> = (2..=vehicles)
@@ -234,7 +235,7 @@ pub fn string_scenario(vehicles: u32, step_ms: f64, seconds: f64) -> String {
         "(name: \"bench-string{vehicles}\", duration_s: {seconds:?}, world: Airships(\
          time: (step_ms: {step_ms:?}, sample_ms: 100.0), formations: [(id: 1, altitude_m: 5.0, leader: 1, \
          members: [{}], edges: [{}], reference: Ph(speed_mps: 0.8, start_s: 10.0, \
-         waypoints: [(0.0, 0.0, 0.0), (100000.0, 0.0, 0.0)], tangent_scale: Some(1.0)))]))",
+         waypoints: [(0.0, 0.0, 0.0), (100000.0, 0.0, 0.0)], tangent_scale: Some(1.0)))], network: (enabled: false)))",
         members.join(", "),
         edges.join(", ")
     )

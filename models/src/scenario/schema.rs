@@ -71,7 +71,102 @@ pub enum WorldSpec {
         /// Faults injected into the plant (default none).
         #[serde(default)]
         faults: Vec<FaultSpec>,
+        /// The network between the onboard computers (default: lossless, 1 tick of delay).
+        #[serde(default)]
+        network: NetworkSpec,
     },
+}
+
+/// Every network knob (paper-notes §6, A20). Packets go out every T_n = p·T_s
+/// (`time.network_period_samples`).
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(default, deny_unknown_fields)]
+pub struct NetworkSpec {
+    /// Whether the onboard computers talk at all (default true).
+    pub enabled: bool,
+    /// Loss process of every link (default None).
+    pub loss: LossSpec,
+    /// Per-link loss processes: (from id, to id, loss).
+    pub loss_links: Vec<(u32, u32, LossSpec)>,
+    /// Fixed delay, ms (default 0; at least one tick is always added).
+    pub delay_ms: f64,
+    /// Random delay (default None).
+    pub jitter: JitterSpec,
+    /// Delay quantum, ms (default 1).
+    pub tick_ms: f64,
+    /// Outages.
+    pub outages: Vec<OutageSpec>,
+}
+
+impl Default for NetworkSpec {
+    fn default() -> NetworkSpec {
+        NetworkSpec {
+            enabled: true,
+            loss: LossSpec::None,
+            loss_links: Vec::new(),
+            delay_ms: 0.0,
+            jitter: JitterSpec::None,
+            tick_ms: 1.0,
+            outages: Vec::new(),
+        }
+    }
+}
+
+/// A loss process.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum LossSpec {
+    /// No random loss.
+    None,
+    /// Each packet lost with `prob`.
+    Bernoulli {
+        /// ∈ [0, 1].
+        prob: f64,
+    },
+    /// Gilbert–Elliott bursts.
+    GilbertElliott {
+        /// P(good → bad) per packet.
+        p_good_bad: f64,
+        /// P(bad → good) per packet.
+        p_bad_good: f64,
+        /// Loss probability when good (default 0).
+        #[serde(default)]
+        loss_good: f64,
+        /// Loss probability when bad (default 1).
+        #[serde(default = "default_one")]
+        loss_bad: f64,
+    },
+}
+
+/// Random delay.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum JitterSpec {
+    /// None.
+    None,
+    /// Uniform on [0, max_ms].
+    Uniform {
+        /// ms (≥ 0).
+        max_ms: f64,
+    },
+    /// Exponential with mean `mean_ms`.
+    Exponential {
+        /// ms (≥ 0).
+        mean_ms: f64,
+    },
+}
+
+/// An interval with links down.
+#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutageSpec {
+    /// Start, s.
+    pub start_s: f64,
+    /// End, s (> start).
+    pub end_s: f64,
+    /// The links (from id, to id) that are down; left out: all of them.
+    #[serde(default)]
+    pub links: Option<Vec<(u32, u32)>>,
 }
 
 /// A fault of one vehicle (paper-notes §6), delivered as an event in lane FAULT at its onset.

@@ -111,12 +111,14 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
             threats,
             threat_margin_m,
             faults,
+            network,
         } => {
             let mut w =
                 super::airships::validate(&mut c, time, plant, control, sensors, formations, *metrics_from_s);
             w.threats = super::airships::threats(&mut c, threats, *threat_margin_m, duration, &w);
             w.threat_margin_m = *threat_margin_m;
             w.faults = super::airships::faults(&mut c, faults, duration, &w);
+            w.network = super::airships::network(&mut c, network, &w);
             World::Airships(Box::new(w))
         }
     };

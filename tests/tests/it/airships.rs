@@ -312,3 +312,86 @@ fn bad_faults_are_field_path_errors() {
         assert!(msg.contains(expected), "{fault}: expected {expected:?} in\n{msg}");
     }
 }
+
+#[test]
+fn faults_demo_shows_every_fault_kind_on_a_lossy_network() {
+    let (built, s) = run(&scenario_text("faults_demo.ron"), 1, None);
+    let kinds: Vec<&str> = s.faults.iter().map(|f| f.kind).collect();
+    assert_eq!(
+        kinds,
+        [
+            "hard_over",
+            "lock_in_place",
+            "hard_over_ramp",
+            "hard_over_first_order",
+            "float",
+            "loss_of_effectiveness",
+            "buoyancy_loss_gradual",
+            "buoyancy_loss_sudden"
+        ]
+    );
+    let v9 = &s.vehicles[8];
+    assert_eq!(v9.status, "lost");
+    assert!(v9.lost_at_s.unwrap() > 170.0 && v9.lost_at_s.unwrap() < 185.0, "{:?}", v9.lost_at_s);
+    let n = s.network.unwrap();
+    assert_eq!(n.sent, n.delivered + n.lost);
+    assert!(n.lost_outage > 0, "the outage dropped nothing");
+    // 20 % Bernoulli loss on the packets sent outside the outage: 99.9 % binomial interval.
+    let tried = (n.sent - n.lost_outage) as f64;
+    let random = (n.lost - n.lost_outage) as f64;
+    assert!((random - 0.2 * tried).abs() <= 3.29 * (tried * 0.2 * 0.8).sqrt(), "{random} of {tried} lost");
+    assert!(built.network().is_some());
+}
+
+#[test]
+fn a_lost_vehicle_stops_sending_and_disappears_from_its_followers_sensors() {
+    let text = string9_with(
+        "        metrics_from_s: 60.0,\n",
+        "        metrics_from_s: 60.0,\n        faults: [(vehicle: 4, kind: BuoyancyLossSudden(), onset_s: 120.0)],\n",
+    );
+    let (built, s) = run(&text, 1, None);
+    let lost_at = s.vehicles[3].lost_at_s.expect("vehicle 4 lost");
+    let net = built.network().unwrap();
+    // Vehicle 4 (index 3) sends to 5 and 6 every T_n = 0.5 s from t = 0 while it flies.
+    let sent = net.links.get(&(3, 4)).unwrap().counters.sent;
+    let bound = (lost_at / 0.5).floor() as u64 + 1;
+    assert!(sent <= bound, "vehicle 4 sent {sent} packets, at most {bound} before its loss at {lost_at} s");
+    assert!(sent + 100 < net.links.get(&(2, 3)).unwrap().counters.sent, "it went on sending");
+    assert!(built.onboard(4).unwrap().received.contains_key(&3), "packets from 4 did arrive before the loss");
+    // Its follower's proximity sensor no longer sees it: sample a copy of the final plant.
+    let mut plant = built.plant().unwrap().clone();
+    let samples = plant.sample(300.0);
+    let m5 = samples.iter().find(|m| m.vehicle == 4).expect("vehicle 5 is measured");
+    assert!(m5.neighbours.iter().all(|n| n.vehicle != 3), "vehicle 5 still senses the lost vehicle 4");
+    assert!(samples.iter().all(|m| m.vehicle != 3), "the lost vehicle is still measured");
+}
+
+#[test]
+fn bad_network_inputs_are_field_path_errors() {
+    let with = |net: &str| {
+        errors_of(&string9_with(
+            "        metrics_from_s: 60.0,\n",
+            &format!("        metrics_from_s: 60.0,\n        network: {net},\n"),
+        ))
+    };
+    for (net, expected) in [
+        ("(loss: Bernoulli(prob: 1.5))", "world.Airships.network.loss.prob: must be in [0, 1], got 1.5"),
+        ("(loss: Bernoulli(prob: NaN))", "world.Airships.network.loss.prob: must be in [0, 1], got NaN"),
+        (
+            "(loss: GilbertElliott(p_good_bad: -0.1, p_bad_good: 0.5))",
+            "world.Airships.network.loss.p_good_bad: must be in [0, 1]",
+        ),
+        (
+            "(outages: [(start_s: 20.0, end_s: 10.0)])",
+            "world.Airships.network.outages[0].end_s: the outage ends (10 s) before it starts (20 s)",
+        ),
+        (
+            "(outages: [(start_s: 1.0, end_s: 2.0, links: [(1, 77)])])",
+            "world.Airships.network.outages[0].links[0].1: no vehicle 77",
+        ),
+        ("(delay_ms: -5.0)", "world.Airships.network.delay_ms: must be a finite number ≥ 0, got -5"),
+    ] {
+        let msg = with(net);
+        assert!(msg.contains(expected), "{net}: expected {expected:?} in\n{msg}");
+    }
+}
