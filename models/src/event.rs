@@ -48,6 +48,11 @@ pub mod lanes {
     }
 }
 
+/// Every event is at most 16 bytes: the kernel's payload slab holds one per pending event, and
+/// PHOLD at 10 000 pending lost 15 % of its rate when a 48-byte variant crept in. Payloads larger
+/// than a few words are boxed.
+const _: () = assert!(size_of::<Ev>() <= 16, "Ev grew beyond 16 bytes: box the new payload");
+
 /// Every event of an idcfd simulation.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Ev {
@@ -65,8 +70,8 @@ pub enum Ev {
     Command {
         /// Vehicle index.
         vehicle: u32,
-        /// F₁..F₄, N.
-        forces_n: [f64; 4],
+        /// F₁..F₄, N (boxed: it would quadruple the size of every event).
+        forces_n: Box<[f64; 4]>,
     },
     /// Network: an onboard hands a packet to the network now.
     Send(Box<Packet>),
@@ -138,7 +143,7 @@ impl engine::Event for Ev {
             Ev::Command { vehicle, forces_n } => {
                 out.push(5);
                 out.extend_from_slice(&vehicle.to_le_bytes());
-                for f in forces_n {
+                for f in forces_n.iter() {
                     out.extend_from_slice(&f.to_bits().to_le_bytes());
                 }
             }

@@ -312,7 +312,10 @@ impl Model<Ev> for OnboardModel {
             Ev::ControlTick => {
                 let now_s = cx.now().as_secs_f64();
                 if let Some(forces_n) = self.core.control(now_s) {
-                    cx.send(self.plant, Ev::Command { vehicle: self.core.vehicle, forces_n });
+                    cx.send(
+                        self.plant,
+                        Ev::Command { vehicle: self.core.vehicle, forces_n: Box::new(forces_n) },
+                    );
                     if let Some(net) = self.network {
                         for p in self.core.outgoing(now_s) {
                             cx.send(net, Ev::Send(Box::new(p)));

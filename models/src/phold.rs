@@ -6,9 +6,54 @@
 //! stream, named `phold/lp/{i}`, through [`next_hop`], so that a plain loop calling the same
 //! function on the same streams reproduces the engine's run event for event.
 
-use engine::{Context, Model, ModelId, SimDuration, Stream};
+use engine::{Context, Event, Lane, Model, ModelId, SimDuration, Stream};
 
-use crate::event::Ev;
+use crate::event::{Ev, lanes};
+
+/// An event type PHOLD can run on: it has a hold event.
+pub trait PholdEvent: Event {
+    /// The hold event.
+    fn hold() -> Self;
+    /// Whether this is the hold event.
+    fn is_hold(&self) -> bool;
+}
+
+impl PholdEvent for Ev {
+    fn hold() -> Ev {
+        Ev::Phold
+    }
+    fn is_hold(&self) -> bool {
+        matches!(self, Ev::Phold)
+    }
+}
+
+/// The one-event type of PHOLD alone: what `idcfd bench phold` runs, so that its ratio to the
+/// bare heap (which carries no payload) measures the kernel, not the size of the co-simulation's
+/// event enum. The detail line of the benchmark also reports PHOLD on the full [`Ev`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Hold;
+
+impl Event for Hold {
+    fn lane(&self) -> Lane {
+        lanes::BENCH
+    }
+    fn kind(&self) -> &'static str {
+        "Phold"
+    }
+    fn encode(&self, out: &mut Vec<u8>) {
+        // The same bytes as `Ev::Phold`, so both runs share one fingerprint.
+        out.push(0);
+    }
+}
+
+impl PholdEvent for Hold {
+    fn hold() -> Hold {
+        Hold
+    }
+    fn is_hold(&self) -> bool {
+        true
+    }
+}
 
 /// PHOLD parameters, validated.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -63,35 +108,20 @@ impl PholdLp {
     }
 }
 
-impl Model<Ev> for PholdLp {
-    fn init(&mut self, cx: &mut Context<'_, Ev>) {
+impl<E: PholdEvent> Model<E> for PholdLp {
+    fn init(&mut self, cx: &mut Context<'_, E>) {
         let me = cx.me();
         for _ in 0..self.params.init_events {
             let dt = increment_ns(cx.rng(), self.params.mean_increment_ns);
-            cx.schedule_in(SimDuration::from_ns(dt), me, Ev::Phold);
+            cx.schedule_in(SimDuration::from_ns(dt), me, E::hold());
         }
     }
 
-    fn handle(&mut self, event: Ev, cx: &mut Context<'_, Ev>) {
-        match event {
-            Ev::Phold => {
-                self.handled += 1;
-                let (target, dt) = next_hop(cx.rng(), self.index, &self.params);
-                let to = ModelId(self.first.0 + target);
-                cx.schedule_in(SimDuration::from_ns(dt), to, Ev::Phold);
-            }
-            Ev::Step
-            | Ev::Sample
-            | Ev::Measured(_)
-            | Ev::ControlTick
-            | Ev::Command { .. }
-            | Ev::ThreatAppears { .. }
-            | Ev::Replanned { .. }
-            | Ev::FaultOnset { .. }
-            | Ev::Send(_)
-            | Ev::Deliver(_) => {
-                panic!("PHOLD LP {}: unexpected event {event:?}", self.index)
-            }
-        }
+    fn handle(&mut self, event: E, cx: &mut Context<'_, E>) {
+        assert!(event.is_hold(), "PHOLD LP {}: unexpected event {event:?}", self.index);
+        self.handled += 1;
+        let (target, dt) = next_hop(cx.rng(), self.index, &self.params);
+        let to = ModelId(self.first.0 + target);
+        cx.schedule_in(SimDuration::from_ns(dt), to, E::hold());
     }
 }

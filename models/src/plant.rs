@@ -405,7 +405,7 @@ impl Model<Ev> for PlantModel {
                 }
                 cx.schedule_in(self.sample, me, Ev::Sample);
             }
-            Ev::Command { vehicle, forces_n } => self.core.command(vehicle, forces_n),
+            Ev::Command { vehicle, forces_n } => self.core.command(vehicle, *forces_n),
             Ev::FaultOnset { fault } => self.core.fault_onset(fault as usize),
             Ev::Phold
             | Ev::Measured(_)

@@ -6,6 +6,10 @@
 //! after every repetition: the ratio measures the kernel alone (queue, slab, dispatch through
 //! `dyn Model`, `Context`, the fingerprint hash of every event).
 //!
+//! The engine side runs PHOLD on its one-event type ([`Hold`]): the bare heap carries no payload,
+//! so this compares kernels. The same PHOLD on the co-simulation's full event enum [`Ev`]
+//! (16 bytes a payload) is run too and its ratio printed on the detail line.
+//!
 //! Method: both sides are set up untimed (the initial `lps × init` events scheduled), then
 //! `events` events are timed. Repetitions alternate engine and heap, and the figures printed are
 //! medians over repetitions; `ratio` is the median of the per-repetition ratios, which is robust
@@ -17,11 +21,11 @@ use std::io::Write;
 
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
-use engine::{NoRecorder, SimDuration, SimTime, Stream};
+use engine::{NoRecorder, SimInit, SimTime, Stream};
 use models::assemble::airship_cores;
-use models::phold::{PholdParams, increment_ns, lp_name, next_hop};
+use models::phold::{Hold, PholdEvent, PholdLp, PholdParams, increment_ns, lp_name, next_hop};
 use models::plant::PlantCore;
-use models::{Built, Scenario, World};
+use models::{Built, Ev, Scenario, World};
 
 use crate::clock::Stopwatch;
 
@@ -106,17 +110,21 @@ fn params(a: &PholdArgs) -> Result<PholdParams> {
     Ok(PholdParams { lps: a.lps, init_events: a.init, remote_prob: a.remote, mean_increment_ns: 1e9 })
 }
 
-/// PHOLD on the engine: set up untimed, then `events` events timed. Also returns per-LP counts.
-pub fn phold_engine(p: &PholdParams, events: u64, seed: u64) -> Result<(SideResult, Vec<u64>, f64)> {
-    let scenario = Scenario {
-        name: "bench-phold".to_owned(),
-        seed,
-        duration: SimDuration::from_ns(u64::MAX),
-        world: World::Phold(*p),
-    };
-    let mut built = Built::new(&scenario, seed)?;
+/// PHOLD on the engine with the event type `E`: set up untimed, then `events` events timed.
+/// Returns the side's figures, the per-LP counts and the slab bytes per pending event.
+pub fn phold_engine_with<E: PholdEvent>(
+    p: &PholdParams,
+    events: u64,
+    seed: u64,
+) -> Result<(SideResult, Vec<u64>, f64)> {
+    let mut init = SimInit::<E>::new(seed);
+    let lps = (0..p.lps).map(|i| init.declare(lp_name(i))).collect::<Result<Vec<_>, _>>()?;
+    for (i, id) in lps.iter().enumerate() {
+        init.install(*id, PholdLp::new(i as u32, lps[0], *p))?;
+    }
+    let mut sim = init.init(SimTime::ZERO)?;
     let watch = Stopwatch::start();
-    let stats = built.sim.run(SimTime::MAX, events, &mut NoRecorder)?;
+    let stats = sim.run(SimTime::MAX, events, &mut NoRecorder)?;
     let secs = watch.seconds();
     if stats.delivered != events {
         bail!("engine PHOLD delivered {} events, expected {events}", stats.delivered);
@@ -125,10 +133,15 @@ pub fn phold_engine(p: &PholdParams, events: u64, seed: u64) -> Result<(SideResu
     let side = SideResult {
         ev_per_s: events as f64 / secs,
         end_ns: stats.now.as_ns(),
-        bytes_per_pending: built.sim.queue_bytes() as f64 / pending,
+        bytes_per_pending: sim.queue_bytes() as f64 / pending,
     };
-    let slab_per_pending = built.sim.slab_bytes() as f64 / pending;
-    Ok((side, built.phold_handled(), slab_per_pending))
+    let counts = lps.iter().filter_map(|id| sim.model::<PholdLp>(*id).map(PholdLp::handled)).collect();
+    Ok((side, counts, sim.slab_bytes() as f64 / pending))
+}
+
+/// PHOLD on the engine with its one-event type (the kernel alone).
+pub fn phold_engine(p: &PholdParams, events: u64, seed: u64) -> Result<(SideResult, Vec<u64>, f64)> {
+    phold_engine_with::<Hold>(p, events, seed)
 }
 
 /// PHOLD on a bare `BinaryHeap<Reverse<(time, seq, lp)>>` with the engine's streams and samplers.
@@ -177,13 +190,14 @@ pub fn median(xs: &[f64]) -> f64 {
 
 fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
     let p = params(a)?;
-    let (mut eng, mut heap, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut qbytes, mut slab) = (0.0, 0.0);
+    let (mut eng, mut heap, mut ratio, mut full_ratio) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
+    let (mut qbytes, mut slab, mut full_slab) = (0.0, 0.0, 0.0);
     let mut heap_bytes = 0.0;
     for rep in 0..a.reps {
         let (e, e_counts, slab_pp) = phold_engine(&p, a.events, a.seed)?;
         let (h, h_counts) = phold_heap(&p, a.events, a.seed);
-        if e.end_ns != h.end_ns || e_counts != h_counts {
+        let (f, f_counts, f_slab) = phold_engine_with::<Ev>(&p, a.events, a.seed)?;
+        if e.end_ns != h.end_ns || e_counts != h_counts || f_counts != h_counts {
             bail!(
                 "engine and bare heap diverged: end {} ns vs {} ns; the benchmark would compare different work",
                 e.end_ns,
@@ -192,11 +206,15 @@ fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
         }
         writeln!(
             err,
-            "rep {rep}: engine {:.0} ev/s, heap {:.0} ev/s, ratio {:.3}",
+            "rep {rep}: engine {:.0} ev/s, heap {:.0} ev/s, ratio {:.3}; on the full Ev {:.0} ev/s, ratio {:.3}",
             e.ev_per_s,
             h.ev_per_s,
-            e.ev_per_s / h.ev_per_s
+            e.ev_per_s / h.ev_per_s,
+            f.ev_per_s,
+            f.ev_per_s / h.ev_per_s
         )?;
+        full_ratio.push(f.ev_per_s / h.ev_per_s);
+        full_slab = f_slab;
         eng.push(e.ev_per_s);
         heap.push(h.ev_per_s);
         ratio.push(e.ev_per_s / h.ev_per_s);
@@ -206,8 +224,9 @@ fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
     }
     writeln!(
         out,
-        "phold detail: same_work=yes reps={} queue_bytes_per_pending={qbytes:.1} slab_bytes_per_pending={slab:.1} heap_bytes_per_pending={heap_bytes:.1}",
-        a.reps
+        "phold detail: same_work=yes reps={} queue_bytes_per_pending={qbytes:.1} slab_bytes_per_pending={slab:.1} heap_bytes_per_pending={heap_bytes:.1} full_ev_ratio={:.3} full_ev_slab_bytes_per_pending={full_slab:.1}",
+        a.reps,
+        median(&full_ratio)
     )?;
     writeln!(
         out,
