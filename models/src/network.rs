@@ -17,9 +17,11 @@
 //! jitter reordered. A packet is never delivered before it was sent.
 
 use engine::Stream;
+use serde::Deserialize;
 
-/// The loss process of a link.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// The loss process of a link. Also the schema of a scenario's `loss` fields.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum LossModel {
     /// No random loss.
     None,
@@ -34,15 +36,22 @@ pub enum LossModel {
         p_good_bad: f64,
         /// P(bad → good) per packet; mean burst length 1/p_bad_good.
         p_bad_good: f64,
-        /// Loss probability in the good state.
+        /// Loss probability in the good state (default 0).
+        #[serde(default)]
         loss_good: f64,
-        /// Loss probability in the bad state.
+        /// Loss probability in the bad state (default 1).
+        #[serde(default = "one")]
         loss_bad: f64,
     },
 }
 
-/// Random part of the delay.
-#[derive(Clone, Copy, Debug, PartialEq)]
+fn one() -> f64 {
+    1.0
+}
+
+/// Random part of the delay. Also the schema of a scenario's `jitter` field.
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub enum Jitter {
     /// None.
     None,

@@ -6,8 +6,8 @@ use std::collections::BTreeMap;
 use engine::SimDuration;
 
 use super::schema::{
-    EdgeSpec, FaultKindSpec, FaultSpec, FormationSpec, JitterSpec, LossSpec, NetworkSpec, PlantSpec,
-    ReferenceSpec, ThreatSpec, TimeSpec,
+    EdgeSpec, FaultKindSpec, FaultSpec, FormationSpec, NetworkSpec, PlantSpec, ReferenceSpec, ThreatSpec,
+    TimeSpec,
 };
 use super::validate::Checker;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
@@ -74,14 +74,12 @@ pub struct AirshipWorld {
     pub network: Option<NetworkOptions>,
 }
 
-fn loss(c: &mut Checker, p: &str, l: &LossSpec) -> LossModel {
+/// Checks a loss process's probabilities.
+fn loss(c: &mut Checker, p: &str, l: &LossModel) -> LossModel {
     match l {
-        LossSpec::None => LossModel::None,
-        LossSpec::Bernoulli { prob } => {
-            c.probability(&format!("{p}.prob"), *prob);
-            LossModel::Bernoulli { prob: *prob }
-        }
-        LossSpec::GilbertElliott { p_good_bad, p_bad_good, loss_good, loss_bad } => {
+        LossModel::None => {}
+        LossModel::Bernoulli { prob } => c.probability(&format!("{p}.prob"), *prob),
+        LossModel::GilbertElliott { p_good_bad, p_bad_good, loss_good, loss_bad } => {
             for (n, v) in [
                 ("p_good_bad", p_good_bad),
                 ("p_bad_good", p_bad_good),
@@ -90,14 +88,9 @@ fn loss(c: &mut Checker, p: &str, l: &LossSpec) -> LossModel {
             ] {
                 c.probability(&format!("{p}.{n}"), *v);
             }
-            LossModel::GilbertElliott {
-                p_good_bad: *p_good_bad,
-                p_bad_good: *p_bad_good,
-                loss_good: *loss_good,
-                loss_bad: *loss_bad,
-            }
         }
     }
+    *l
 }
 
 /// Validates the network section; `None` when the network is disabled.
@@ -123,24 +116,15 @@ pub(crate) fn network(c: &mut Checker, n: &NetworkSpec, w: &AirshipWorld) -> Opt
     if !(n.delay_ms.is_finite() && n.delay_ms >= 0.0) {
         c.fail(format!("{base}.delay_ms"), format!("must be a finite number ≥ 0, got {}", n.delay_ms));
     }
-    let jitter = match n.jitter {
-        JitterSpec::None => Jitter::None,
-        JitterSpec::Uniform { max_ms } => {
-            if !(max_ms.is_finite() && max_ms >= 0.0) {
-                c.fail(format!("{base}.jitter.max_ms"), format!("must be a finite number ≥ 0, got {max_ms}"));
-            }
-            Jitter::Uniform { max_ms }
-        }
-        JitterSpec::Exponential { mean_ms } => {
-            if !(mean_ms.is_finite() && mean_ms >= 0.0) {
-                c.fail(
-                    format!("{base}.jitter.mean_ms"),
-                    format!("must be a finite number ≥ 0, got {mean_ms}"),
-                );
-            }
-            Jitter::Exponential { mean_ms }
-        }
+    let jitter = n.jitter;
+    let (field, ms) = match jitter {
+        Jitter::None => ("", 0.0),
+        Jitter::Uniform { max_ms } => ("max_ms", max_ms),
+        Jitter::Exponential { mean_ms } => ("mean_ms", mean_ms),
     };
+    if !(ms.is_finite() && ms >= 0.0) {
+        c.fail(format!("{base}.jitter.{field}"), format!("must be a finite number ≥ 0, got {ms}"));
+    }
     let tick = period(c, &format!("{base}.tick_ms"), n.tick_ms);
     let mut outages = Vec::new();
     for (i, o) in n.outages.iter().enumerate() {

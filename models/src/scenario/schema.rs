@@ -6,6 +6,7 @@
 use serde::Deserialize;
 
 use crate::airship::params::{ControlGains, SensorNoise};
+use crate::network::{Jitter, LossModel};
 
 /// The top level of a scenario file.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
@@ -85,13 +86,13 @@ pub struct NetworkSpec {
     /// Whether the onboard computers talk at all (default true).
     pub enabled: bool,
     /// Loss process of every link (default None).
-    pub loss: LossSpec,
+    pub loss: LossModel,
     /// Per-link loss processes: (from id, to id, loss).
-    pub loss_links: Vec<(u32, u32, LossSpec)>,
+    pub loss_links: Vec<(u32, u32, LossModel)>,
     /// Fixed delay, ms (default 0; at least one tick is always added).
     pub delay_ms: f64,
     /// Random delay (default None).
-    pub jitter: JitterSpec,
+    pub jitter: Jitter,
     /// Delay quantum, ms (default 1).
     pub tick_ms: f64,
     /// Outages.
@@ -102,58 +103,14 @@ impl Default for NetworkSpec {
     fn default() -> NetworkSpec {
         NetworkSpec {
             enabled: true,
-            loss: LossSpec::None,
+            loss: LossModel::None,
             loss_links: Vec::new(),
             delay_ms: 0.0,
-            jitter: JitterSpec::None,
+            jitter: Jitter::None,
             tick_ms: 1.0,
             outages: Vec::new(),
         }
     }
-}
-
-/// A loss process.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub enum LossSpec {
-    /// No random loss.
-    None,
-    /// Each packet lost with `prob`.
-    Bernoulli {
-        /// ∈ [0, 1].
-        prob: f64,
-    },
-    /// Gilbert–Elliott bursts.
-    GilbertElliott {
-        /// P(good → bad) per packet.
-        p_good_bad: f64,
-        /// P(bad → good) per packet.
-        p_bad_good: f64,
-        /// Loss probability when good (default 0).
-        #[serde(default)]
-        loss_good: f64,
-        /// Loss probability when bad (default 1).
-        #[serde(default = "default_one")]
-        loss_bad: f64,
-    },
-}
-
-/// Random delay.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub enum JitterSpec {
-    /// None.
-    None,
-    /// Uniform on [0, max_ms].
-    Uniform {
-        /// ms (≥ 0).
-        max_ms: f64,
-    },
-    /// Exponential with mean `mean_ms`.
-    Exponential {
-        /// ms (≥ 0).
-        mean_ms: f64,
-    },
 }
 
 /// An interval with links down.
