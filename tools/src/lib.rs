@@ -2,10 +2,11 @@
 //! clock and the terminal. Main entry: [`main_with`], which runs one command line and returns
 //! its exit code, so tests can drive the binary's logic in-process.
 //!
-//! Commands: `run`, `check`, `path`, `bench phold`, `bench airship`. Errors are `anyhow` values here; [`exit::code_of`]
+//! Commands: `run`, `check`, `path`, `campaign`, `merge`, `bench phold`, `bench airship`. Errors are `anyhow` values here; [`exit::code_of`]
 //! maps them to the exit codes of DESIGN.md.
 
 pub mod bench;
+pub mod campaign;
 pub mod clock;
 pub mod exit;
 pub mod path;
@@ -38,6 +39,10 @@ enum Command {
     Check(run::CheckArgs),
     /// Plan a PH path through poses, optionally around threats.
     Path(path::PathArgs),
+    /// Run many seeds of a scenario (threads, shards), per-seed summaries and an aggregate.
+    Campaign(campaign::CampaignArgs),
+    /// Merge the shard files of one campaign, checking that they are complete.
+    Merge(campaign::MergeArgs),
     /// Benchmarks that print `key=value` figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -66,6 +71,8 @@ where
         Command::Run(a) => run::run(&a, out, err),
         Command::Check(a) => run::check(&a, out),
         Command::Path(a) => path::path(&a, out),
+        Command::Campaign(a) => campaign::campaign(&a, err),
+        Command::Merge(a) => campaign::merge(&a),
         Command::Bench(b) => bench::bench(&b, out, err),
     };
     match result {

@@ -212,3 +212,66 @@ fn an_unflyable_path_is_bad_input_and_a_malformed_pose_is_usage() {
     assert_eq!(idcfd(&["path", "--waypoints", "0,0;1,1,0"]).0, 2);
     assert_eq!(idcfd(&["path", "--waypoints", "0,0,0;5,0,0", "--threat", "1,1,-2"]).0, 2);
 }
+
+fn short_string9() -> PathBuf {
+    let text = std::fs::read_to_string(scenario("string9.ron"))
+        .unwrap()
+        .replace("duration_s: 300.0", "duration_s: 30.0");
+    temp_file("string9_30s.ron", &text)
+}
+
+fn campaign_file(name: &str) -> PathBuf {
+    std::env::temp_dir().join(format!("idcfd-it-{}-{name}", std::process::id()))
+}
+
+#[test]
+fn campaigns_do_not_depend_on_jobs_and_shards_merge_to_the_same_bytes() {
+    let s = short_string9();
+    let s = s.to_str().unwrap();
+    let (j1, j2) = (campaign_file("j1.json"), campaign_file("j2.json"));
+    assert_eq!(idcfd(&["campaign", s, "--seeds", "1..8", "--jobs", "1", "--out", j1.to_str().unwrap()]).0, 0);
+    assert_eq!(idcfd(&["campaign", s, "--seeds", "1..8", "--jobs", "2", "--out", j2.to_str().unwrap()]).0, 0);
+    let whole = std::fs::read(&j1).unwrap();
+    assert_eq!(whole, std::fs::read(&j2).unwrap(), "--jobs changed the output");
+    let parts: Vec<PathBuf> = (0..4).map(|i| campaign_file(&format!("part{i}.json"))).collect();
+    for (i, p) in parts.iter().enumerate() {
+        let shard = format!("{i}/4");
+        assert_eq!(
+            idcfd(&["campaign", s, "--seeds", "1..8", "--shard", &shard, "--out", p.to_str().unwrap()]).0,
+            0
+        );
+    }
+    let merged = campaign_file("merged.json");
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(|p| p.to_str().unwrap()));
+    args.extend(["--out", merged.to_str().unwrap()]);
+    assert_eq!(idcfd(&args).0, 0);
+    assert_eq!(std::fs::read(&merged).unwrap(), whole, "merged shards differ from the unsharded run");
+    let v: serde_json::Value = serde_json::from_slice(&whole).unwrap();
+    let seeds: Vec<u64> = v["runs"].as_array().unwrap().iter().map(|r| r["seed"].as_u64().unwrap()).collect();
+    assert_eq!(seeds, (1..=8).collect::<Vec<_>>());
+    assert_eq!(v["aggregate"]["runs"], 8);
+    // A missing shard, or one given twice, is reported with exit 3.
+    let (code, _, err) = idcfd(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        parts[3].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("missing shard(s) 2 of 4"), "{err}");
+    let (code, _, err) = idcfd(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        parts[2].to_str().unwrap(),
+        parts[3].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("shard 0 given twice"), "{err}");
+}
