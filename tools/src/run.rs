@@ -109,6 +109,57 @@ pub fn run(a: &RunArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
             summary.sim_time_s, summary.events, wall_s, realtime_factor
         )?;
         writeln!(out, "fingerprint {}", summary.fingerprint)?;
+        human_details(&summary, out)?;
+    }
+    Ok(())
+}
+
+/// The airship part of the human summary: vehicles, formation figures, faults, network, re-plans.
+fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
+    if s.vehicles.is_empty() {
+        return Ok(());
+    }
+    let count = |status: &str| s.vehicles.iter().filter(|v| v.status == status).count();
+    writeln!(
+        out,
+        "vehicles: {} healthy, {} faulty, {} lost",
+        count("healthy"),
+        count("faulty"),
+        count("lost")
+    )?;
+    for v in s.vehicles.iter().filter(|v| v.status != "healthy") {
+        let lost = v.lost_at_s.map_or(String::new(), |t| format!(" at {t:.2} s"));
+        writeln!(out, "  vehicle {}: {}{lost}, altitude {:.2} m", v.id, v.status, v.final_altitude_m)?;
+    }
+    if let Some(f) = &s.formation {
+        let show = |x: Option<f64>| x.map_or("n/a".to_owned(), |x| format!("{x:.3} m"));
+        writeln!(
+            out,
+            "formation: spacing error {} RMS, closest approach {}",
+            show(f.spacing_error_rms_m),
+            show(f.min_separation_m)
+        )?;
+    }
+    for f in &s.faults {
+        let motor = f.motor.map_or(String::new(), |m| format!(" motor {m}"));
+        writeln!(out, "fault: vehicle {}{motor} {} at {:.2} s", f.vehicle, f.kind, f.onset_s)?;
+    }
+    for r in &s.replans {
+        writeln!(
+            out,
+            "re-plan: vehicle {} at {:.2} s around threat {}{}",
+            r.vehicle,
+            r.time_s,
+            r.threat,
+            if r.ok { "" } else { " failed: kept the old path" }
+        )?;
+    }
+    if let Some(n) = &s.network {
+        writeln!(
+            out,
+            "network: {} sent, {} delivered, {} lost ({} to outages)",
+            n.sent, n.delivered, n.lost, n.lost_outage
+        )?;
     }
     Ok(())
 }

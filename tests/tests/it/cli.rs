@@ -275,3 +275,12 @@ fn campaigns_do_not_depend_on_jobs_and_shards_merge_to_the_same_bytes() {
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("shard 0 given twice"), "{err}");
 }
+
+#[test]
+fn the_human_summary_of_an_airship_run_lists_states_faults_and_network() {
+    let (code, out, err) = idcfd(&["run", &scenario("faults_demo.ron")]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("vehicles: 1 healthy, 6 faulty, 2 lost"), "{out}");
+    assert!(out.contains("fault: vehicle 2 motor 1 hard_over at 100.00 s"), "{out}");
+    assert!(out.contains("network: 8893 sent, 6873 delivered, 2020 lost (300 to outages)"), "{out}");
+}
