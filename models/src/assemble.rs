@@ -257,7 +257,8 @@ pub fn vehicle_summaries(p: &PlantCore) -> Vec<VehicleSummary> {
                 formation: v.formation,
                 status,
                 lost_at_s,
-                final_altitude_m: -v.state[crate::airship::dynamics::Z],
+                // + 0.0 turns the −0.0 of a vehicle on the ground into 0.0.
+                final_altitude_m: -v.state[crate::airship::dynamics::Z] + 0.0,
                 takeoff_s: v.takeoff_s,
             }
         })

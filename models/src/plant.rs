@@ -315,10 +315,14 @@ impl PlantCore {
                 v.takeoff_s = Some(now_s);
             }
         }
+        // Healthy: neither lost nor faulty (a faulty vehicle is not part of the formation).
+        let healthy: Vec<bool> = (0..self.vehicles.len())
+            .map(|i| self.vehicles[i].status == Status::Healthy && !self.is_faulty(i))
+            .collect();
         if now_s >= self.metrics.from_s {
             for p in &self.pairs {
                 let (f, l) = (&self.vehicles[p.follower as usize], &self.vehicles[p.leader as usize]);
-                if f.status == Status::Healthy && l.status == Status::Healthy {
+                if healthy[p.follower as usize] && healthy[p.leader as usize] {
                     let d = libm::hypot(l.state[X] - f.state[X], l.state[Y] - f.state[Y]);
                     self.metrics.spacing_sq_sum_m2 += (d - p.range_m) * (d - p.range_m);
                     self.metrics.spacing_count += 1;
@@ -330,10 +334,10 @@ impl PlantCore {
         let order = &mut self.order_scratch;
         order.clear();
         let vs = &self.vehicles;
-        order.extend((0..vs.len() as u32).filter(|&i| {
-            let v = &vs[i as usize];
-            v.status == Status::Healthy && -v.state[Z] >= SEPARATION_ALTITUDE_M
-        }));
+        order.extend(
+            (0..vs.len() as u32)
+                .filter(|&i| healthy[i as usize] && -vs[i as usize].state[Z] >= SEPARATION_ALTITUDE_M),
+        );
         order.sort_by(|a, b| vs[*a as usize].state[X].total_cmp(&vs[*b as usize].state[X]).then(a.cmp(b)));
         let mut best = self.metrics.min_separation_m;
         for (k, &i) in order.iter().enumerate() {

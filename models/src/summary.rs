@@ -111,9 +111,11 @@ pub struct DetectionSummary {
 /// Formation figures over the run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FormationSummary {
-    /// RMS of (|distance to followed vehicle| − ρ*) over healthy followers after the initial
-    /// transient (`metrics_from_s`), m; null when nothing was scored.
+    /// RMS of (|distance to followed vehicle| − ρ*) over pairs of healthy vehicles (neither
+    /// faulty nor lost) after the initial transient (`metrics_from_s`), m; null when nothing was
+    /// scored.
     pub spacing_error_rms_m: Option<f64>,
-    /// Closest approach of two healthy airborne airships (altitude ≥ 1 m), m; null if none.
+    /// Closest approach of two healthy (neither faulty nor lost) airborne airships (altitude
+    /// ≥ 1 m), m; null if none.
     pub min_separation_m: Option<f64>,
 }
