@@ -166,6 +166,8 @@ fn run_global(p: PholdParams, seed: u64, sim_s: f64) -> (u64, f64) {
     let mut sim = bench.init(t0).unwrap();
     let _ = sh.scheduler.set(sim.scheduler());
     let _ = sh.ids.set(ids);
+    // Wall-clock timing of the benchmark itself: outside the simulation (this is a peer
+    // benchmark, built outside the idcfd workspace and its determinism lints).
     let start = Instant::now();
     sim.step_until(t0 + Duration::from_secs_f64(sim_s)).unwrap();
     (sh.handled.load(Ordering::Relaxed), start.elapsed().as_secs_f64())
@@ -193,6 +195,8 @@ fn run_ports(p: PholdParams, seed: u64, sim_s: f64) -> (u64, f64) {
     }
     let t0 = MonotonicTime::EPOCH;
     let mut sim = bench.init(t0).unwrap();
+    // Wall-clock timing of the benchmark itself: outside the simulation (this is a peer
+    // benchmark, built outside the idcfd workspace and its determinism lints).
     let start = Instant::now();
     sim.step_until(t0 + Duration::from_secs_f64(sim_s)).unwrap();
     (sh.handled.load(Ordering::Relaxed), start.elapsed().as_secs_f64())
