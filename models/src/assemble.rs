@@ -26,6 +26,7 @@
 
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
+use crate::detect::monitor::{DetectionRuntime, Detectors, FormationView};
 use crate::event::Ev;
 use crate::network::NetworkModel;
 use crate::onboard::{OnboardCore, OnboardModel, Role};
@@ -33,7 +34,8 @@ use crate::phold::{PholdLp, lp_name};
 use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
 use crate::summary::{
-    FaultSummary, FormationSummary, NetworkSummary, ReplanSummary, RunSummary, VehicleSummary,
+    DetectionSummary, FaultSummary, FormationSummary, MonitorStats, NetworkSummary, ReconfigurationSummary,
+    ReplanSummary, RunSummary, SuspectStats, VehicleSummary,
 };
 
 /// The plant and onboard cores of an airship world: what the engine wires, and what a plain
@@ -53,6 +55,40 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
     let plant = PlantCore::new(w.plant, w.noise, seed, &inits, w.pairs.clone(), w.metrics_from_s)
         .with_faults(&w.faults);
     let period_s = w.sample.as_secs_f64();
+    let detection = w.detection.as_ref().map(|(spec, monitors)| {
+        let leader_ref = |f: u32| {
+            w.vehicles.iter().find_map(|v| match &v.role {
+                Role::Leader(r) if v.formation == f => Some(r.clone()),
+                Role::Leader(_) | Role::Follower(_) => None,
+            })
+        };
+        let cruise = w
+            .vehicles
+            .iter()
+            .map(|v| leader_ref(v.formation).map_or(1.0, |r| r.cruise_speed_mps()))
+            .collect();
+        let rt = std::sync::Arc::new(DetectionRuntime::new(
+            spec.clone(),
+            &w.plant,
+            w.sample.as_ns(),
+            w.network_period_samples,
+            cruise,
+            monitors.clone(),
+        ));
+        let view = FormationView {
+            leader_of: w
+                .vehicles
+                .iter()
+                .map(|v| match &v.role {
+                    Role::Follower(f) => f.first().copied(),
+                    Role::Leader(_) => None,
+                })
+                .collect(),
+            excluded: vec![false; w.vehicles.len()],
+            formation: w.vehicles.iter().map(|v| v.formation).collect(),
+        };
+        (rt, view, w.vehicles.iter().map(|v| leader_ref(v.formation)).collect::<Vec<_>>())
+    });
     let onboards = w
         .vehicles
         .iter()
@@ -70,6 +106,14 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             )
             .with_threats(w.threats.clone(), w.threat_margin_m)
             .with_network(receivers(w, i as u32), w.network.as_ref().map_or(0, |n| n.period_samples))
+        })
+        .enumerate()
+        .map(|(i, core)| match &detection {
+            Some((rt, view, refs)) => core.with_detectors(
+                Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone()),
+                refs[i].clone(),
+            ),
+            None => core,
         })
         .collect();
     (plant, onboards)
@@ -140,7 +184,7 @@ impl Built {
                 let (plant_core, onboard_cores) = airship_cores(w, seed);
                 init.install(plant, PlantModel::new(plant_core, onboards.clone(), w.step, w.sample))?;
                 for (id, core) in onboards.iter().zip(onboard_cores) {
-                    init.install(*id, OnboardModel::new(core, plant, network))?;
+                    init.install(*id, OnboardModel::new(core, plant, network).with_peers(onboards.clone()))?;
                 }
                 if let (Some(id), Some(options)) = (network, &w.network) {
                     let ids = w.vehicles.iter().map(|v| v.id).collect();
@@ -194,6 +238,90 @@ impl Built {
         }
     }
 
+    /// Every alarm raised, by time then monitor, with the paper's ids.
+    pub fn detections(&self) -> Vec<DetectionSummary> {
+        let Some(p) = self.plant() else { return Vec::new() };
+        let id = |i: u32| p.vehicles[i as usize].id;
+        let mut out: Vec<(u64, DetectionSummary)> = (0..p.vehicles.len())
+            .filter_map(|i| self.onboard(i)?.detectors.as_ref())
+            .flat_map(|d| d.raised.iter())
+            .map(|a| {
+                (
+                    a.time_ns,
+                    DetectionSummary {
+                        detector: a.detector.name(),
+                        monitor: id(a.monitor),
+                        suspect: id(a.suspect),
+                        time_s: a.time_ns as f64 * 1e-9,
+                    },
+                )
+            })
+            .collect();
+        out.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.monitor.cmp(&b.1.monitor)));
+        out.into_iter().map(|(_, d)| d).collect()
+    }
+
+    /// Every re-attachment, in time order, with how its spacing settled.
+    pub fn reconfigurations(&self) -> Vec<ReconfigurationSummary> {
+        let Some(p) = self.plant() else { return Vec::new() };
+        let id = |i: u32| p.vehicles[i as usize].id;
+        let mut out: Vec<ReconfigurationSummary> = (0..p.vehicles.len())
+            .filter_map(|i| self.onboard(i))
+            .flat_map(|o| o.reattachments.iter())
+            .map(|r| {
+                let track = p.reattached.iter().find(|t| t.vehicle == r.vehicle && t.at_s == r.time_s);
+                let settled_s = track.and_then(|t| t.settled_after_s);
+                ReconfigurationSummary {
+                    vehicle: id(r.vehicle),
+                    from: r.from.map(id),
+                    to: r.to.map(id),
+                    time_s: r.time_s,
+                    range_m: r.range_m,
+                    settled_after_s: settled_s,
+                }
+            })
+            .collect();
+        out.sort_by(|a, b| a.time_s.total_cmp(&b.time_s).then(a.vehicle.cmp(&b.vehicle)));
+        out
+    }
+
+    /// Per-monitor detector statistics (for calibration and campaigns).
+    pub fn detector_stats(&self) -> Vec<MonitorStats> {
+        let Some(p) = self.plant() else { return Vec::new() };
+        let id = |i: u32| p.vehicles[i as usize].id;
+        let period_s = match &self.scenario.world {
+            World::Airships(w) => w.sample.as_secs_f64(),
+            World::Phold(_) => 0.0,
+        };
+        let stride = match &self.scenario.world {
+            World::Airships(w) => {
+                w.detection.as_ref().and_then(|d| d.0.dnfd.as_ref()).map_or(1, |n| n.stride_samples)
+            }
+            World::Phold(_) => 1,
+        };
+        (0..p.vehicles.len())
+            .filter_map(|i| Some((i, self.onboard(i)?.detectors.as_ref()?)))
+            .map(|(i, d)| MonitorStats {
+                vehicle: id(i as u32),
+                windows: d.windows.windows,
+                windows_changed: d.windows.changed,
+                paper_windows: d.windows.paper_windows,
+                paper_windows_changed: d.windows.paper_changed,
+                suspects: d
+                    .pairs
+                    .iter()
+                    .map(|(s, st)| SuspectStats {
+                        suspect: id(*s),
+                        dafd_monitored_s: st.dafd_samples as f64 * period_s,
+                        dafd_max_residual_m: st.dafd_max_m,
+                        dnfd_monitored_s: st.dnfd_evaluations as f64 * period_s * f64::from(stride),
+                        dnfd_f1_episodes: st.dnfd_f1_episodes,
+                    })
+                    .collect(),
+            })
+            .collect()
+    }
+
     /// The summary of the run so far (the deterministic part of `idcfd run --json`).
     pub fn summary(&self) -> RunSummary {
         let stats = self.sim.stats();
@@ -223,7 +351,9 @@ impl Built {
             world,
             vehicles,
             faults: self.plant().map(fault_summaries).unwrap_or_default(),
-            detections: Vec::new(),
+            detections: self.detections(),
+            reconfigurations: self.reconfigurations(),
+            detectors: self.detector_stats(),
             formation,
             replans,
             network: self.network().map(|n| {
@@ -285,5 +415,9 @@ pub fn formation_summary(p: &PlantCore) -> FormationSummary {
     FormationSummary {
         spacing_error_rms_m: p.metrics.spacing_error_rms_m(),
         min_separation_m: min.is_finite().then_some(min),
+        min_separation_after_reconfiguration_m: p
+            .metrics
+            .min_separation_after_reconfiguration_m
+            .filter(|m| m.is_finite()),
     }
 }

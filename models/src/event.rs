@@ -6,7 +6,9 @@
 
 use engine::Lane;
 
+use crate::detect::monitor::Alarm;
 use crate::network::Packet;
+use crate::onboard::Reattachment;
 use crate::sensors::Measurement;
 
 /// The lanes of one co-simulation instant, lower first.
@@ -66,6 +68,13 @@ pub enum Ev {
     Measured(Box<Measurement>),
     /// Onboard: run guidance and flight control at t.
     ControlTick,
+    /// Onboard: run the detectors on the sample of t.
+    DetectTick,
+    /// Onboard: a detection, broadcast by its monitor to every vehicle.
+    Alarm(Box<Alarm>),
+    /// Plant: a vehicle re-attached (its spacing is scored against its new leader, and its
+    /// proximity sensor tracks it).
+    Reattached(Box<Reattachment>),
     /// Plant: a vehicle's motor force commands, held until the next.
     Command {
         /// Vehicle index.
@@ -106,7 +115,8 @@ impl engine::Event for Ev {
             Ev::Phold => lanes::BENCH,
             Ev::Step => lanes::DYNAMICS,
             Ev::Sample | Ev::Measured(_) => lanes::SENSOR,
-            Ev::ControlTick | Ev::Command { .. } => lanes::CONTROL,
+            Ev::ControlTick | Ev::Command { .. } | Ev::Reattached(_) => lanes::CONTROL,
+            Ev::DetectTick | Ev::Alarm(_) => lanes::DETECT,
             Ev::ThreatAppears { .. } | Ev::Replanned { .. } => lanes::DECISION,
             Ev::FaultOnset { .. } => lanes::FAULT,
             Ev::Send(_) => lanes::CONTROL,
@@ -121,6 +131,9 @@ impl engine::Event for Ev {
             Ev::Sample => "Sample",
             Ev::Measured(_) => "Measured",
             Ev::ControlTick => "ControlTick",
+            Ev::DetectTick => "DetectTick",
+            Ev::Alarm(_) => "Alarm",
+            Ev::Reattached(_) => "Reattached",
             Ev::Command { .. } => "Command",
             Ev::ThreatAppears { .. } => "ThreatAppears",
             Ev::FaultOnset { .. } => "FaultOnset",
@@ -140,6 +153,21 @@ impl engine::Event for Ev {
                 m.encode(out);
             }
             Ev::ControlTick => out.push(4),
+            Ev::DetectTick => out.push(11),
+            Ev::Alarm(a) => {
+                out.push(12);
+                a.encode(out);
+            }
+            Ev::Reattached(r) => {
+                out.push(13);
+                out.extend_from_slice(&r.vehicle.to_le_bytes());
+                for v in [r.from, r.to] {
+                    out.extend_from_slice(&v.unwrap_or(u32::MAX).to_le_bytes());
+                }
+                for v in [r.range_m, r.los_rad, r.time_s] {
+                    out.extend_from_slice(&v.to_bits().to_le_bytes());
+                }
+            }
             Ev::Command { vehicle, forces_n } => {
                 out.push(5);
                 out.extend_from_slice(&vehicle.to_le_bytes());

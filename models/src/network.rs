@@ -344,6 +344,9 @@ pub struct Payload {
     pub velocity_mps: [f64; 2],
     /// A leader's reference x*, y* and its velocity (node 0 for its followers).
     pub reference: Option<([f64; 2], [f64; 2])>,
+    /// How far the sender is from its slot: |formation error| for a follower, its distance to
+    /// the reference for a leader, m (what the detectors of its followers check).
+    pub slot_error_m: f64,
 }
 
 /// One packet.
@@ -369,7 +372,7 @@ impl Packet {
         out.extend_from_slice(&self.seq.to_le_bytes());
         out.extend_from_slice(&self.sent_ns.to_le_bytes());
         let p = &self.payload;
-        for v in [p.course_rad, p.velocity_mps[0], p.velocity_mps[1]] {
+        for v in [p.course_rad, p.velocity_mps[0], p.velocity_mps[1], p.slot_error_m] {
             out.extend_from_slice(&v.to_bits().to_le_bytes());
         }
         match p.reference {
@@ -451,7 +454,10 @@ impl engine::Model<crate::event::Ev> for NetworkModel {
             | Ev::FaultOnset { .. }
             | Ev::ThreatAppears { .. }
             | Ev::Replanned { .. }
-            | Ev::Deliver(_) => panic!("network: unexpected event {event:?}"),
+            | Ev::Deliver(_)
+            | Ev::DetectTick
+            | Ev::Alarm(_)
+            | Ev::Reattached(_) => panic!("network: unexpected event {event:?}"),
         }
     }
 }

@@ -18,6 +18,7 @@ use crate::airship::control::{
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
+use crate::detect::monitor::{Alarm, Detectors, Reattach};
 use crate::event::Ev;
 use crate::network::{Packet, Payload};
 use crate::ph::Threat;
@@ -79,6 +80,33 @@ pub struct OnboardCore {
     pub received: std::collections::BTreeMap<u32, Packet>,
     /// Packets dropped because a newer one from the same sender had arrived first.
     pub stale_dropped: u64,
+    /// Detectors and the view of the formation (scenarios with `detection`).
+    pub detectors: Option<Box<Detectors>>,
+    /// The formation's reference, for a follower promoted to lead (leader lost).
+    pub backup_reference: Option<Reference>,
+    /// A promoted leader tracks the reference this much behind, s.
+    reference_delay_s: f64,
+    /// |formation error| at the last control tick, m.
+    slot_error_m: f64,
+    /// Re-attachments of this vehicle.
+    pub reattachments: Vec<Reattachment>,
+}
+
+/// One re-attachment of a vehicle after a detection or a loss.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reattachment {
+    /// The re-attached vehicle (index).
+    pub vehicle: u32,
+    /// The vehicle it followed before (index).
+    pub from: Option<u32>,
+    /// The vehicle it follows now (None: it leads).
+    pub to: Option<u32>,
+    /// Its new range, m (0 when leading).
+    pub range_m: f64,
+    /// Its new line of sight, rad.
+    pub los_rad: f64,
+    /// When, s.
+    pub time_s: f64,
 }
 
 /// One re-plan of a leader's reference.
@@ -130,6 +158,11 @@ impl OnboardCore {
             sent_velocity_mps: [0.0; 2],
             received: std::collections::BTreeMap::new(),
             stale_dropped: 0,
+            detectors: None,
+            backup_reference: None,
+            reference_delay_s: 0.0,
+            slot_error_m: 0.0,
+            reattachments: Vec::new(),
             vehicle,
             role,
             z_ref_m,
@@ -194,8 +227,12 @@ impl OnboardCore {
             }
             Role::Follower(_) => None,
         };
-        let payload =
-            Payload { course_rad: self.sent_course_rad, velocity_mps: self.sent_velocity_mps, reference };
+        let payload = Payload {
+            course_rad: self.sent_course_rad,
+            velocity_mps: self.sent_velocity_mps,
+            reference,
+            slot_error_m: self.slot_error_m,
+        };
         self.sends_to
             .iter()
             .map(|&to| Packet { from: self.vehicle, to, seq: 0, sent_ns: 0, payload })
@@ -207,9 +244,89 @@ impl OnboardCore {
         match self.received.get(&p.from) {
             Some(old) if old.seq >= p.seq => self.stale_dropped += 1,
             Some(_) | None => {
+                if let Some(d) = self.detectors.as_mut() {
+                    d.packet(&p);
+                }
                 self.received.insert(p.from, p);
             }
         }
+    }
+
+    /// The detectors and the formation view of this vehicle, and the reference it leads with if
+    /// promoted.
+    pub fn with_detectors(mut self, d: Detectors, backup: Option<Reference>) -> OnboardCore {
+        self.detectors = Some(Box::new(d));
+        self.backup_reference = backup;
+        self
+    }
+
+    /// DETECT at `now_ns`, on the sample kept by [`Self::measured`]: the alarms raised.
+    pub fn detect(&mut self, now_ns: u64) -> Vec<Alarm> {
+        let (Some(d), Some(m)) = (self.detectors.as_mut(), self.last.as_ref()) else { return Vec::new() };
+        let e = &self.estimator;
+        d.sample(
+            now_ns,
+            m,
+            e.course_rad(),
+            e.speed_mps(),
+            e.velocity_mps(),
+            m.own.att_rad[1].abs().max(m.own.att_rad[2].abs()),
+        )
+    }
+
+    /// An alarm arrives: update the view; if this vehicle must re-attach, change its role and
+    /// return the re-attachment.
+    pub fn alarm(&mut self, a: &Alarm, now_ns: u64) -> Option<Reattachment> {
+        let d = self.detectors.as_mut()?;
+        let change = d.alarm(a, now_ns)?;
+        let receivers = d.view.receivers(self.vehicle);
+        if self.network_period_samples > 0 {
+            self.sends_to = receivers;
+        }
+        let time_s = now_ns as f64 * 1e-9;
+        let (from, to, range_m, los_rad) = match (&mut self.role, change) {
+            (Role::Follower(follows), Reattach::Follow(next)) => {
+                let from = follows.first().map(|f| f.vehicle);
+                // Replace every edge to the suspect (the first edge is the one the view tracks).
+                let mut replaced = false;
+                for f in follows.iter_mut() {
+                    if f.vehicle == a.suspect || (!replaced && Some(f.vehicle) == from) {
+                        *f = next;
+                        replaced = true;
+                    }
+                }
+                follows.dedup_by_key(|f| f.vehicle);
+                (from, Some(next.vehicle), next.range_m, next.los_rad)
+            }
+            (Role::Follower(follows), Reattach::Lead) => {
+                let from = follows.first().map(|f| f.vehicle);
+                let range = follows.first().map_or(0.0, |f| f.range_m);
+                let reference = self.backup_reference.clone()?;
+                let speed =
+                    libm::hypot(reference.sample(time_s).vel_mps[0], reference.sample(time_s).vel_mps[1]);
+                self.reference_delay_s = if speed > 0.0 { range / speed } else { 0.0 };
+                self.role = Role::Leader(reference);
+                (from, None, 0.0, 0.0)
+            }
+            (Role::Leader(_), Reattach::Follow(_) | Reattach::Lead) => return None,
+        };
+        let followed = match &self.role {
+            Role::Follower(f) => f.len(),
+            Role::Leader(_) => 0,
+        };
+        let template = self.trackers.first().copied();
+        self.trackers.truncate(followed);
+        for t in &mut self.trackers {
+            t.reset();
+        }
+        while self.trackers.len() < followed {
+            let Some(mut t) = template else { break };
+            t.reset();
+            self.trackers.push(t);
+        }
+        let r = Reattachment { vehicle: self.vehicle, from, to, range_m, los_rad, time_s };
+        self.reattachments.push(r);
+        Some(r)
     }
 
     /// Keeps the measurement of this sample.
@@ -234,7 +351,8 @@ impl OnboardCore {
         let pos = [m.own.pos_m[0], m.own.pos_m[1]];
         let tilt = match &self.role {
             Role::Leader(reference) => {
-                let r = reference.sample(now_s);
+                let r = reference.sample(now_s - self.reference_delay_s);
+                self.slot_error_m = libm::hypot(r.pos_m[0] - pos[0], r.pos_m[1] - pos[1]);
                 leader_tilt(g, r.pos_m, r.vel_mps, pos, self.estimator.velocity_mps())
             }
             Role::Follower(follows) => {
@@ -252,7 +370,9 @@ impl OnboardCore {
                 if self.terms.is_empty() {
                     [0.0, 0.0]
                 } else {
-                    self.follower.tilt(g, formation_error(&self.terms, heading))
+                    let e = formation_error(&self.terms, heading);
+                    self.slot_error_m = libm::hypot(e[0], e[1]);
+                    self.follower.tilt(g, e)
                 }
             }
         };
@@ -265,6 +385,9 @@ impl OnboardCore {
     }
 }
 
+/// Delay of an alarm broadcast: one network tick.
+pub const ALARM_LATENCY: engine::SimDuration = engine::SimDuration::from_ns(1_000_000);
+
 /// The onboard computer as an event-handling model.
 #[derive(Debug)]
 pub struct OnboardModel {
@@ -272,12 +395,20 @@ pub struct OnboardModel {
     pub core: OnboardCore,
     plant: ModelId,
     network: Option<ModelId>,
+    /// Every onboard computer (by vehicle index): where alarms go.
+    peers: Vec<ModelId>,
 }
 
 impl OnboardModel {
     /// A computer that sends its commands to `plant` and its packets to `network`.
     pub fn new(core: OnboardCore, plant: ModelId, network: Option<ModelId>) -> OnboardModel {
-        OnboardModel { core, plant, network }
+        OnboardModel { core, plant, network, peers: Vec::new() }
+    }
+
+    /// The onboard computers that receive this one's alarms (every vehicle, itself included).
+    pub fn with_peers(mut self, peers: Vec<ModelId>) -> OnboardModel {
+        self.peers = peers;
+        self
     }
 }
 
@@ -307,7 +438,27 @@ impl Model<Ev> for OnboardModel {
             Ev::Measured(m) => {
                 self.core.measured(*m);
                 let me = cx.me();
+                if self.core.detectors.is_some() {
+                    cx.send(me, Ev::DetectTick);
+                } else {
+                    cx.send(me, Ev::ControlTick);
+                }
+            }
+            Ev::DetectTick => {
+                let me = cx.me();
+                for a in self.core.detect(cx.now().as_ns()) {
+                    // Alarms go on a reliable (acknowledged) channel: every vehicle has them
+                    // one network tick later.
+                    for &peer in &self.peers {
+                        cx.schedule_in(ALARM_LATENCY, peer, Ev::Alarm(Box::new(a)));
+                    }
+                }
                 cx.send(me, Ev::ControlTick);
+            }
+            Ev::Alarm(a) => {
+                if let Some(r) = self.core.alarm(&a, cx.now().as_ns()) {
+                    cx.send(self.plant, Ev::Reattached(Box::new(r)));
+                }
             }
             Ev::ControlTick => {
                 let now_s = cx.now().as_secs_f64();
@@ -323,7 +474,13 @@ impl Model<Ev> for OnboardModel {
                     }
                 }
             }
-            Ev::Phold | Ev::Step | Ev::Sample | Ev::Command { .. } | Ev::FaultOnset { .. } | Ev::Send(_) => {
+            Ev::Phold
+            | Ev::Step
+            | Ev::Sample
+            | Ev::Command { .. }
+            | Ev::FaultOnset { .. }
+            | Ev::Send(_)
+            | Ev::Reattached(_) => {
                 panic!("onboard {}: unexpected event {event:?}", self.core.vehicle)
             }
         }

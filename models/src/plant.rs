@@ -101,6 +101,8 @@ pub struct Metrics {
     spacing_count: u64,
     /// Smallest distance between two healthy airborne vehicles so far, m (∞ if none).
     pub min_separation_m: f64,
+    /// The same since the first re-attachment (None before it).
+    pub min_separation_after_reconfiguration_m: Option<f64>,
 }
 
 impl Metrics {
@@ -127,7 +129,35 @@ pub struct PlantCore {
     pub faults: Vec<FaultState>,
     /// Indices into `faults` by vehicle.
     faults_of: Vec<Vec<usize>>,
+    /// Re-attachments so far, with how their spacing settles.
+    pub reattached: Vec<ReattachTrack>,
 }
+
+/// A re-attached follower's spacing after its re-attachment.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ReattachTrack {
+    /// Follower index.
+    pub vehicle: u32,
+    /// New leader index (None: it leads).
+    pub leader: Option<u32>,
+    /// New range, m.
+    pub range_m: f64,
+    /// When, s.
+    pub at_s: f64,
+    /// Start of the current run of samples with | |distance| − ρ* | < [`SETTLED_ERROR_M`], s.
+    pub below_since_s: Option<f64>,
+    /// Time from the re-attachment to the start of the first such run that lasted
+    /// [`SETTLED_HOLD_S`], s.
+    pub settled_after_s: Option<f64>,
+    /// The spacing error at the last sample, m.
+    pub error_m: Option<f64>,
+}
+
+/// Spacing error below which a re-attached follower counts as settled, m.
+pub const SETTLED_ERROR_M: f64 = 1.5;
+
+/// How long the spacing error must stay below [`SETTLED_ERROR_M`] to count as settled, s.
+pub const SETTLED_HOLD_S: f64 = 10.0;
 
 /// How to build one vehicle of the plant.
 #[derive(Clone, Debug, PartialEq)]
@@ -186,11 +216,37 @@ impl PlantCore {
                 spacing_sq_sum_m2: 0.0,
                 spacing_count: 0,
                 min_separation_m: f64::INFINITY,
+                min_separation_after_reconfiguration_m: None,
             },
             order_scratch: Vec::new(),
             faults: Vec::new(),
             faults_of: Vec::new(),
+            reattached: Vec::new(),
         }
+    }
+
+    /// A follower re-attached: score its spacing against its new leader, let its proximity
+    /// sensor see that leader, and track how the spacing settles.
+    pub fn reattach(&mut self, r: &crate::onboard::Reattachment) {
+        self.pairs.retain(|p| p.follower != r.vehicle);
+        if let Some(l) = r.to {
+            self.pairs.push(SpacingPair { follower: r.vehicle, leader: l, range_m: r.range_m });
+            self.pairs.sort_by_key(|p| p.follower);
+            let senses = &mut self.vehicles[r.vehicle as usize].senses;
+            if !senses.contains(&l) {
+                senses.push(l);
+            }
+        }
+        self.reattached.push(ReattachTrack {
+            vehicle: r.vehicle,
+            leader: r.to,
+            range_m: r.range_m,
+            at_s: r.time_s,
+            below_since_s: None,
+            settled_after_s: None,
+            error_m: None,
+        });
+        self.metrics.min_separation_after_reconfiguration_m.get_or_insert(f64::INFINITY);
     }
 
     /// The faults this plant will suffer.
@@ -319,6 +375,21 @@ impl PlantCore {
         let healthy: Vec<bool> = (0..self.vehicles.len())
             .map(|i| self.vehicles[i].status == Status::Healthy && !self.is_faulty(i))
             .collect();
+        for t in &mut self.reattached {
+            let Some(l) = t.leader else { continue };
+            let (f, l) = (&self.vehicles[t.vehicle as usize], &self.vehicles[l as usize]);
+            let d = libm::hypot(l.state[X] - f.state[X], l.state[Y] - f.state[Y]);
+            let e = (d - t.range_m).abs();
+            t.error_m = Some(e);
+            if e >= SETTLED_ERROR_M {
+                t.below_since_s = None;
+            } else {
+                let since = *t.below_since_s.get_or_insert(now_s);
+                if t.settled_after_s.is_none() && now_s - since >= SETTLED_HOLD_S {
+                    t.settled_after_s = Some((since - t.at_s).max(0.0));
+                }
+            }
+        }
         if now_s >= self.metrics.from_s {
             for p in &self.pairs {
                 let (f, l) = (&self.vehicles[p.follower as usize], &self.vehicles[p.leader as usize]);
@@ -340,17 +411,24 @@ impl PlantCore {
         );
         order.sort_by(|a, b| vs[*a as usize].state[X].total_cmp(&vs[*b as usize].state[X]).then(a.cmp(b)));
         let mut best = self.metrics.min_separation_m;
+        // Since the first re-attachment: the current sample's own closest pair.
+        let mut here = f64::INFINITY;
+        let since_reconfiguration = self.metrics.min_separation_after_reconfiguration_m.is_some();
         for (k, &i) in order.iter().enumerate() {
             let a = &vs[i as usize].state;
             for &j in &order[k + 1..] {
                 let b = &vs[j as usize].state;
                 let dx = b[X] - a[X];
-                if dx >= best {
+                if dx >= best && (!since_reconfiguration || dx >= here) {
                     break;
                 }
                 let d = (dx * dx + (b[Y] - a[Y]) * (b[Y] - a[Y]) + (b[Z] - a[Z]) * (b[Z] - a[Z])).sqrt();
                 best = best.min(d);
+                here = here.min(d);
             }
+        }
+        if let Some(m) = self.metrics.min_separation_after_reconfiguration_m.as_mut() {
+            *m = m.min(here);
         }
         self.metrics.min_separation_m = best;
     }
@@ -411,6 +489,8 @@ impl Model<Ev> for PlantModel {
             }
             Ev::Command { vehicle, forces_n } => self.core.command(vehicle, *forces_n),
             Ev::FaultOnset { fault } => self.core.fault_onset(fault as usize),
+            Ev::Reattached(r) => self.core.reattach(&r),
+            Ev::DetectTick | Ev::Alarm(_) => panic!("plant: unexpected event {event:?}"),
             Ev::Phold
             | Ev::Measured(_)
             | Ev::ControlTick

@@ -101,6 +101,14 @@ impl Reference {
         }
     }
 
+    /// The speed it moves at once started, m/s.
+    pub fn cruise_speed_mps(&self) -> f64 {
+        match self {
+            Reference::Polyline(p) => p.speed_mps,
+            Reference::Ph(p) => p.speed_mps,
+        }
+    }
+
     /// The start point, m.
     pub fn start_m(&self) -> [f64; 2] {
         self.sample(0.0).pos_m

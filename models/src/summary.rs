@@ -23,8 +23,12 @@ pub struct RunSummary {
     pub vehicles: Vec<VehicleSummary>,
     /// Faults that have begun, in scenario order.
     pub faults: Vec<FaultSummary>,
-    /// Detections (the detectors arrive with the detection issue).
+    /// Detections, by time then monitor.
     pub detections: Vec<DetectionSummary>,
+    /// Re-attachments after detections and losses, by time then vehicle.
+    pub reconfigurations: Vec<ReconfigurationSummary>,
+    /// Detector statistics per vehicle (scenarios with detection).
+    pub detectors: Vec<MonitorStats>,
     /// Formation figures (airship worlds only).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub formation: Option<FormationSummary>,
@@ -108,6 +112,56 @@ pub struct DetectionSummary {
     pub time_s: f64,
 }
 
+/// One re-attachment.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct ReconfigurationSummary {
+    /// The re-attached vehicle.
+    pub vehicle: u32,
+    /// The vehicle it followed.
+    pub from: Option<u32>,
+    /// The vehicle it follows now (null: it leads).
+    pub to: Option<u32>,
+    /// When, s.
+    pub time_s: f64,
+    /// Its new range ρ*, m.
+    pub range_m: f64,
+    /// Time from the re-attachment until its spacing error fell below 1.5 m and stayed there
+    /// for 10 s, s; null if it never did.
+    pub settled_after_s: Option<f64>,
+}
+
+/// What one vehicle's detectors saw.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct MonitorStats {
+    /// The vehicle.
+    pub vehicle: u32,
+    /// Disjoint windows of its own change test (the scenario's threshold).
+    pub windows: u64,
+    /// Of those, "changed".
+    pub windows_changed: u64,
+    /// Disjoint windows of the paper's test (full rate, binomial n_s).
+    pub paper_windows: u64,
+    /// Of those, "changed".
+    pub paper_windows_changed: u64,
+    /// Per monitored vehicle.
+    pub suspects: Vec<SuspectStats>,
+}
+
+/// One monitor on one monitored vehicle.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SuspectStats {
+    /// The monitored vehicle.
+    pub suspect: u32,
+    /// Time DAFD evaluated it (gates open), s.
+    pub dafd_monitored_s: f64,
+    /// Largest DAFD J_r over that time, m.
+    pub dafd_max_residual_m: f64,
+    /// Time DNFD evaluated it (gates open), s.
+    pub dnfd_monitored_s: f64,
+    /// Episodes of F = 1 (before confirmation).
+    pub dnfd_f1_episodes: u64,
+}
+
 /// Formation figures over the run.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct FormationSummary {
@@ -118,4 +172,7 @@ pub struct FormationSummary {
     /// Closest approach of two healthy (neither faulty nor lost) airborne airships (altitude
     /// ≥ 1 m), m; null if none.
     pub min_separation_m: Option<f64>,
+    /// The same from the first re-attachment on; absent when nothing re-attached.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub min_separation_after_reconfiguration_m: Option<f64>,
 }

@@ -62,7 +62,7 @@ pub enum ShardArg {
     Auto,
 }
 
-fn parse_range(s: &str) -> Result<(u64, u64), String> {
+pub(crate) fn parse_range(s: &str) -> Result<(u64, u64), String> {
     let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B"))?;
     let a: u64 = a.trim().parse().map_err(|e| format!("`{a}`: {e}"))?;
     let b: u64 = b.trim_start_matches('=').trim().parse().map_err(|e| format!("`{b}`: {e}"))?;
@@ -139,6 +139,154 @@ pub fn aggregate(runs: &[Value]) -> Value {
         "min_separation_m_median": median(separation.clone()),
         "min_separation_m_min": separation.iter().copied().reduce(f64::min),
         "network_lost_fraction": if sent > 0.0 { Some(lost_packets / sent) } else { None },
+        "detection": detection_aggregate(runs),
+    })
+}
+
+/// The exact (Clopper–Pearson) one-sided 95 % upper bound of a rate with `x` events in `n`
+/// trials: the p with P(X ≤ x; n, p) = 0.05.
+pub fn upper_bound_95(x: u64, n: u64) -> Option<f64> {
+    if n == 0 {
+        return None;
+    }
+    if x >= n {
+        return Some(1.0);
+    }
+    let (n32, x) = (u32::try_from(n).ok()?, x as i64);
+    let (mut lo, mut hi) = (x as f64 / n as f64, 1.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if models::detect::threshold::binomial_cdf(n32, mid, x) > 0.05 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(hi)
+}
+
+fn quantile(v: &[f64], q: f64) -> Option<f64> {
+    if v.is_empty() {
+        return None;
+    }
+    let mut v = v.to_vec();
+    v.sort_by(f64::total_cmp);
+    // Nearest rank.
+    let k = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    Some(v[k - 1])
+}
+
+/// Detection figures over runs: per (detector, monitor, suspect) pair the runs that detected and
+/// the delay quantiles from the suspect's first fault onset; the runs with a detection naming a
+/// vehicle that was not faulty at that time; the rate of F = 1 episodes per monitor-hour on
+/// never-faulty suspects; and the change test's false-alarm rate over disjoint windows of
+/// never-faulty vehicles, with exact 95 % upper bounds, for the scenario's threshold and the
+/// paper's.
+pub fn detection_aggregate(runs: &[Value]) -> Value {
+    use std::collections::BTreeMap;
+    let mut pairs: BTreeMap<(String, u64, u64), Vec<Option<f64>>> = BTreeMap::new();
+    let (mut false_runs, mut false_pairs) = (0u64, BTreeMap::<String, u64>::new());
+    let (mut f1, mut monitored_s) = (0u64, 0.0f64);
+    let (mut windows, mut changed, mut paper_windows, mut paper_changed) = (0u64, 0u64, 0u64, 0u64);
+    let mut dafd_max = BTreeMap::<String, f64>::new();
+    let (mut reattached, mut never_settled, mut settle_max) = (0u64, 0u64, None::<f64>);
+    let (mut sep_after_min, mut sep_after_low) = (None::<f64>, 0u64);
+    for r in runs {
+        for x in r["reconfigurations"].as_array().map_or(&[][..], Vec::as_slice) {
+            reattached += 1;
+            match x["settled_after_s"].as_f64() {
+                Some(t) => settle_max = Some(settle_max.map_or(t, |m: f64| m.max(t))),
+                None => never_settled += 1,
+            }
+        }
+        if let Some(m) = r["formation"]["min_separation_after_reconfiguration_m"].as_f64() {
+            sep_after_min = Some(sep_after_min.map_or(m, |a: f64| a.min(m)));
+            sep_after_low += u64::from(m < 1.5);
+        }
+        let onset: BTreeMap<u64, f64> = r["faults"].as_array().map_or_else(BTreeMap::new, |fs| {
+            let mut m = BTreeMap::new();
+            for f in fs {
+                if let (Some(v), Some(t)) = (f["vehicle"].as_u64(), f["onset_s"].as_f64()) {
+                    let e = m.entry(v).or_insert(t);
+                    *e = f64::min(*e, t);
+                }
+            }
+            m
+        });
+        let mut any_false = false;
+        for d in r["detections"].as_array().map_or(&[][..], Vec::as_slice) {
+            let (Some(det), Some(mon), Some(sus), Some(t)) =
+                (d["detector"].as_str(), d["monitor"].as_u64(), d["suspect"].as_u64(), d["time_s"].as_f64())
+            else {
+                continue;
+            };
+            match onset.get(&sus) {
+                Some(&t0) if t >= t0 => {
+                    let runs_of = pairs.entry((det.to_owned(), mon, sus)).or_default();
+                    runs_of.push(Some(t - t0));
+                }
+                Some(_) | None => {
+                    any_false = true;
+                    *false_pairs.entry(format!("{det} {mon}->{sus}")).or_default() += 1;
+                }
+            }
+        }
+        false_runs += u64::from(any_false);
+        for m in r["detectors"].as_array().map_or(&[][..], Vec::as_slice) {
+            let Some(v) = m["vehicle"].as_u64() else { continue };
+            if !onset.contains_key(&v) {
+                let g = |k: &str| m[k].as_u64().unwrap_or(0);
+                windows += g("windows");
+                changed += g("windows_changed");
+                paper_windows += g("paper_windows");
+                paper_changed += g("paper_windows_changed");
+            }
+            for s in m["suspects"].as_array().map_or(&[][..], Vec::as_slice) {
+                let Some(sus) = s["suspect"].as_u64() else { continue };
+                if !onset.contains_key(&sus) {
+                    f1 += s["dnfd_f1_episodes"].as_u64().unwrap_or(0);
+                    monitored_s += s["dnfd_monitored_s"].as_f64().unwrap_or(0.0);
+                    let j = s["dafd_max_residual_m"].as_f64().unwrap_or(0.0);
+                    let e = dafd_max.entry(format!("{v}->{sus}")).or_insert(0.0);
+                    *e = e.max(j);
+                }
+            }
+        }
+    }
+    let pair_rows: Vec<Value> = pairs
+        .iter()
+        .map(|((det, mon, sus), delays)| {
+            let d: Vec<f64> = delays.iter().flatten().copied().collect();
+            json!({
+                "detector": det, "monitor": mon, "suspect": sus,
+                "runs_detected": d.len(),
+                "delay_s_median": quantile(&d, 0.5),
+                "delay_s_p90": quantile(&d, 0.9),
+                "delay_s_max": quantile(&d, 1.0),
+            })
+        })
+        .collect();
+    let rate = |x: u64, n: u64| if n > 0 { Some(x as f64 / n as f64) } else { None };
+    json!({
+        "true_detections": pair_rows,
+        "runs_with_false_detection": false_runs,
+        "false_detections": false_pairs,
+        "dnfd_f1_per_monitor_hour_healthy": if monitored_s > 0.0 { Some(f1 as f64 / (monitored_s / 3600.0)) } else { None },
+        "dnfd_monitor_hours_healthy": monitored_s / 3600.0,
+        "dafd_max_residual_m_healthy": dafd_max.values().copied().reduce(f64::max),
+        "reconfiguration": {
+            "reattachments": reattached,
+            "never_settled": never_settled,
+            "settled_after_s_max": settle_max,
+            "min_separation_after_m_min": sep_after_min,
+            "runs_min_separation_after_below_1_5_m": sep_after_low,
+        },
+        "change_test": {
+            "windows": windows, "changed": changed,
+            "false_alarm_rate": rate(changed, windows), "upper_95": upper_bound_95(changed, windows),
+            "paper_windows": paper_windows, "paper_changed": paper_changed,
+            "paper_false_alarm_rate": rate(paper_changed, paper_windows), "paper_upper_95": upper_bound_95(paper_changed, paper_windows),
+        },
     })
 }
 
@@ -189,41 +337,7 @@ pub fn campaign(a: &CampaignArgs, err: &mut dyn Write) -> Result<()> {
     let hash = Fingerprint::initial().chain(&text).to_string();
     let (index, count) = resolve_shard(a.shard)?;
     let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).filter(|s| (s - a.seeds.0) % count == index).collect();
-    let jobs = a.jobs.clamp(1, 256);
-    let results: Vec<Mutex<Option<Result<Value>>>> = seeds.iter().map(|_| Mutex::new(None)).collect();
-    let next = AtomicUsize::new(0);
-    let bar = indicatif::ProgressBar::with_draw_target(
-        Some(seeds.len() as u64),
-        indicatif::ProgressDrawTarget::stderr(),
-    );
-    bar.set_style(
-        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} seeds, {elapsed} elapsed, eta {eta}")
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-    );
-    std::thread::scope(|scope| {
-        for _ in 0..jobs {
-            scope.spawn(|| {
-                loop {
-                    let i = next.fetch_add(1, Ordering::Relaxed);
-                    let Some(&seed) = seeds.get(i) else { break };
-                    let r = run_one(&scenario, seed);
-                    if let Ok(mut slot) = results[i].lock() {
-                        *slot = Some(r);
-                    }
-                    bar.inc(1);
-                }
-            });
-        }
-    });
-    bar.finish_and_clear();
-    let mut runs = Vec::with_capacity(seeds.len());
-    for (seed, slot) in seeds.iter().zip(results) {
-        match slot.into_inner().ok().flatten() {
-            Some(Ok(v)) => runs.push(v),
-            Some(Err(e)) => return Err(e.context(format!("campaign seed {seed}"))),
-            None => bail!("seed {seed} produced no result"),
-        }
-    }
+    let runs = run_seeds(&scenario, &seeds, a.jobs)?;
     if let Some(csv) = &a.csv {
         let mut text =
             String::from("seed,events,fingerprint,vehicles_lost,spacing_error_rms_m,min_separation_m\n");
@@ -243,6 +357,47 @@ pub fn campaign(a: &CampaignArgs, err: &mut dyn Write) -> Result<()> {
         a.seeds.1
     )?;
     write_json(&a.out, &doc)
+}
+
+/// Runs `seeds` of `scenario` on `jobs` threads, with a progress bar on stderr: the summaries in
+/// seed order.
+pub fn run_seeds(scenario: &Scenario, seeds: &[u64], jobs: usize) -> Result<Vec<Value>> {
+    let jobs = jobs.clamp(1, 256);
+    let results: Vec<Mutex<Option<Result<Value>>>> = seeds.iter().map(|_| Mutex::new(None)).collect();
+    let next = AtomicUsize::new(0);
+    let bar = indicatif::ProgressBar::with_draw_target(
+        Some(seeds.len() as u64),
+        indicatif::ProgressDrawTarget::stderr(),
+    );
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} seeds, {elapsed} elapsed, eta {eta}")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    std::thread::scope(|scope| {
+        for _ in 0..jobs {
+            scope.spawn(|| {
+                loop {
+                    let i = next.fetch_add(1, Ordering::Relaxed);
+                    let Some(&seed) = seeds.get(i) else { break };
+                    let r = run_one(scenario, seed);
+                    if let Ok(mut slot) = results[i].lock() {
+                        *slot = Some(r);
+                    }
+                    bar.inc(1);
+                }
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let mut runs = Vec::with_capacity(seeds.len());
+    for (seed, slot) in seeds.iter().zip(results) {
+        match slot.into_inner().ok().flatten() {
+            Some(Ok(v)) => runs.push(v),
+            Some(Err(e)) => return Err(e.context(format!("campaign seed {seed}"))),
+            None => bail!("seed {seed} produced no result"),
+        }
+    }
+    Ok(runs)
 }
 
 /// `idcfd merge`.

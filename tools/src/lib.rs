@@ -6,6 +6,7 @@
 //! maps them to the exit codes of DESIGN.md.
 
 pub mod bench;
+pub mod calibrate;
 pub mod campaign;
 pub mod clock;
 pub mod exit;
@@ -43,6 +44,8 @@ enum Command {
     Campaign(campaign::CampaignArgs),
     /// Merge the shard files of one campaign, checking that they are complete.
     Merge(campaign::MergeArgs),
+    /// The DAFD threshold from fault-free runs of a scenario.
+    Calibrate(calibrate::CalibrateArgs),
     /// Benchmarks that print `key=value` figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -73,6 +76,7 @@ where
         Command::Path(a) => path::path(&a, out),
         Command::Campaign(a) => campaign::campaign(&a, err),
         Command::Merge(a) => campaign::merge(&a),
+        Command::Calibrate(a) => calibrate::calibrate(&a, out),
         Command::Bench(b) => bench::bench(&b, out, err),
     };
     match result {

@@ -75,6 +75,9 @@ pub enum WorldSpec {
         /// The network between the onboard computers (default: lossless, 1 tick of delay).
         #[serde(default)]
         network: NetworkSpec,
+        /// Fault detection and reconfiguration (default: none).
+        #[serde(default)]
+        detection: Option<crate::detect::config::DetectionSpec>,
     },
 }
 

@@ -112,6 +112,7 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
             threat_margin_m,
             faults,
             network,
+            detection,
         } => {
             let mut w =
                 super::airships::validate(&mut c, time, plant, control, sensors, formations, *metrics_from_s);
@@ -119,6 +120,7 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
             w.threat_margin_m = *threat_margin_m;
             w.faults = super::airships::faults(&mut c, faults, duration, &w);
             w.network = super::airships::network(&mut c, network, &w);
+            w.detection = detection.as_ref().and_then(|d| super::airships::detection(&mut c, d, &w));
             World::Airships(Box::new(w))
         }
     };

@@ -1,0 +1,160 @@
+//! The detection settings of a scenario (`world.Airships.detection`), with their defaults
+//! (paper-notes §1.4, §5.5, A9–A14; docs/detection.md says where they depart from the paper).
+//! The RON schema and the runtime settings are the same structs.
+
+use serde::Deserialize;
+
+/// Everything about detection and reconfiguration. Absent: no detectors run.
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DetectionSpec {
+    /// Detectors start at this time, s (after take-off and the string has stretched out behind
+    /// its accelerating leader). Default 80.
+    pub start_s: f64,
+    /// Monitors within two hops of a reconfiguration hold their tests this long, s. Default 30
+    /// (≥ N_2 T_s + t_dc).
+    pub hold_s: f64,
+    /// The abrupt detector (default on).
+    pub dafd: Option<DafdSettings>,
+    /// The nonabrupt detector (default on).
+    pub dnfd: Option<DnfdSettings>,
+    /// Losses seen by the proximity sensors.
+    pub proximity: ProximitySettings,
+}
+
+impl Default for DetectionSpec {
+    fn default() -> DetectionSpec {
+        DetectionSpec {
+            start_s: 80.0,
+            hold_s: 30.0,
+            dafd: Some(DafdSettings::default()),
+            dnfd: Some(DnfdSettings::default()),
+            proximity: ProximitySettings::default(),
+        }
+    }
+}
+
+/// DAFD settings (paper-notes §1.4, A9).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DafdSettings {
+    /// τ_f of eq. (6), s. Default 1.
+    pub tau_f_s: f64,
+    /// τ_d of eq. (7), s. Default 0.2.
+    pub tau_d_s: f64,
+    /// Observer error poles −σ ± jω as (σ, ω), 1/s. Default (1.0, 0.7).
+    pub poles: (f64, f64),
+    /// Evaluation window T_w, s. Default 1.
+    pub window_s: f64,
+    /// Low-pass of the residual before its evaluation, s. Default 0.3 (0: the paper's raw RMS).
+    pub residual_tau_s: f64,
+    /// J_th, m: from `idcfd calibrate` (1.3 × the largest fault-free J_r). None: record only.
+    pub threshold_m: Option<f64>,
+    /// J_r must exceed J_th this long, s. Default 0.3.
+    pub confirm_s: f64,
+    /// A monitor whose own measured tilt (|γ| or |φ|) exceeded this in the last T_w is out of
+    /// its own envelope (the tilt commands are limited to 0.25 rad = 14.3°) and does not
+    /// evaluate, deg. Default 20.
+    pub attitude_gate_deg: f64,
+    /// Spread of the polytope of eq. (4) (C/M and T̄/M at ±spread), checked for observer
+    /// stability. Default 0.2.
+    pub polytope_spread: f64,
+}
+
+impl Default for DafdSettings {
+    fn default() -> DafdSettings {
+        DafdSettings {
+            tau_f_s: 1.0,
+            tau_d_s: 0.2,
+            poles: (1.0, 0.7),
+            window_s: 1.0,
+            residual_tau_s: 0.3,
+            threshold_m: None,
+            confirm_s: 0.3,
+            attitude_gate_deg: 20.0,
+            polytope_spread: 0.2,
+        }
+    }
+}
+
+/// DNFD settings (paper-notes §5.5, A10–A13).
+#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct DnfdSettings {
+    /// Which vehicles monitor (ids); None: every follower.
+    pub monitors: Option<Vec<u32>>,
+    /// N_1 (own sequence, at T_s). Default 50.
+    pub n1: u32,
+    /// N_2 (own sequence, at T_s). Default 150.
+    pub n2: u32,
+    /// α. Default 0.95.
+    pub alpha: f64,
+    /// Design false-alarm probability p_F of one test. Default 1e-3.
+    pub p_f: f64,
+    /// Threshold law: `BetaBinomial` (default: the band is estimated) or `Binomial` (the paper).
+    pub threshold: ThresholdLaw,
+    /// The own sequence is subsampled at this stride (1: every sample), so that its samples
+    /// are as far apart as k's (T_n). Default 5.
+    pub stride_samples: u32,
+    /// Floor on ν, deg: the smallest heading change the test reports. Default 4 (chosen on
+    /// fault-free straights, docs/detection.md).
+    pub nu_floor_deg: f64,
+    /// t_dc, s; None (default): 2 (ρ_ij + ρ_jk)/V + `t_dc_margin_s`, from the current geometry
+    /// and the formation's cruise speed V (25 s for case B's 3 m string).
+    pub t_dc_s: Option<f64>,
+    /// Margin of the geometric t_dc, s. Default 10.
+    pub t_dc_margin_s: f64,
+    /// N_c, consecutive F = 1 before declaring. Default 5.
+    pub confirm: u32,
+    /// DNFD is off below this own speed, m/s. Default 0.2.
+    pub speed_min_mps: f64,
+    /// F (and a PROXIMITY range alarm) stays 0 unless j's own newest report (sent with its
+    /// heading every T_n) puts it at least this far from its slot, m. Default 1.5.
+    pub slot_error_m: f64,
+}
+
+impl Default for DnfdSettings {
+    fn default() -> DnfdSettings {
+        DnfdSettings {
+            monitors: None,
+            n1: 50,
+            n2: 150,
+            alpha: 0.95,
+            p_f: 1e-3,
+            threshold: ThresholdLaw::BetaBinomial,
+            stride_samples: 5,
+            nu_floor_deg: 4.0,
+            t_dc_s: None,
+            t_dc_margin_s: 10.0,
+            confirm: 5,
+            speed_min_mps: 0.2,
+            slot_error_m: 1.5,
+        }
+    }
+}
+
+/// How n_s is derived.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub enum ThresholdLaw {
+    /// The paper's binomial bound (eq. (14), corrected reading).
+    Binomial,
+    /// The beta-binomial law of the count inside an estimated band.
+    BetaBinomial,
+}
+
+/// Loss detection by the proximity sensors (paper-notes §7.2).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ProximitySettings {
+    /// A followed vehicle farther than this × ρ* (for `missing_samples` samples) is lost. Default 3 (at PH corners the string stretches to 2ρ*).
+    pub range_factor: f64,
+    /// A followed vehicle missing from this many consecutive samples is lost. Default 3.
+    pub missing_samples: u32,
+}
+
+impl Default for ProximitySettings {
+    fn default() -> ProximitySettings {
+        ProximitySettings { range_factor: 3.0, missing_samples: 3 }
+    }
+}

@@ -1,0 +1,146 @@
+//! DNFD's decision function, eqs. (15) and (8) (paper-notes §5.4, A12).
+//!
+//! Monitor i watches its leader j using two change tests: on its own heading ψ̂_i and on ψ̂_k,
+//! the heading of j's leader k (received every T_n; node 0, the reference, when j leads):
+//!
+//! ```text
+//! F(t) = 1  if H'_0(i) at t and H'_1(k) over all of [t − t_dc, t]   (i turned, k did not)
+//!        or H'_1(i) at t and H'_0(k) over all of [t − t_dc, t]      (k turned, i did not)
+//! F(t) = 0  otherwise, and whenever k's decisions over the window are mixed, missing, or more
+//!           than `gap_ns` apart (network gaps freeze the test)
+//! ```
+//!
+//! j is declared faulty (H_1, eq. (8)) after F = 1 on `confirm` consecutive evaluations.
+//! Additions to the paper (docs/detection.md): F is 0 while i itself does not keep its slot
+//! behind j (formation error above `slot_error_m`): a vehicle that cannot follow is the
+//! suspect of its own change, not its leader.
+
+use std::collections::VecDeque;
+
+/// One of k's decisions: when, and whether its heading had changed.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Decision {
+    /// Evaluation time, ns.
+    pub t_ns: u64,
+    /// H'_0 (changed).
+    pub changed: bool,
+}
+
+/// Time-stamped decisions of k's test, covering the last t_dc.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct DecisionLog {
+    log: VecDeque<Decision>,
+}
+
+impl DecisionLog {
+    /// Appends a decision and forgets what is older than `keep_ns` before it.
+    pub fn push(&mut self, d: Decision, keep_ns: u64) {
+        self.log.push_back(d);
+        while self.log.front().is_some_and(|o| d.t_ns - o.t_ns > keep_ns) {
+            self.log.pop_front();
+        }
+    }
+
+    /// Forgets every decision.
+    pub fn clear(&mut self) {
+        self.log.clear();
+    }
+
+    /// k's decision held constant over all of [t − t_dc, t], with no two consecutive decisions
+    /// (nor the window's ends) more than `gap_ns` apart: `Some(changed)`; otherwise `None`.
+    pub fn constant_over(&self, t_ns: u64, t_dc_ns: u64, gap_ns: u64) -> Option<bool> {
+        let from = t_ns.checked_sub(t_dc_ns)?;
+        let mut inside = self.log.iter().filter(|d| d.t_ns >= from && d.t_ns <= t_ns);
+        let first = inside.next()?;
+        if first.t_ns - from > gap_ns {
+            return None;
+        }
+        let mut last = first;
+        for d in inside {
+            if d.changed != first.changed || d.t_ns - last.t_ns > gap_ns {
+                return None;
+            }
+            last = d;
+        }
+        (t_ns - last.t_ns <= gap_ns).then_some(first.changed)
+    }
+}
+
+/// Eq. (15): F from i's decision now and k's decisions over the window.
+pub fn decision_function(i_changed: bool, k_constant: Option<bool>) -> bool {
+    match k_constant {
+        Some(k_changed) => i_changed != k_changed,
+        None => false,
+    }
+}
+
+/// The confirmation count: j is declared faulty after `needed` consecutive F = 1.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Confirmation {
+    run: u32,
+}
+
+impl Confirmation {
+    /// One evaluation of F; true once the run of F = 1 reaches `needed`.
+    pub fn update(&mut self, f: bool, needed: u32) -> bool {
+        self.run = if f { self.run + 1 } else { 0 };
+        self.run >= needed
+    }
+
+    /// Starts counting again.
+    pub fn reset(&mut self) {
+        self.run = 0;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const S: u64 = 1_000_000_000;
+
+    #[test]
+    fn f_is_label_swap_invariant_and_zero_when_undefined() {
+        for i in [false, true] {
+            for k in [false, true] {
+                assert_eq!(decision_function(i, Some(k)), decision_function(!i, Some(!k)));
+            }
+            assert!(!decision_function(i, None));
+        }
+        assert!(decision_function(true, Some(false)));
+        assert!(decision_function(false, Some(true)));
+        assert!(!decision_function(true, Some(true)));
+    }
+
+    #[test]
+    fn k_must_be_constant_and_present_over_the_whole_window() {
+        let mut log = DecisionLog::default();
+        for t in 0..=20u64 {
+            log.push(Decision { t_ns: t * S / 2, changed: false }, 30 * S);
+        }
+        assert_eq!(log.constant_over(10 * S, 10 * S, S), Some(false));
+        // Window reaching before the first decision.
+        assert_eq!(log.constant_over(10 * S, 11 * S, S), None);
+        // A gap of 2 s.
+        let mut gap = DecisionLog::default();
+        for t in [0, 1, 2, 3, 5, 6, 7, 8, 9, 10] {
+            gap.push(Decision { t_ns: t * S, changed: false }, 30 * S);
+        }
+        assert_eq!(gap.constant_over(10 * S, 9 * S, S), None);
+        assert_eq!(gap.constant_over(10 * S, 5 * S, S), Some(false));
+        // Mixed decisions.
+        log.push(Decision { t_ns: 11 * S, changed: true }, 30 * S);
+        assert_eq!(log.constant_over(11 * S, 5 * S, S), None);
+    }
+
+    #[test]
+    fn confirmation_needs_a_run() {
+        let mut c = Confirmation::default();
+        assert!(!c.update(true, 3));
+        assert!(!c.update(true, 3));
+        assert!(!c.update(false, 3));
+        assert!(!c.update(true, 3));
+        assert!(!c.update(true, 3));
+        assert!(c.update(true, 3));
+    }
+}

@@ -1,0 +1,525 @@
+//! What one onboard computer runs for detection: DAFD and DNFD on the vehicle it follows, the
+//! proximity check for losses, its view of the formation graph, and reconfiguration.
+//!
+//! Each vehicle keeps its own [`FormationView`], built from the scenario's graph and changed
+//! only by alarms, which every vehicle receives and applies in the same way, so all views agree.
+//! In the view a monitor i follows j (its first edge), and k is j's leader, or node 0 (the
+//! reference, sent by j) when j leads.
+
+use std::collections::BTreeMap;
+
+use super::change::{ChangeTestSpec, HeadingSequence};
+use super::config::{DetectionSpec, ThresholdLaw};
+use super::dafd::{Dafd, DafdSpec};
+use super::dnfd::{Confirmation, Decision, DecisionLog, decision_function};
+use super::threshold::ThresholdTable;
+use crate::airship::params::PlantParams;
+use crate::network::Packet;
+use crate::onboard::FollowSpec;
+use crate::sensors::Measurement;
+
+/// Which detector raised an alarm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Detector {
+    /// The abrupt detector.
+    Dafd,
+    /// The nonabrupt detector.
+    Dnfd,
+    /// The proximity sensors (a loss).
+    Proximity,
+}
+
+impl Detector {
+    /// The summary's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Dafd => "DAFD",
+            Detector::Dnfd => "DNFD",
+            Detector::Proximity => "PROXIMITY",
+        }
+    }
+}
+
+/// A detection, broadcast to every vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Alarm {
+    /// Detector.
+    pub detector: Detector,
+    /// Monitor (vehicle index).
+    pub monitor: u32,
+    /// Suspect (vehicle index).
+    pub suspect: u32,
+    /// When, ns.
+    pub time_ns: u64,
+}
+
+impl Alarm {
+    /// Canonical bytes.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.push(self.detector as u8);
+        out.extend_from_slice(&self.monitor.to_le_bytes());
+        out.extend_from_slice(&self.suspect.to_le_bytes());
+        out.extend_from_slice(&self.time_ns.to_le_bytes());
+    }
+}
+
+/// The settings every vehicle's detectors share, derived once from the scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DetectionRuntime {
+    /// The scenario's settings.
+    pub spec: DetectionSpec,
+    /// DAFD's observer.
+    pub dafd: Option<DafdSpec>,
+    /// The decision test on the own (subsampled) sequence.
+    pub own_test: ChangeTestSpec,
+    /// The test on k's sequence (at T_n).
+    pub k_test: ChangeTestSpec,
+    /// The paper's test (full rate, binomial n_s, ν floor 0.5°), for comparison only.
+    pub paper_test: ChangeTestSpec,
+    /// T_s, ns.
+    pub period_ns: u64,
+    /// T_n, ns.
+    pub tn_ns: u64,
+    /// Cruise speed V of each formation leader's reference (by vehicle index), m/s.
+    pub cruise_mps: Vec<f64>,
+    /// Vehicles allowed to run DNFD (by index).
+    pub dnfd_monitors: Vec<bool>,
+}
+
+impl DetectionRuntime {
+    /// The runtime settings for a world sampled every `period_ns` with T_n = p T_s.
+    pub fn new(
+        spec: DetectionSpec,
+        params: &PlantParams,
+        period_ns: u64,
+        p: u32,
+        cruise_mps: Vec<f64>,
+        dnfd_monitors: Vec<bool>,
+    ) -> DetectionRuntime {
+        let period_s = period_ns as f64 * 1e-9;
+        let dafd = spec.dafd.map(|d| DafdSpec {
+            period_s,
+            drag_per_s: params.drag_ns_per_m[0] / params.mass_kg,
+            gain_mps2: (params.mass_kg * params.gravity_mps2 - params.buoyancy_n) / params.mass_kg,
+            tau_f_s: d.tau_f_s,
+            tau_d_s: d.tau_d_s,
+            poles: d.poles,
+            window_s: d.window_s,
+            residual_tau_s: d.residual_tau_s,
+        });
+        let n = spec.dnfd.clone().unwrap_or_default();
+        let tn_ns = period_ns * u64::from(p);
+        let (test_ns, window_ns) = (u64::from(n.n1) * period_ns, u64::from(n.n2) * period_ns);
+        let table = |spacing_ns: u64| {
+            let (nn, mm) = ((test_ns / spacing_ns) as u32, ((window_ns - test_ns) / spacing_ns) as u32);
+            match n.threshold {
+                ThresholdLaw::BetaBinomial => ThresholdTable::beta_binomial(nn, mm, n.alpha, n.p_f),
+                ThresholdLaw::Binomial => ThresholdTable::binomial(nn, mm, n.alpha, n.p_f),
+            }
+        };
+        let spec_at = |spacing_ns: u64, floor_deg: f64, table: ThresholdTable| ChangeTestSpec {
+            test_ns,
+            window_ns,
+            spacing_ns,
+            alpha: n.alpha,
+            nu_floor_rad: floor_deg.to_radians(),
+            table,
+        };
+        let own_spacing = period_ns * u64::from(n.stride_samples.max(1));
+        let paper_table = ThresholdTable::binomial(n.n1, n.n2 - n.n1, n.alpha, n.p_f);
+        DetectionRuntime {
+            dafd,
+            own_test: spec_at(own_spacing, n.nu_floor_deg, table(own_spacing)),
+            k_test: spec_at(tn_ns, n.nu_floor_deg, table(tn_ns)),
+            paper_test: spec_at(period_ns, 0.5, paper_table),
+            spec,
+            period_ns,
+            tn_ns,
+            cruise_mps,
+            dnfd_monitors,
+        }
+    }
+}
+
+/// One vehicle's view of the formation graph: whom each vehicle follows (first edge), and who
+/// has been excluded by an alarm.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FormationView {
+    /// The followed vehicle of each vehicle (None: a leader).
+    pub leader_of: Vec<Option<FollowSpec>>,
+    /// Excluded vehicles (flagged or lost).
+    pub excluded: Vec<bool>,
+    /// Formation of each vehicle.
+    pub formation: Vec<u32>,
+}
+
+/// What a reconfiguration does to one vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Reattach {
+    /// Follow another vehicle at this offset.
+    Follow(FollowSpec),
+    /// Lead the formation (the leader was lost).
+    Lead,
+}
+
+/// Sum of two body-frame offsets (range, line-of-sight) (paper-notes A14).
+fn add_offsets(a: &FollowSpec, b: &FollowSpec, vehicle: u32) -> FollowSpec {
+    let x = a.range_m * libm::cos(a.los_rad) + b.range_m * libm::cos(b.los_rad);
+    let y = a.range_m * libm::sin(a.los_rad) + b.range_m * libm::sin(b.los_rad);
+    FollowSpec { vehicle, range_m: libm::hypot(x, y), los_rad: libm::atan2(y, x) }
+}
+
+/// Difference a − b of two offsets.
+fn sub_offsets(a: &FollowSpec, b: &FollowSpec, vehicle: u32) -> FollowSpec {
+    let x = a.range_m * libm::cos(a.los_rad) - b.range_m * libm::cos(b.los_rad);
+    let y = a.range_m * libm::sin(a.los_rad) - b.range_m * libm::sin(b.los_rad);
+    FollowSpec { vehicle, range_m: libm::hypot(x, y), los_rad: libm::atan2(y, x) }
+}
+
+impl FormationView {
+    /// Excludes `s` and re-attaches its followers: to s's leader with vector-summed offsets, or,
+    /// if s led, the first follower (by index) leads and the others follow it, keeping their
+    /// slots. Returns the re-attachments in index order.
+    pub fn exclude(&mut self, s: u32) -> Vec<(u32, Reattach)> {
+        if self.excluded[s as usize] {
+            return Vec::new();
+        }
+        self.excluded[s as usize] = true;
+        let followers: Vec<u32> = (0..self.leader_of.len() as u32)
+            .filter(|&f| self.leader_of[f as usize].is_some_and(|l| l.vehicle == s))
+            .collect();
+        let mut out = Vec::new();
+        match self.leader_of[s as usize] {
+            Some(up) => {
+                for f in followers {
+                    let own = self.leader_of[f as usize].unwrap_or(up);
+                    let next = add_offsets(&own, &up, up.vehicle);
+                    self.leader_of[f as usize] = Some(next);
+                    out.push((f, Reattach::Follow(next)));
+                }
+            }
+            None => {
+                let Some((&first, rest)) = followers.split_first() else { return out };
+                let head = self.leader_of[first as usize];
+                self.leader_of[first as usize] = None;
+                out.push((first, Reattach::Lead));
+                for &f in rest {
+                    if let (Some(own), Some(head)) = (self.leader_of[f as usize], head) {
+                        let next = sub_offsets(&own, &head, first);
+                        self.leader_of[f as usize] = Some(next);
+                        out.push((f, Reattach::Follow(next)));
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// j of vehicle i.
+    pub fn j(&self, i: u32) -> Option<FollowSpec> {
+        self.leader_of[i as usize]
+    }
+
+    /// k of vehicle i: `Some((k, false))` for a vehicle, `Some((j, true))` for node 0 (the
+    /// reference, sent by the leader j).
+    pub fn k(&self, i: u32) -> Option<(u32, bool)> {
+        let j = self.j(i)?;
+        Some(match self.j(j.vehicle) {
+            Some(k) => (k.vehicle, false),
+            None => (j.vehicle, true),
+        })
+    }
+
+    /// The vehicles that need vehicle v's packets: those that follow it, and those whose leader
+    /// follows it, if not excluded.
+    pub fn receivers(&self, v: u32) -> Vec<u32> {
+        (0..self.leader_of.len() as u32)
+            .filter(|&w| w != v && !self.excluded[w as usize])
+            .filter(|&w| {
+                self.j(w).is_some_and(|j| j.vehicle == v)
+                    || self.k(w).is_some_and(|(k, node0)| !node0 && k == v)
+            })
+            .collect()
+    }
+}
+
+/// Statistics of one monitor on one suspect (for campaigns).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairStats {
+    /// DAFD samples evaluated (gates open).
+    pub dafd_samples: u64,
+    /// Largest J_r seen while evaluating, m.
+    pub dafd_max_m: f64,
+    /// DNFD evaluations of F (gates open).
+    pub dnfd_evaluations: u64,
+    /// Episodes of F = 1 (rising edges).
+    pub dnfd_f1_episodes: u64,
+}
+
+/// Disjoint-window false-alarm statistics of one vehicle's own change test.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct WindowStats {
+    /// Disjoint windows evaluated.
+    pub windows: u64,
+    /// Of those, "changed" under the scenario's threshold (subsampled own sequence).
+    pub changed: u64,
+    /// Windows evaluated by the paper's test (full rate, binomial n_s, ν floor 0.5°).
+    pub paper_windows: u64,
+    /// Of those, "changed".
+    pub paper_changed: u64,
+}
+
+/// The detection state of one vehicle.
+#[derive(Clone, Debug)]
+pub struct Detectors {
+    me: u32,
+    rt: std::sync::Arc<DetectionRuntime>,
+    /// This vehicle's view of the formation.
+    pub view: FormationView,
+    dafd: Option<(u32, Dafd)>,
+    dafd_over: u32,
+    own_seq: HeadingSequence,
+    paper_seq: HeadingSequence,
+    k_seq: HeadingSequence,
+    k_log: DecisionLog,
+    k_source: Option<(u32, bool)>,
+    confirm: Confirmation,
+    last_f: bool,
+    hold_until_ns: u64,
+    missing: u32,
+    samples: u64,
+    attitude_ok_run: u32,
+    next_window_ns: u64,
+    /// Alarms this vehicle raised.
+    pub raised: Vec<Alarm>,
+    /// Per suspect (vehicle index) statistics.
+    pub pairs: BTreeMap<u32, PairStats>,
+    /// Own change-test windows.
+    pub windows: WindowStats,
+    /// The newest slot-error report of each sender: (sent, m).
+    reports: BTreeMap<u32, (u64, f64)>,
+}
+
+impl Detectors {
+    /// The detectors of vehicle `me` with the scenario's view of the graph.
+    pub fn new(me: u32, rt: std::sync::Arc<DetectionRuntime>, view: FormationView) -> Detectors {
+        let window = rt.own_test.window_ns;
+        Detectors {
+            me,
+            rt,
+            view,
+            dafd: None,
+            dafd_over: 0,
+            own_seq: HeadingSequence::new(),
+            paper_seq: HeadingSequence::new(),
+            k_seq: HeadingSequence::new(),
+            k_log: DecisionLog::default(),
+            k_source: None,
+            confirm: Confirmation::default(),
+            last_f: false,
+            hold_until_ns: 0,
+            missing: 0,
+            samples: 0,
+            attitude_ok_run: 0,
+            next_window_ns: window,
+            raised: Vec::new(),
+            pairs: BTreeMap::new(),
+            windows: WindowStats::default(),
+            reports: BTreeMap::new(),
+        }
+    }
+
+    fn t_dc_ns(&self) -> u64 {
+        let n = self.rt.spec.dnfd.clone().unwrap_or_default();
+        if let Some(t) = n.t_dc_s {
+            return (t * 1e9) as u64;
+        }
+        let Some(j) = self.view.j(self.me) else { return 0 };
+        let jk = self.view.j(j.vehicle).map_or(j.range_m, |k| k.range_m);
+        let v = self.rt.cruise_mps.get(self.me as usize).copied().unwrap_or(1.0).max(0.1);
+        ((2.0 * (j.range_m + jk) / v + n.t_dc_margin_s) * 1e9) as u64
+    }
+
+    /// A packet arrived: feeds k's sequence and test when it comes from k.
+    pub fn packet(&mut self, p: &Packet) {
+        self.reports.insert(p.from, (p.sent_ns, p.payload.slot_error_m));
+        let Some((k, node0)) = self.view.k(self.me) else { return };
+        if p.from != k || self.view.excluded[k as usize] {
+            return;
+        }
+        let psi = if node0 {
+            match p.payload.reference {
+                Some((_, v)) => libm::atan2(v[1], v[0]),
+                None => return,
+            }
+        } else {
+            p.payload.course_rad
+        };
+        let spec = &self.rt.k_test;
+        self.k_seq.push(p.sent_ns, psi, spec.window_ns);
+        if let Some(e) = self.k_seq.evaluate(p.sent_ns, spec) {
+            self.k_log
+                .push(Decision { t_ns: p.sent_ns, changed: e.changed }, self.t_dc_ns() + spec.window_ns);
+        }
+    }
+
+    /// One sample at `now_ns`: the measurement, this vehicle's own course, speed and velocity
+    /// estimates and its measured tilt (largest of |γ|, |φ|). Returns the alarms it raises.
+    #[allow(clippy::too_many_arguments)] // the inputs of one DETECT step
+    pub fn sample(
+        &mut self,
+        now_ns: u64,
+        m: &Measurement,
+        course_rad: f64,
+        speed_mps: f64,
+        velocity_mps: [f64; 2],
+        tilt_rad: f64,
+    ) -> Vec<Alarm> {
+        let rt = std::sync::Arc::clone(&self.rt);
+        let spec = &rt.spec;
+        self.samples += 1;
+        let mut alarms = Vec::new();
+        let started = now_ns as f64 * 1e-9 >= spec.start_s;
+        let held = now_ns < self.hold_until_ns;
+        // Own sequences.
+        let stride = u64::from(spec.dnfd.as_ref().map_or(1, |d| d.stride_samples.max(1)));
+        let moving = spec.dnfd.as_ref().is_some_and(|d| speed_mps >= d.speed_min_mps);
+        self.paper_seq.push(now_ns, course_rad, rt.paper_test.window_ns);
+        let subsample = self.samples.is_multiple_of(stride);
+        if subsample {
+            self.own_seq.push(now_ns, course_rad, rt.own_test.window_ns);
+        }
+        // Disjoint-window statistics of the own test.
+        if now_ns >= self.next_window_ns {
+            self.next_window_ns = now_ns + rt.own_test.window_ns;
+            if started && moving && !held {
+                if let Some(e) = self.own_seq.evaluate(now_ns, &rt.own_test) {
+                    self.windows.windows += 1;
+                    self.windows.changed += u64::from(e.changed);
+                }
+                if let Some(e) = self.paper_seq.evaluate(now_ns, &rt.paper_test) {
+                    self.windows.paper_windows += 1;
+                    self.windows.paper_changed += u64::from(e.changed);
+                }
+            }
+        }
+        let gate = spec.dafd.map_or(0.0, |d| d.attitude_gate_deg.to_radians());
+        self.attitude_ok_run = if tilt_rad <= gate { self.attitude_ok_run + 1 } else { 0 };
+        let Some(j) = self.view.j(self.me) else { return alarms };
+        if self.view.excluded[j.vehicle as usize] || self.view.excluded[self.me as usize] {
+            return alarms;
+        }
+        let rel = m.neighbours.iter().find(|n| n.vehicle == j.vehicle).map(|n| n.rel_m);
+        // Proximity: the followed vehicle is missing, or much farther than its slot.
+        let prox = spec.proximity;
+        let far = rel.is_some_and(|r| libm::hypot(r[0], r[1]) > prox.range_factor * j.range_m)
+            && self.j_out_of_slot(j.vehicle, now_ns);
+        self.missing = if rel.is_none() || (far && !held) { self.missing + 1 } else { 0 };
+        if started && self.missing >= prox.missing_samples {
+            alarms.push(self.raise(Detector::Proximity, j.vehicle, now_ns));
+            return alarms;
+        }
+        // DAFD on j.
+        if let (Some(dspec), Some(settings), Some(r)) = (rt.dafd, spec.dafd, rel) {
+            if self.dafd.as_ref().is_none_or(|(t, _)| *t != j.vehicle) {
+                self.dafd = Some((j.vehicle, Dafd::new(dspec)));
+                self.dafd_over = 0;
+            }
+            let window = libm::round(settings.window_s / dspec.period_s) as u32;
+            if let Some((_, d)) = self.dafd.as_mut() {
+                let jr = d.update(r, velocity_mps);
+                let open = started && !held && self.attitude_ok_run > window;
+                if let (Some(jr), true) = (jr, open) {
+                    let st = self.pairs.entry(j.vehicle).or_default();
+                    st.dafd_samples += 1;
+                    st.dafd_max_m = st.dafd_max_m.max(jr);
+                    let over = settings.threshold_m.is_some_and(|th| jr > th);
+                    self.dafd_over = if over { self.dafd_over + 1 } else { 0 };
+                    let needed = libm::ceil(settings.confirm_s / dspec.period_s - 1e-9).max(1.0) as u32;
+                    if self.dafd_over >= needed {
+                        alarms.push(self.raise(Detector::Dafd, j.vehicle, now_ns));
+                        return alarms;
+                    }
+                } else {
+                    self.dafd_over = 0;
+                }
+            }
+        }
+        // DNFD on j, at the own subsampling instants.
+        let Some(n) = spec.dnfd.as_ref() else { return alarms };
+        if !subsample || !rt.dnfd_monitors.get(self.me as usize).copied().unwrap_or(false) {
+            return alarms;
+        }
+        let k = self.view.k(self.me);
+        if k != self.k_source {
+            self.k_source = k;
+            self.k_seq.clear();
+            self.k_log.clear();
+            self.confirm.reset();
+        }
+        let Some((kv, _)) = k else { return alarms };
+        let fresh = self.k_seq.newest_ns().is_some_and(|t| now_ns.saturating_sub(t) <= 2 * rt.tn_ns);
+        let open = started && !held && moving && !self.view.excluded[kv as usize];
+        let eval = self.own_seq.evaluate(now_ns, &rt.own_test);
+        let (Some(e), true) = (eval, open) else {
+            self.confirm.reset();
+            self.last_f = false;
+            return alarms;
+        };
+        if !fresh {
+            // A network gap freezes the test: no decision, the confirmation count held.
+            return alarms;
+        }
+        // Missing decisions (lost packets, too few samples) are missing information, not change: gaps
+        // up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
+        let k_constant = self.k_log.constant_over(now_ns, self.t_dc_ns(), 10 * rt.tn_ns);
+        let f = decision_function(e.changed, k_constant) && self.j_out_of_slot(j.vehicle, now_ns);
+        let st = self.pairs.entry(j.vehicle).or_default();
+        st.dnfd_evaluations += 1;
+        st.dnfd_f1_episodes += u64::from(f && !self.last_f);
+        self.last_f = f;
+        if self.confirm.update(f, n.confirm) {
+            alarms.push(self.raise(Detector::Dnfd, j.vehicle, now_ns));
+        }
+        alarms
+    }
+
+    /// Whether j's own reports say it is out of its slot (or it has sent none for 2 s): a
+    /// monitor accuses j (DNFD, or PROXIMITY for range) only then, so that a vehicle that cannot
+    /// keep its own slot does not blame the leader that keeps its.
+    fn j_out_of_slot(&self, j: u32, now_ns: u64) -> bool {
+        let limit = self.rt.spec.dnfd.as_ref().map_or(1.5, |n| n.slot_error_m);
+        match self.reports.get(&j) {
+            Some(&(t, e)) => now_ns.saturating_sub(t) > 2_000_000_000 || e >= limit,
+            None => true,
+        }
+    }
+
+    fn raise(&mut self, detector: Detector, suspect: u32, now_ns: u64) -> Alarm {
+        let a = Alarm { detector, monitor: self.me, suspect, time_ns: now_ns };
+        self.raised.push(a);
+        a
+    }
+
+    /// An alarm (this vehicle's or another's) arrives at `now_ns`: exclude the suspect,
+    /// re-attach its followers, hold the tests of the vehicles within two hops. Returns this
+    /// vehicle's own re-attachment, if any. Alarms from excluded vehicles are ignored.
+    pub fn alarm(&mut self, a: &Alarm, now_ns: u64) -> Option<Reattach> {
+        if self.view.excluded[a.monitor as usize] || self.view.excluded[a.suspect as usize] {
+            return None;
+        }
+        let me = self.me;
+        let before = (self.view.j(me).map(|j| j.vehicle), self.view.k(me).map(|k| k.0));
+        let changes = self.view.exclude(a.suspect);
+        let moved: Vec<u32> = changes.iter().map(|(v, _)| *v).collect();
+        let after = (self.view.j(me).map(|j| j.vehicle), self.view.k(me).map(|k| k.0));
+        let near = |v: Option<u32>| v.is_some_and(|v| v == a.suspect || moved.contains(&v));
+        if moved.contains(&me) || near(before.0) || near(before.1) || near(after.0) || near(after.1) {
+            self.hold_until_ns = self.hold_until_ns.max(now_ns + (self.rt.spec.hold_s * 1e9) as u64);
+            self.confirm.reset();
+            self.dafd_over = 0;
+            self.missing = 0;
+        }
+        changes.into_iter().find(|(v, _)| *v == me).map(|(_, r)| r)
+    }
+}
