@@ -22,8 +22,7 @@ use clap::{Parser, Subcommand};
 pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("IDCFD_GIT_COMMIT"), ")");
 
 /// The built-in default scenario of a bare `idcfd run`.
-pub const DEFAULT_SCENARIO: (&str, &str) =
-    ("<built-in string9>", include_str!("../../scenarios/string9.ron"));
+pub const DEFAULT_SCENARIO: (&str, &str) = ("<built-in case_b>", include_str!("../../scenarios/case_b.ron"));
 
 #[derive(Debug, Parser)]
 #[command(name = "idcfd", version = VERSION, about = "Deterministic co-simulation of cooperating airship formations (I-DCFD).")]

@@ -144,6 +144,25 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
         let motor = f.motor.map_or(String::new(), |m| format!(" motor {m}"));
         writeln!(out, "fault: vehicle {}{motor} {} at {:.2} s", f.vehicle, f.kind, f.onset_s)?;
     }
+    for d in &s.detections {
+        let onset = s.faults.iter().filter(|f| f.vehicle == d.suspect).map(|f| f.onset_s).reduce(f64::min);
+        let delay = match onset {
+            Some(t0) if d.time_s >= t0 => format!(", {:.2} s after its fault", d.time_s - t0),
+            Some(_) | None => ", a vehicle with no fault: false alarm".to_owned(),
+        };
+        writeln!(
+            out,
+            "detection: {} on vehicle {} flags vehicle {} at {:.2} s{delay}",
+            d.detector, d.monitor, d.suspect, d.time_s
+        )?;
+    }
+    for r in &s.reconfigurations {
+        let to =
+            r.to.map_or("leads the formation".to_owned(), |t| format!("follows {t} at {:.1} m", r.range_m));
+        let settled =
+            r.settled_after_s.map_or("not settled".to_owned(), |t| format!("settled after {t:.1} s"));
+        writeln!(out, "re-attachment: vehicle {} {to} from {:.2} s ({settled})", r.vehicle, r.time_s)?;
+    }
     for r in &s.replans {
         writeln!(
             out,

@@ -1,22 +1,101 @@
-//! The lanes table of ARCHITECTURE.md is the one the code uses.
+//! The lanes table of ARCHITECTURE.md is the one the code uses, and names every event in the
+//! lane the code gives it.
 
-use models::lanes;
+use engine::Event;
+use models::detect::monitor::{Alarm, Detector};
+use models::network::{Packet, Payload};
+use models::onboard::Reattachment;
+use models::sensors::Measurement;
+use models::{Ev, lanes};
 
-#[test]
-fn architecture_lanes_table_matches_the_code() {
+fn table() -> Vec<(u8, String, String)> {
     let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../ARCHITECTURE.md")).unwrap();
-    let rows: Vec<(u8, String)> = text
-        .lines()
+    text.lines()
         .filter_map(|l| {
             let cells: Vec<&str> = l.split('|').map(str::trim).collect();
             // | lane | name | events | why here |
             let n = cells.get(1)?.parse::<u8>().ok()?;
-            Some((n, cells.get(2)?.trim_matches('`').to_owned()))
+            Some((n, cells.get(2)?.trim_matches('`').to_owned(), (*cells.get(3)?).to_owned()))
         })
-        .collect();
+        .collect()
+}
+
+#[test]
+fn architecture_lanes_table_matches_the_code() {
+    let rows: Vec<(u8, String)> = table().into_iter().map(|(n, name, _)| (n, name)).collect();
     let code: Vec<(u8, String)> = lanes::ALL.iter().map(|(l, n)| (l.0, (*n).to_owned())).collect();
     assert_eq!(rows, code);
     let mut sorted = code.clone();
     sorted.sort();
     assert_eq!(sorted, code, "lanes are listed in delivery order");
+}
+
+#[test]
+fn every_event_is_named_in_the_row_of_its_lane() {
+    let packet = Packet {
+        from: 0,
+        to: 1,
+        seq: 0,
+        sent_ns: 0,
+        payload: Payload { course_rad: 0.0, velocity_mps: [0.0; 2], reference: None, slot_error_m: 0.0 },
+    };
+    let own = models::airship::control::OwnMeasurement {
+        pos_m: [0.0; 3],
+        att_rad: [0.0; 3],
+        rates_radps: [0.0; 3],
+        vz_mps: 0.0,
+    };
+    let every = [
+        Ev::Phold,
+        Ev::Step,
+        Ev::Sample,
+        Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new() })),
+        Ev::ControlTick,
+        Ev::DetectTick,
+        Ev::Alarm(Box::new(Alarm { detector: Detector::Dafd, monitor: 1, suspect: 0, time_ns: 0 })),
+        Ev::Reattached(Box::new(Reattachment {
+            vehicle: 1,
+            from: Some(0),
+            to: None,
+            range_m: 0.0,
+            los_rad: 0.0,
+            time_s: 0.0,
+        })),
+        Ev::Command { vehicle: 0, forces_n: Box::new([0.0; 4]) },
+        Ev::Send(Box::new(packet)),
+        Ev::Deliver(Box::new(packet)),
+        Ev::FaultOnset { fault: 0 },
+        Ev::ThreatAppears { threat: 0 },
+        Ev::Replanned { vehicle: 0, threat: 0, detoured: false, ok: true },
+    ];
+    let rows = table();
+    for e in &every {
+        let (_, name, events) = rows.iter().find(|(n, _, _)| *n == e.lane().0).expect("a row per lane");
+        assert!(
+            events.contains(&format!("`{}`", e.kind())),
+            "ARCHITECTURE.md: lane {name} does not name `{}`",
+            e.kind()
+        );
+    }
+}
+
+/// Adding an event variant breaks this match: add it to the list above too.
+#[allow(dead_code)]
+fn the_list_above_is_exhaustive(e: &Ev) {
+    match e {
+        Ev::Phold
+        | Ev::Step
+        | Ev::Sample
+        | Ev::Measured(_)
+        | Ev::ControlTick
+        | Ev::DetectTick
+        | Ev::Alarm(_)
+        | Ev::Reattached(_)
+        | Ev::Command { .. }
+        | Ev::Send(_)
+        | Ev::Deliver(_)
+        | Ev::FaultOnset { .. }
+        | Ev::ThreatAppears { .. }
+        | Ev::Replanned { .. } => {}
+    }
 }

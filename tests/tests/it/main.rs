@@ -2,6 +2,7 @@
 
 mod airships;
 mod cli;
+mod detection;
 mod determinism;
 mod kernel;
 mod lanes;
