@@ -13,10 +13,11 @@
 //! - eq. (6): û_i = (1/b) [s/(τ_f s + 1) v̄_i + c/(τ_f s + 1) v̄_i], the nominal model inverted on
 //!   i's measured motion, low-passed by τ_f: slow deviations enter û and are not residuals;
 //! - eq. (5): a Luenberger observer on the exact ZOH discretisation at T_s, its gain placed so
-//!   that the error poles are e^{pT_s} for p = −1.5 ± 1j (3–5 times the closed loop);
-//! - residual r = ρ − ρ̂ (both axes), evaluated as the moving RMS over T_w:
-//!   `J_r = sqrt((1/T_w) Σ ‖r‖² T_s)`; an abrupt fault is declared when `J_r > J_th` for
-//!   `confirm_s`.
+//!   that the error poles are e^{pT_s} for p = −σ ± jω (default −1.0 ± 0.7j, 2.6 times the
+//!   0.47 rad/s outer loop);
+//! - residual r = ρ − ρ̂ (both axes), low-passed by τ_r (a departure: docs/detection.md), then
+//!   evaluated as the moving RMS over T_w: `J_r = sqrt((1/T_w) Σ ‖r_f‖² T_s)`; an abrupt fault is
+//!   declared when `J_r > J_th` for `confirm_s` (the onboard computer does that).
 //!
 //! The polytope of eq. (4) (T̄/M and C/M at ±20 %, paper-notes §1.4) enters the design check:
 //! the observer error dynamics must be stable at every vertex (`vertices_stable`), and the
@@ -212,7 +213,7 @@ mod tests {
             tau_d_s: 0.2,
             poles: (1.0, 0.7),
             window_s: 1.0,
-            residual_tau_s: 0.5,
+            residual_tau_s: 0.3,
         }
     }
 

@@ -284,3 +284,78 @@ fn the_human_summary_of_an_airship_run_lists_states_faults_and_network() {
     assert!(out.contains("fault: vehicle 2 motor 1 hard_over at 100.00 s"), "{out}");
     assert!(out.contains("network: 8893 sent, 6873 delivered, 2020 lost (300 to outages)"), "{out}");
 }
+
+#[test]
+fn bare_run_is_case_b_and_reports_its_detections() {
+    let (code, out, err) = idcfd(&["run"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("scenario case_b  seed 1"), "{out}");
+    assert!(
+        out.contains("detection: DAFD on vehicle 3 flags vehicle 2 at 241.90 s, 1.90 s after its fault"),
+        "{out}"
+    );
+    assert!(out.contains("detection: DNFD on vehicle 7 flags vehicle 6"), "{out}");
+    assert!(out.contains("re-attachment: vehicle 3 follows 1 at 6.0 m"), "{out}");
+}
+
+/// case_b_nofault cut to 150 s (detectors from 80 s), for quick calibrations and campaigns.
+fn short_case_b(faults: bool) -> PathBuf {
+    let name = if faults { "case_b.ron" } else { "case_b_nofault.ron" };
+    let text = std::fs::read_to_string(scenario(name)).unwrap();
+    assert!(text.contains("duration_s: 1150.0"));
+    let text =
+        text.replace("duration_s: 1150.0", "duration_s: 150.0").replace("onset_s: 240.0", "onset_s: 120.0");
+    temp_file(&format!("short_{name}"), &text)
+}
+
+#[test]
+fn calibrate_prints_a_threshold_from_fault_free_runs_only() {
+    let p = short_case_b(false);
+    let (code, out, err) = idcfd(&["calibrate", p.to_str().unwrap(), "--seeds", "1..3", "--jobs", "2"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("3 fault-free runs (seeds 1..3): J_r max"), "{out}");
+    let line = out.lines().find(|l| l.starts_with("threshold_m: ")).unwrap();
+    let th: f64 = line["threshold_m: ".len()..].split_whitespace().next().unwrap().parse().unwrap();
+    assert!(th > 0.05 && th < 1.0, "{line}");
+    // The same with one thread: the result does not depend on --jobs.
+    let (_, one, _) = idcfd(&["calibrate", p.to_str().unwrap(), "--seeds", "1..3"]);
+    assert_eq!(one, out);
+    let f = short_case_b(true);
+    let (code, _, err) = idcfd(&["calibrate", f.to_str().unwrap(), "--seeds", "1..2"]);
+    assert_eq!(code, 3);
+    assert!(
+        err.contains("world.Airships.faults: calibration needs a fault-free scenario (2 faults)"),
+        "{err}"
+    );
+}
+
+#[test]
+fn a_campaign_aggregates_detections_per_pair() {
+    let p = short_case_b(true);
+    let out = std::env::temp_dir().join(format!("idcfd-it-{}/detections.json", std::process::id()));
+    let (code, _, err) = idcfd(&[
+        "campaign",
+        p.to_str().unwrap(),
+        "--seeds",
+        "1..3",
+        "--jobs",
+        "2",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 0, "{err}");
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    let d = &doc["aggregate"]["detection"];
+    let dafd = d["true_detections"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|r| r["detector"] == "DAFD" && r["monitor"] == 3 && r["suspect"] == 2)
+        .unwrap_or_else(|| panic!("{d}"));
+    assert_eq!(dafd["runs_detected"], 3);
+    assert!(dafd["delay_s_max"].as_f64().unwrap() <= 5.0);
+    assert_eq!(d["runs_with_false_detection"], 0, "{d}");
+    let c = &d["change_test"];
+    assert!(c["windows"].as_u64().unwrap() > 0);
+    assert!(c["upper_95"].as_f64().unwrap() >= c["false_alarm_rate"].as_f64().unwrap());
+}

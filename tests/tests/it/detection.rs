@@ -206,3 +206,12 @@ fn bad_detection_settings_name_the_field_and_the_vehicle() {
     let m = with("dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989, tau: 1.0),");
     assert!(m.contains("tau"), "{m}");
 }
+
+#[test]
+fn case_b_is_reproducible_bit_for_bit() {
+    let text = scenario_text("case_b.ron");
+    let (a, b) = (run(&text, 3), run(&text, 3));
+    assert_eq!(a.fingerprint, b.fingerprint);
+    assert_eq!(a.detections, b.detections);
+    assert_ne!(a.fingerprint, run(&text, 4).fingerprint);
+}
