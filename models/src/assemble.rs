@@ -228,6 +228,14 @@ impl Built {
         }
     }
 
+    /// The model id of vehicle index `i`'s onboard computer (airship worlds only).
+    pub fn onboard_model_id(&self, i: usize) -> Option<u32> {
+        match &self.wiring {
+            Wiring::Airships { onboards, .. } => onboards.get(i).map(|m| m.0),
+            Wiring::Phold { .. } => None,
+        }
+    }
+
     /// The onboard computer of vehicle index `i` (airship worlds only).
     pub fn onboard(&self, i: usize) -> Option<&OnboardCore> {
         match &self.wiring {

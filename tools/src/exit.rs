@@ -30,9 +30,23 @@ impl fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
+/// A replay or diff found a divergent event: exit 5.
+#[derive(Debug)]
+pub struct Diverged(pub String);
+
+impl fmt::Display for Diverged {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Diverged {}
+
 /// The exit code for an error from a command.
 pub fn code_of(e: &anyhow::Error) -> i32 {
-    if e.downcast_ref::<BadInput>().is_some() || e.downcast_ref::<models::ScenarioErrors>().is_some() {
+    if e.downcast_ref::<Diverged>().is_some() {
+        DIVERGED
+    } else if e.downcast_ref::<BadInput>().is_some() || e.downcast_ref::<models::ScenarioErrors>().is_some() {
         BAD_INPUT
     } else if e.downcast_ref::<engine::RunError>().is_some() {
         RUN_ABORTED

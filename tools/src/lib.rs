@@ -12,6 +12,7 @@ pub mod clock;
 pub mod exit;
 pub mod path;
 pub mod run;
+pub mod trace;
 
 use std::ffi::OsString;
 use std::io::Write;
@@ -31,6 +32,25 @@ struct Cli {
     command: Command,
 }
 
+/// Arguments of `idcfd replay`.
+#[derive(Debug, clap::Args)]
+struct ReplayArgs {
+    /// A trace written by `idcfd run --trace`.
+    trace: std::path::PathBuf,
+    /// Replay a trace recorded by another engine version.
+    #[arg(long)]
+    force: bool,
+}
+
+/// Arguments of `idcfd diff`.
+#[derive(Debug, clap::Args)]
+struct DiffArgs {
+    /// First trace.
+    a: std::path::PathBuf,
+    /// Second trace.
+    b: std::path::PathBuf,
+}
+
 #[derive(Debug, Subcommand)]
 enum Command {
     /// Run a scenario (the built-in default when none is given) and print a summary.
@@ -45,6 +65,10 @@ enum Command {
     Merge(campaign::MergeArgs),
     /// The DAFD threshold from fault-free runs of a scenario.
     Calibrate(calibrate::CalibrateArgs),
+    /// Re-simulate a trace from its embedded scenario and seed, and compare event by event.
+    Replay(ReplayArgs),
+    /// The first divergent event of two traces.
+    Diff(DiffArgs),
     /// Benchmarks that print `key=value` figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -76,6 +100,8 @@ where
         Command::Campaign(a) => campaign::campaign(&a, err),
         Command::Merge(a) => campaign::merge(&a),
         Command::Calibrate(a) => calibrate::calibrate(&a, out),
+        Command::Replay(a) => trace::replay(&a.trace, a.force).and_then(|r| Ok(writeln!(out, "{r}")?)),
+        Command::Diff(a) => trace::diff(&a.a, &a.b).and_then(|r| Ok(writeln!(out, "{r}")?)),
         Command::Bench(b) => bench::bench(&b, out, err),
     };
     match result {

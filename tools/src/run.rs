@@ -26,6 +26,9 @@ pub struct RunArgs {
     /// Print the summary as JSON (the stable contract of DESIGN.md).
     #[arg(long)]
     pub json: bool,
+    /// Write the run's trace (MCAP: the event log, Foxglove topics, the scenario) to this file.
+    #[arg(long)]
+    pub trace: Option<PathBuf>,
 }
 
 /// Arguments of `idcfd check`.
@@ -42,6 +45,12 @@ fn parse_seconds(s: &str) -> Result<SimTime, String> {
 
 /// Reads a scenario file (or the built-in default) and validates it.
 pub fn load(path: Option<&PathBuf>) -> Result<(String, Scenario)> {
+    let (name, _, scenario) = load_with_text(path)?;
+    Ok((name, scenario))
+}
+
+/// [`load`], also returning the scenario's text.
+pub fn load_with_text(path: Option<&PathBuf>) -> Result<(String, String, Scenario)> {
     let (name, text) = match path {
         Some(p) => {
             let name = p.display().to_string();
@@ -65,7 +74,7 @@ pub fn load(path: Option<&PathBuf>) -> Result<(String, Scenario)> {
         None => (crate::DEFAULT_SCENARIO.0.to_owned(), crate::DEFAULT_SCENARIO.1.to_owned()),
     };
     let scenario = Scenario::parse(&text, &name)?;
-    Ok((name, scenario))
+    Ok((name, text, scenario))
 }
 
 /// The `--json` summary: the deterministic part plus wall-clock figures.
@@ -79,12 +88,15 @@ pub struct JsonSummary {
 
 /// `idcfd run`.
 pub fn run(a: &RunArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
-    let (_, scenario) = load(a.scenario.as_ref())?;
+    let (_, text, scenario) = load_with_text(a.scenario.as_ref())?;
     let seed = a.seed.unwrap_or(scenario.seed);
     let mut built = Built::new(&scenario, seed)?;
     let end = a.until.unwrap_or_else(|| built.end());
     let watch = Stopwatch::start();
-    let result = built.sim.run_until(end, &mut NoRecorder);
+    let result = match &a.trace {
+        Some(path) => crate::trace::run_traced(&mut built, &text, end, path)?,
+        None => built.sim.run_until(end, &mut NoRecorder).map(|_| ()),
+    };
     let wall_s = watch.seconds();
     let summary = built.summary();
     if let Err(e) = result {

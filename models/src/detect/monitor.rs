@@ -269,6 +269,19 @@ pub struct WindowStats {
     pub paper_changed: u64,
 }
 
+/// The newest values of one vehicle's detectors, for traces and plots.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Telemetry {
+    /// DAFD's J_r at the last sample it evaluated, m.
+    pub dafd_residual_m: Option<f64>,
+    /// DNFD's own change test at its last evaluation.
+    pub own_test: Option<super::change::ChangeEval>,
+    /// The change test on k's sequence at its last packet.
+    pub k_test: Option<super::change::ChangeEval>,
+    /// F of eq. (15) at the last evaluation.
+    pub f: bool,
+}
+
 /// The detection state of one vehicle.
 #[derive(Clone, Debug)]
 pub struct Detectors {
@@ -298,6 +311,8 @@ pub struct Detectors {
     pub windows: WindowStats,
     /// The newest slot-error report of each sender: (sent, m).
     reports: BTreeMap<u32, (u64, f64)>,
+    /// The newest detector values.
+    pub telemetry: Telemetry,
 }
 
 impl Detectors {
@@ -326,6 +341,7 @@ impl Detectors {
             pairs: BTreeMap::new(),
             windows: WindowStats::default(),
             reports: BTreeMap::new(),
+            telemetry: Telemetry::default(),
         }
     }
 
@@ -357,7 +373,9 @@ impl Detectors {
         };
         let spec = &self.rt.k_test;
         self.k_seq.push(p.sent_ns, psi, spec.window_ns);
-        if let Some(e) = self.k_seq.evaluate(p.sent_ns, spec) {
+        let eval = self.k_seq.evaluate(p.sent_ns, spec);
+        self.telemetry.k_test = eval;
+        if let Some(e) = eval {
             self.k_log
                 .push(Decision { t_ns: p.sent_ns, changed: e.changed }, self.t_dc_ns() + spec.window_ns);
         }
@@ -428,6 +446,7 @@ impl Detectors {
             let window = libm::round(settings.window_s / dspec.period_s) as u32;
             if let Some((_, d)) = self.dafd.as_mut() {
                 let jr = d.update(r, velocity_mps);
+                self.telemetry.dafd_residual_m = jr;
                 let open = started && !held && self.attitude_ok_run > window;
                 if let (Some(jr), true) = (jr, open) {
                     let st = self.pairs.entry(j.vehicle).or_default();
@@ -461,6 +480,7 @@ impl Detectors {
         let fresh = self.k_seq.newest_ns().is_some_and(|t| now_ns.saturating_sub(t) <= 2 * rt.tn_ns);
         let open = started && !held && moving && !self.view.excluded[kv as usize];
         let eval = self.own_seq.evaluate(now_ns, &rt.own_test);
+        self.telemetry.own_test = eval;
         let (Some(e), true) = (eval, open) else {
             self.confirm.reset();
             self.last_f = false;
@@ -474,6 +494,7 @@ impl Detectors {
         // up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
         let k_constant = self.k_log.constant_over(now_ns, self.t_dc_ns(), 10 * rt.tn_ns);
         let f = decision_function(e.changed, k_constant) && self.j_out_of_slot(j.vehicle, now_ns);
+        self.telemetry.f = f;
         let st = self.pairs.entry(j.vehicle).or_default();
         st.dnfd_evaluations += 1;
         st.dnfd_f1_episodes += u64::from(f && !self.last_f);

@@ -7,6 +7,7 @@ mod determinism;
 mod kernel;
 mod lanes;
 mod samplers;
+mod trace;
 
 /// Snapshot settings shared by every module: reviewed outputs live in `golden/`.
 #[macro_export]

@@ -1,0 +1,312 @@
+//! Traces (`idcfd run --trace`, `replay`, `diff`): exact replay, divergence reports, damaged
+//! files, the MCAP project's own reader, and Foxglove messages against their JSON schemas.
+
+use std::borrow::Cow;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+fn idcfd(args: &[&str]) -> (i32, String, String) {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let argv = std::iter::once("idcfd").chain(args.iter().copied());
+    let code = tools::main_with(argv, &mut out, &mut err);
+    (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
+}
+
+fn dir() -> PathBuf {
+    let d = std::env::temp_dir().join(format!("idcfd-trace-{}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// case_b to 250 s: both faults and the DAFD detection happen; written once per test binary.
+fn case_b_trace() -> PathBuf {
+    static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    ONCE.get_or_init(|| {
+        let p = dir().join("case_b.mcap");
+        let scenario = format!("{}/../scenarios/case_b.ron", env!("CARGO_MANIFEST_DIR"));
+        let (code, out, err) =
+            idcfd(&["run", &scenario, "--until", "250", "--trace", p.to_str().unwrap(), "--json"]);
+        assert_eq!(code, 0, "{err}");
+        let traced: Value = serde_json::from_str(&out).unwrap();
+        let (_, plain, _) = idcfd(&["run", &scenario, "--until", "250", "--json"]);
+        let plain: Value = serde_json::from_str(&plain).unwrap();
+        assert_eq!(traced["fingerprint"], plain["fingerprint"], "writing a trace changed the run");
+        p
+    })
+    .clone()
+}
+
+/// Copies a trace record by record through the MCAP writer, letting `edit` change the event log.
+fn rewrite(from: &Path, to: &Path, mut edit: impl FnMut(u64, &mut Vec<u8>)) {
+    let bytes = std::fs::read(from).unwrap();
+    let t = tools::trace::read_trace(&bytes, false);
+    let mut w = mcap::WriteOptions::new()
+        .compression(Some(mcap::Compression::Zstd))
+        .compression_threads(1)
+        .create(std::io::BufWriter::new(std::fs::File::create(to).unwrap()))
+        .unwrap();
+    w.write_metadata(&mcap::records::Metadata { name: "idcfd.run".into(), metadata: t.run.clone() }).unwrap();
+    w.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: "scenario.ron".into(),
+        media_type: "text/plain".into(),
+        data: Cow::Owned(t.scenario_text.clone().unwrap().into_bytes()),
+    })
+    .unwrap();
+    let mut channels = BTreeMap::new();
+    let mut index = 0u64;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let id = *channels.entry(m.channel.topic.clone()).or_insert_with(|| {
+            w.add_channel(0, &m.channel.topic, &m.channel.message_encoding, &BTreeMap::new()).unwrap()
+        });
+        let mut data = m.data.into_owned();
+        if m.channel.topic == tools::trace::EVENT_TOPIC {
+            edit(index, &mut data);
+            index += 1;
+        }
+        let header = mcap::records::MessageHeader {
+            channel_id: id,
+            sequence: m.sequence,
+            log_time: m.log_time,
+            publish_time: m.publish_time,
+        };
+        w.write_to_known_channel(&header, &data).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+#[test]
+fn a_trace_replays_identically_and_keeps_the_fingerprint() {
+    let p = case_b_trace();
+    let (code, out, err) = idcfd(&["replay", p.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("replay identical: events="), "{out}");
+    let (code, out, _) = idcfd(&["diff", p.to_str().unwrap(), p.to_str().unwrap()]);
+    assert_eq!(code, 0);
+    assert!(out.starts_with("diff identical: events="), "{out}");
+}
+
+#[test]
+fn one_changed_payload_byte_is_named_by_replay_and_diff() {
+    let p = case_b_trace();
+    let bad = dir().join("one_byte.mcap");
+    let target = 50_000u64;
+    let mut what = String::new();
+    rewrite(&p, &bad, |i, data| {
+        if i == target {
+            let k = data[0] as usize;
+            what = String::from_utf8_lossy(&data[1..1 + k]).into_owned();
+            let last = data.len() - 1;
+            data[last] ^= 0x01;
+        }
+    });
+    let (code, _, err) = idcfd(&["replay", bad.to_str().unwrap()]);
+    assert_eq!(code, 5, "{err}");
+    assert!(err.contains(&format!("first divergent event: index {target}")), "{err}");
+    assert!(err.contains(&format!("kind {what}")), "{err}");
+    assert!(err.contains("differs: payload byte"), "{err}");
+    let (code, _, err) = idcfd(&["diff", p.to_str().unwrap(), bad.to_str().unwrap()]);
+    assert_eq!(code, 5, "{err}");
+    assert!(err.contains(&format!("first divergent event: index {target}")), "{err}");
+}
+
+#[test]
+fn a_trace_cut_in_half_reads_to_its_last_chunk_and_fails_clearly() {
+    let p = case_b_trace();
+    let bytes = std::fs::read(&p).unwrap();
+    let half = dir().join("half.mcap");
+    std::fs::write(&half, &bytes[..bytes.len() / 2]).unwrap();
+    let t = tools::trace::read_trace(&bytes[..bytes.len() / 2], false);
+    let whole = tools::trace::read_trace(&bytes, false);
+    assert!(t.damage.is_some());
+    assert!(t.events.len() > whole.events.len() / 4 && t.events.len() < whole.events.len());
+    assert_eq!(t.events[..], whole.events[..t.events.len()], "what was read is the prefix");
+    let (code, _, err) = idcfd(&["replay", half.to_str().unwrap()]);
+    assert_eq!(code, 3, "{err}");
+    assert!(
+        err.contains(&format!(
+            "read {} events, identical to the re-simulation, then the trace is damaged",
+            t.events.len()
+        )),
+        "{err}"
+    );
+    let (code, _, _) = idcfd(&["diff", p.to_str().unwrap(), half.to_str().unwrap()]);
+    assert_eq!(code, 3);
+}
+
+#[test]
+fn a_trace_of_another_engine_version_needs_force() {
+    let p = case_b_trace();
+    let other = dir().join("other_version.mcap");
+    let bytes = std::fs::read(&p).unwrap();
+    let t = tools::trace::read_trace(&bytes, false);
+    let mut run = t.run.clone();
+    run.insert("engine_version".into(), "0.0.1 (commit 0000000)".into());
+    // Same events, other version stamp.
+    let mut w = mcap::WriteOptions::new()
+        .create(std::io::BufWriter::new(std::fs::File::create(&other).unwrap()))
+        .unwrap();
+    w.write_metadata(&mcap::records::Metadata { name: "idcfd.run".into(), metadata: run }).unwrap();
+    w.attach(&mcap::Attachment {
+        log_time: 0,
+        create_time: 0,
+        name: "scenario.ron".into(),
+        media_type: "text/plain".into(),
+        data: Cow::Owned(t.scenario_text.clone().unwrap().into_bytes()),
+    })
+    .unwrap();
+    let ch =
+        w.add_channel(0, tools::trace::EVENT_TOPIC, tools::trace::EVENT_ENCODING, &BTreeMap::new()).unwrap();
+    for e in &t.events {
+        let mut data = vec![e.kind.len() as u8];
+        data.extend_from_slice(e.kind.as_bytes());
+        data.extend_from_slice(&e.record);
+        let h = mcap::records::MessageHeader {
+            channel_id: ch,
+            sequence: 0,
+            log_time: e.time_ns(),
+            publish_time: 0,
+        };
+        w.write_to_known_channel(&h, &data).unwrap();
+    }
+    w.finish().unwrap();
+    let (code, _, err) = idcfd(&["replay", other.to_str().unwrap()]);
+    assert_eq!(code, 3);
+    assert!(err.contains("recorded by idcfd 0.0.1 (commit 0000000)") && err.contains("--force"), "{err}");
+    let (code, out, err) = idcfd(&["replay", other.to_str().unwrap(), "--force"]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("replay identical"), "{out}");
+}
+
+/// A JSON-schema validator for the keywords the Foxglove schemas use: type, properties,
+/// required, items, minimum, maximum, const, oneOf.
+fn validate(schema: &Value, v: &Value, path: &str, errors: &mut Vec<String>) {
+    if let Some(t) = schema.get("type") {
+        let types: Vec<&str> = match t {
+            Value::String(s) => vec![s.as_str()],
+            Value::Array(a) => a.iter().filter_map(Value::as_str).collect(),
+            Value::Null | Value::Bool(_) | Value::Number(_) | Value::Object(_) => Vec::new(),
+        };
+        let ok = types.iter().any(|t| match *t {
+            "object" => v.is_object(),
+            "array" => v.is_array(),
+            "string" => v.is_string(),
+            "number" => v.is_number(),
+            "integer" => v.is_u64() || v.is_i64(),
+            "boolean" => v.is_boolean(),
+            "null" => v.is_null(),
+            _ => false,
+        });
+        if !ok {
+            errors.push(format!("{path}: {v} is not of type {t}"));
+            return;
+        }
+    }
+    if let Some(c) = schema.get("const")
+        && c != v
+    {
+        errors.push(format!("{path}: {v} is not {c}"));
+    }
+    if let Some(options) = schema.get("oneOf").and_then(Value::as_array) {
+        let matching = options
+            .iter()
+            .filter(|o| {
+                let mut e = Vec::new();
+                validate(o, v, path, &mut e);
+                e.is_empty()
+            })
+            .count();
+        if matching != 1 {
+            errors.push(format!("{path}: {v} matches {matching} of oneOf"));
+        }
+    }
+    if let (Some(min), Some(x)) = (schema.get("minimum").and_then(Value::as_f64), v.as_f64())
+        && x < min
+    {
+        errors.push(format!("{path}: {x} < {min}"));
+    }
+    if let (Some(max), Some(x)) = (schema.get("maximum").and_then(Value::as_f64), v.as_f64())
+        && x > max
+    {
+        errors.push(format!("{path}: {x} > {max}"));
+    }
+    if let Some(req) = schema.get("required").and_then(Value::as_array) {
+        for r in req.iter().filter_map(Value::as_str) {
+            if v.get(r).is_none() {
+                errors.push(format!("{path}: missing required {r}"));
+            }
+        }
+    }
+    if let (Some(props), Some(obj)) = (schema.get("properties").and_then(Value::as_object), v.as_object()) {
+        for (k, sub) in props {
+            if let Some(x) = obj.get(k) {
+                validate(sub, x, &format!("{path}.{k}"), errors);
+            }
+        }
+    }
+    if let (Some(items), Some(arr)) = (schema.get("items"), v.as_array()) {
+        for (i, x) in arr.iter().enumerate() {
+            validate(items, x, &format!("{path}[{i}]"), errors);
+        }
+    }
+}
+
+#[test]
+fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
+    let p = case_b_trace();
+    let bytes = std::fs::read(&p).unwrap();
+    // The MCAP project's Rust reader, strict (magic at both ends, summary, chunk CRCs).
+    let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
+    let stats = summary.stats.expect("statistics");
+    assert!(stats.message_count > 100_000);
+    let mut by_schema: BTreeMap<String, (usize, Vec<String>)> = BTreeMap::new();
+    let mut validator_caught = false;
+    for m in mcap::MessageStream::new(&bytes).unwrap() {
+        let m = m.unwrap();
+        let Some(schema) = m.channel.schema.as_ref() else { continue };
+        assert_eq!(schema.encoding, "jsonschema");
+        assert_eq!(m.channel.message_encoding, "json");
+        let s: Value = serde_json::from_slice(&schema.data).unwrap();
+        assert_eq!(s["title"], schema.name.as_str(), "schema name = its title");
+        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        let entry = by_schema.entry(schema.name.clone()).or_default();
+        entry.0 += 1;
+        validate(&s, &v, &m.channel.topic, &mut entry.1);
+        if !validator_caught {
+            // The validator can fail: a message with a field removed does not pass.
+            let mut broken = v.clone();
+            let first_required = s["required"][0].as_str().unwrap();
+            broken.as_object_mut().unwrap().remove(first_required);
+            let mut e = Vec::new();
+            validate(&s, &broken, "broken", &mut e);
+            validator_caught = !e.is_empty();
+        }
+    }
+    assert!(validator_caught);
+    for name in [
+        "foxglove.FrameTransforms",
+        "foxglove.SceneUpdate",
+        "foxglove.Log",
+        "idcfd.AirshipState",
+        "idcfd.DetectorState",
+    ] {
+        let (n, errors) = by_schema.get(name).unwrap_or_else(|| panic!("no {name} messages"));
+        assert!(*n > 0);
+        assert!(errors.is_empty(), "{name}: {:?}", &errors[..errors.len().min(5)]);
+    }
+    // The detections and re-attachments are in the log.
+    let t = tools::trace::read_trace(&bytes, true);
+    let logs: Vec<&str> = t
+        .messages
+        .iter()
+        .filter(|(topic, _, _)| topic == "/log")
+        .filter_map(|(_, _, v)| v["message"].as_str())
+        .collect();
+    assert!(logs.contains(&"DAFD: vehicle 3 flags vehicle 2"), "{logs:?}");
+    assert!(logs.contains(&"vehicle 3 follows vehicle 1 at 6.0 m"), "{logs:?}");
+}
