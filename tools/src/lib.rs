@@ -11,6 +11,7 @@ pub mod campaign;
 pub mod clock;
 pub mod exit;
 pub mod path;
+pub mod plot;
 pub mod run;
 pub mod trace;
 
@@ -69,6 +70,8 @@ enum Command {
     Replay(ReplayArgs),
     /// The first divergent event of two traces.
     Diff(DiffArgs),
+    /// Figures (SVG and PNG) from a trace.
+    Plot(plot::PlotArgs),
     /// Benchmarks that print `key=value` figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -102,6 +105,12 @@ where
         Command::Calibrate(a) => calibrate::calibrate(&a, out),
         Command::Replay(a) => trace::replay(&a.trace, a.force).and_then(|r| Ok(writeln!(out, "{r}")?)),
         Command::Diff(a) => trace::diff(&a.a, &a.b).and_then(|r| Ok(writeln!(out, "{r}")?)),
+        Command::Plot(a) => plot::plot(&a).and_then(|files| {
+            for f in files {
+                writeln!(out, "wrote {}", f.display())?;
+            }
+            Ok(())
+        }),
         Command::Bench(b) => bench::bench(&b, out, err),
     };
     match result {

@@ -396,6 +396,7 @@ impl Detectors {
         let rt = std::sync::Arc::clone(&self.rt);
         let spec = &rt.spec;
         self.samples += 1;
+        self.telemetry.dafd_residual_m = None;
         let mut alarms = Vec::new();
         let started = now_ns as f64 * 1e-9 >= spec.start_s;
         let held = now_ns < self.hold_until_ns;
@@ -425,6 +426,7 @@ impl Detectors {
         self.attitude_ok_run = if tilt_rad <= gate { self.attitude_ok_run + 1 } else { 0 };
         let Some(j) = self.view.j(self.me) else { return alarms };
         if self.view.excluded[j.vehicle as usize] || self.view.excluded[self.me as usize] {
+            self.telemetry = Telemetry::default();
             return alarms;
         }
         let rel = m.neighbours.iter().find(|n| n.vehicle == j.vehicle).map(|n| n.rel_m);
@@ -446,8 +448,8 @@ impl Detectors {
             let window = libm::round(settings.window_s / dspec.period_s) as u32;
             if let Some((_, d)) = self.dafd.as_mut() {
                 let jr = d.update(r, velocity_mps);
-                self.telemetry.dafd_residual_m = jr;
                 let open = started && !held && self.attitude_ok_run > window;
+                self.telemetry.dafd_residual_m = jr.filter(|_| open);
                 if let (Some(jr), true) = (jr, open) {
                     let st = self.pairs.entry(j.vehicle).or_default();
                     st.dafd_samples += 1;
@@ -484,6 +486,8 @@ impl Detectors {
         let (Some(e), true) = (eval, open) else {
             self.confirm.reset();
             self.last_f = false;
+            self.telemetry.own_test = None;
+            self.telemetry.f = false;
             return alarms;
         };
         if !fresh {

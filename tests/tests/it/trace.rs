@@ -310,3 +310,27 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
     assert!(logs.contains(&"DAFD: vehicle 3 flags vehicle 2"), "{logs:?}");
     assert!(logs.contains(&"vehicle 3 follows vehicle 1 at 6.0 m"), "{logs:?}");
 }
+
+#[test]
+fn plot_writes_every_figure_as_svg_and_png() {
+    let p = case_b_trace();
+    let out = dir().join("figures");
+    let (code, text, err) =
+        idcfd(&["plot", p.to_str().unwrap(), "--out", out.to_str().unwrap(), "--at", "239,245"]);
+    assert_eq!(code, 0, "{err}");
+    for name in ["trajectories_2d", "trajectories_3d", "snapshots", "altitude", "dafd", "dnfd", "network"] {
+        let svg = std::fs::read_to_string(out.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("</svg>"), "{name}.svg");
+        let png = std::fs::read(out.join(format!("{name}.png"))).unwrap();
+        assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{name}.png");
+        assert!(png.len() > 10_000, "{name}.png is nearly empty");
+        assert!(text.contains(&format!("{name}.png")));
+    }
+    let snap = std::fs::read_to_string(out.join("snapshots.svg")).unwrap();
+    assert!(snap.contains("t = 239.0 s") && snap.contains("t = 245.0 s"), "the --at times are the panels");
+    // Not a trace: exit 3.
+    let scenario = format!("{}/../scenarios/case_b.ron", env!("CARGO_MANIFEST_DIR"));
+    let (code, _, err) = idcfd(&["plot", &scenario, "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("not an idcfd trace"), "{err}");
+}
