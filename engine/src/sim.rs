@@ -218,9 +218,16 @@ struct Core<E: Event> {
     abort: Option<String>,
     stats: RunStats,
     pending_max: usize,
+    /// Test switch: among equal (time, lane), the last scheduled first.
+    reverse_ties: bool,
 }
 
 impl<E: Event> Core<E> {
+    /// The sequence number kept in an order key.
+    fn seq_of(&self, order: u64) -> u64 {
+        if self.reverse_ties { SEQ_MAX - (order & SEQ_MAX) } else { order & SEQ_MAX }
+    }
+
     fn schedule(&mut self, at: SimTime, to: ModelId, event: E) -> Result<EventKey, SchedError> {
         if at < self.now {
             return Err(SchedError::Past { event: format!("{event:?}"), to, now: self.now, at });
@@ -241,7 +248,8 @@ impl<E: Event> Core<E> {
         let seq = self.next_seq;
         assert!(seq <= SEQ_MAX, "sequence numbers exhausted");
         self.next_seq += 1;
-        let order = (u64::from(lane.0) << 56) | seq;
+        let key_seq = if self.reverse_ties { SEQ_MAX - seq } else { seq };
+        let order = (u64::from(lane.0) << 56) | key_seq;
         let slot = Slot { order, to, event: Some(event) };
         let index = match self.free.pop() {
             Some(i) => {
@@ -261,8 +269,10 @@ impl<E: Event> Core<E> {
     }
 
     fn cancel(&mut self, key: EventKey) -> bool {
+        let reverse = self.reverse_ties;
+        let seq_of = |order: u64| if reverse { SEQ_MAX - (order & SEQ_MAX) } else { order & SEQ_MAX };
         match self.slab.get_mut(key.slot as usize) {
-            Some(slot) if slot.order & SEQ_MAX == key.seq && slot.event.is_some() => {
+            Some(slot) if seq_of(slot.order) == key.seq && slot.event.is_some() => {
                 slot.event = None;
                 self.stats.pending -= 1;
                 self.stats.cancelled += 1;
@@ -395,6 +405,7 @@ pub struct SimInit<E: Event> {
     models: Vec<Option<Box<dyn Model<E>>>>,
     instant_events_max: u64,
     pending_max: usize,
+    reverse_ties: bool,
 }
 
 impl<E: Event> fmt::Debug for SimInit<E> {
@@ -414,10 +425,20 @@ impl<E: Event> SimInit<E> {
             models: Vec::new(),
             instant_events_max: INSTANT_EVENTS_MAX_DEFAULT,
             pending_max: PENDING_EVENTS_MAX_DEFAULT,
+            reverse_ties: false,
         }
     }
 
     /// Sets the cap on events delivered at one instant.
+    /// A test switch, never for results: among events of equal (time, lane), deliver the last
+    /// scheduled first instead of FIFO. The run is then a different (still deterministic) run
+    /// with a different fingerprint: the determinism suite uses it to show that its
+    /// fingerprint comparison can fail.
+    pub fn reverse_same_instant_order(mut self) -> Self {
+        self.reverse_ties = true;
+        self
+    }
+
     pub fn instant_events_max(mut self, cap: u64) -> Self {
         self.instant_events_max = cap;
         self
@@ -484,6 +505,7 @@ impl<E: Event> SimInit<E> {
             abort: None,
             stats: RunStats { now: t0, ..RunStats::default() },
             pending_max: self.pending_max,
+            reverse_ties: self.reverse_ties,
         };
         let mut sim = Simulation {
             core,
@@ -563,7 +585,7 @@ impl<E: Event> Simulation<E> {
                 });
             }
             let lane = Lane((order >> 56) as u8);
-            let seq = order & SEQ_MAX;
+            let seq = self.core.seq_of(order);
             self.record.clear();
             encode_header(&mut self.record, at.as_ns(), lane.0, seq, to.0);
             event.encode(&mut self.record);

@@ -164,7 +164,16 @@ pub struct Built {
 impl Built {
     /// Wires `scenario` under the master seed `seed`.
     pub fn new(scenario: &Scenario, seed: u64) -> Result<Built, InitError> {
+        Built::with_options(scenario, seed, false)
+    }
+
+    /// [`Built::new`], with the test switch `reverse_ties`
+    /// ([`SimInit::reverse_same_instant_order`]): for showing that determinism checks can fail.
+    pub fn with_options(scenario: &Scenario, seed: u64, reverse_ties: bool) -> Result<Built, InitError> {
         let mut init = SimInit::new(seed);
+        if reverse_ties {
+            init = init.reverse_same_instant_order();
+        }
         let wiring = match &scenario.world {
             World::Phold(p) => {
                 let lps = (0..p.lps).map(|i| init.declare(lp_name(i))).collect::<Result<Vec<_>, _>>()?;

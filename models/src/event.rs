@@ -55,6 +55,15 @@ pub mod lanes {
 /// than a few words are boxed.
 const _: () = assert!(size_of::<Ev>() <= 16, "Ev grew beyond 16 bytes: box the new payload");
 
+/// Why a run aborts: a vehicle's state component became NaN or infinite.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct AbortCause {
+    /// The vehicle's id.
+    pub vehicle: u32,
+    /// The state component.
+    pub field: &'static str,
+}
+
 /// Every event of an idcfd simulation.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Ev {
@@ -62,6 +71,9 @@ pub enum Ev {
     Phold,
     /// Plant: integrate every airship from t − h to t.
     Step,
+    /// Plant: the integration left the finite numbers; the run ends here (sent by the plant to
+    /// itself, so that the cause is in the event log and the trace).
+    RunAborted(Box<AbortCause>),
     /// Plant: sample every airship's sensors at t.
     Sample,
     /// Onboard: this vehicle's measurements of t.
@@ -113,7 +125,7 @@ impl engine::Event for Ev {
     fn lane(&self) -> Lane {
         match self {
             Ev::Phold => lanes::BENCH,
-            Ev::Step => lanes::DYNAMICS,
+            Ev::Step | Ev::RunAborted(_) => lanes::DYNAMICS,
             Ev::Sample | Ev::Measured(_) => lanes::SENSOR,
             Ev::ControlTick | Ev::Command { .. } | Ev::Reattached(_) => lanes::CONTROL,
             Ev::DetectTick | Ev::Alarm(_) => lanes::DETECT,
@@ -128,6 +140,7 @@ impl engine::Event for Ev {
         match self {
             Ev::Phold => "Phold",
             Ev::Step => "Step",
+            Ev::RunAborted(_) => "RunAborted",
             Ev::Sample => "Sample",
             Ev::Measured(_) => "Measured",
             Ev::ControlTick => "ControlTick",
@@ -147,6 +160,11 @@ impl engine::Event for Ev {
         match self {
             Ev::Phold => out.push(0),
             Ev::Step => out.push(1),
+            Ev::RunAborted(c) => {
+                out.push(14);
+                out.extend_from_slice(&c.vehicle.to_le_bytes());
+                out.extend_from_slice(c.field.as_bytes());
+            }
             Ev::Sample => out.push(2),
             Ev::Measured(m) => {
                 out.push(3);

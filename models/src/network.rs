@@ -457,7 +457,8 @@ impl engine::Model<crate::event::Ev> for NetworkModel {
             | Ev::Deliver(_)
             | Ev::DetectTick
             | Ev::Alarm(_)
-            | Ev::Reattached(_) => panic!("network: unexpected event {event:?}"),
+            | Ev::Reattached(_)
+            | Ev::RunAborted(_) => panic!("network: unexpected event {event:?}"),
         }
     }
 }

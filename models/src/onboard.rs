@@ -480,7 +480,8 @@ impl Model<Ev> for OnboardModel {
             | Ev::Command { .. }
             | Ev::FaultOnset { .. }
             | Ev::Send(_)
-            | Ev::Reattached(_) => {
+            | Ev::Reattached(_)
+            | Ev::RunAborted(_) => {
                 panic!("onboard {}: unexpected event {event:?}", self.core.vehicle)
             }
         }

@@ -474,8 +474,9 @@ impl Model<Ev> for PlantModel {
         let me = cx.me();
         match event {
             Ev::Step => {
-                if let Err((id, field)) = self.core.step(self.step.as_secs_f64(), cx.now().as_secs_f64()) {
-                    cx.abort(format!("vehicle {id}: non-finite {field}"));
+                if let Err((vehicle, field)) = self.core.step(self.step.as_secs_f64(), cx.now().as_secs_f64())
+                {
+                    cx.send(me, Ev::RunAborted(Box::new(crate::event::AbortCause { vehicle, field })));
                     return;
                 }
                 cx.schedule_in(self.step, me, Ev::Step);
@@ -490,6 +491,14 @@ impl Model<Ev> for PlantModel {
             Ev::Command { vehicle, forces_n } => self.core.command(vehicle, *forces_n),
             Ev::FaultOnset { fault } => self.core.fault_onset(fault as usize),
             Ev::Reattached(r) => self.core.reattach(&r),
+            Ev::RunAborted(c) => {
+                cx.abort(format!(
+                    "vehicle {}: non-finite {} at t = {} s",
+                    c.vehicle,
+                    c.field,
+                    cx.now().as_secs_f64()
+                ));
+            }
             Ev::DetectTick | Ev::Alarm(_) => panic!("plant: unexpected event {event:?}"),
             Ev::Phold
             | Ev::Measured(_)

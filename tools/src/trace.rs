@@ -380,6 +380,10 @@ impl<W: Write + Seek> Recorder<Ev> for TraceWriter<W> {
                 );
                 self.log(t, Level::Info, "decision", msg);
             }
+            Ev::RunAborted(c) => {
+                let msg = format!("run aborted: vehicle {}: non-finite {}", c.vehicle, c.field);
+                self.log(t, Level::Error, "engine", msg);
+            }
             Ev::Alarm(_)
             | Ev::Phold
             | Ev::Step

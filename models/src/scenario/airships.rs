@@ -374,6 +374,15 @@ fn plant(c: &mut Checker, p: &PlantSpec) -> PlantParams {
             c.fail(format!("{base}.{name}"), "must be > 0: the heading estimator of eq. (9) divides by it");
         }
     }
+    if p.buoyancy_ratio >= 1.0 {
+        c.fail(
+            format!("{base}.buoyancy_ratio"),
+            format!(
+                "must be below 1 (F_B < M g: the motors only push up, so a lighter-than-air airship cannot hold its altitude), got {}",
+                p.buoyancy_ratio
+            ),
+        );
+    }
     if p.thrust_tilt_deg >= 90.0 {
         c.fail(format!("{base}.thrust_tilt_deg"), format!("must be below 90°, got {}", p.thrust_tilt_deg));
     }
@@ -731,7 +740,10 @@ pub(crate) fn validate(
         // at its offset behind the vehicle it follows, along the initial heading.
         let mut start: BTreeMap<u32, [f64; 2]> = BTreeMap::new();
         start.insert(f.leader, reference.start_m());
-        while start.len() < f.members.len() {
+        // Each pass places the members whose leader is placed; stop when a pass places none
+        // (duplicate members, already reported, would otherwise keep the count short forever).
+        loop {
+            let placed = start.len();
             for m in &f.members {
                 if start.contains_key(m) {
                     continue;
@@ -741,6 +753,9 @@ pub(crate) fn validate(
                     let a = e.los_deg.to_radians() + heading;
                     start.insert(*m, [l[0] - e.range_m * libm::cos(a), l[1] - e.range_m * libm::sin(a)]);
                 }
+            }
+            if start.len() == placed {
+                break;
             }
         }
         for m in &f.members {

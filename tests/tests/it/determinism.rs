@@ -45,3 +45,89 @@ fn bench_bare_heap_does_the_same_work_as_the_engine() {
     assert_eq!(engine_counts, heap_counts);
     assert_eq!(engine_counts.iter().sum::<u64>(), 20_000);
 }
+
+fn case_b() -> Scenario {
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_b.ron")).unwrap();
+    Scenario::parse(&text, "case_b.ron").unwrap()
+}
+
+/// case_b to 300 s (take-off, both faults, both detections, both re-attachments).
+fn case_b_fingerprint(s: &Scenario, seed: u64, reverse_ties: bool) -> String {
+    let mut built = Built::with_options(s, seed, reverse_ties).unwrap();
+    built.sim.run_until(engine::SimTime::from_secs_f64(300.0).unwrap(), &mut NoRecorder).unwrap();
+    built.sim.fingerprint().to_string()
+}
+
+/// Fingerprints of seeds 1..=100, on two threads (each run is single-threaded).
+fn case_b_fingerprints() -> Vec<String> {
+    let s = case_b();
+    let seeds: Vec<u64> = (1..=100).collect();
+    let halves: Vec<Vec<(u64, String)>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = seeds
+            .chunks(50)
+            .map(|chunk| {
+                let s = &s;
+                scope.spawn(move || chunk.iter().map(|&k| (k, case_b_fingerprint(s, k, false))).collect())
+            })
+            .collect();
+        handles.into_iter().map(|h| h.join().unwrap()).collect()
+    });
+    let mut all: Vec<(u64, String)> = halves.into_iter().flatten().collect();
+    all.sort();
+    all.into_iter().map(|(_, f)| f).collect()
+}
+
+/// Run as a child process by the test below: prints the 100 fingerprints.
+#[test]
+fn child_prints_case_b_fingerprints() {
+    if std::env::var_os("IDCFD_DETERMINISM_CHILD").is_some() {
+        #[allow(clippy::print_stdout)] // the parent test reads it
+        {
+            println!("FINGERPRINTS {}", case_b_fingerprints().join(","));
+        }
+    }
+}
+
+#[test]
+fn case_b_100_seeds_twice_in_process_and_twice_in_separate_processes_agree() {
+    let a = case_b_fingerprints();
+    let b = case_b_fingerprints();
+    assert_eq!(a, b, "in-process runs differ");
+    let mut distinct = a.clone();
+    distinct.sort();
+    distinct.dedup();
+    assert_eq!(distinct.len(), 100, "every seed is a different run");
+    let exe = std::env::current_exe().unwrap();
+    for _ in 0..2 {
+        let out = std::process::Command::new(&exe)
+            .args([
+                "--exact",
+                "determinism::child_prints_case_b_fingerprints",
+                "--nocapture",
+                "--test-threads",
+                "1",
+            ])
+            .env("IDCFD_DETERMINISM_CHILD", "1")
+            .output()
+            .unwrap();
+        let text = String::from_utf8_lossy(&out.stdout);
+        // libtest prints the test's name on the same line, before its output.
+        let line = text
+            .lines()
+            .find_map(|l| l.split_once("FINGERPRINTS ").map(|(_, f)| f))
+            .unwrap_or_else(|| panic!("{text}"));
+        let child: Vec<String> = line.split(',').map(str::to_owned).collect();
+        assert_eq!(child, a, "a separate process gave other fingerprints");
+    }
+}
+
+#[test]
+fn the_check_can_fail_reversing_same_instant_ties_changes_the_fingerprint() {
+    let s = case_b();
+    let plain = case_b_fingerprint(&s, 1, false);
+    let reversed = case_b_fingerprint(&s, 1, true);
+    assert_ne!(plain, reversed, "reversing FIFO among equal (time, lane) must show in the fingerprint");
+    // The switch is itself deterministic.
+    assert_eq!(reversed, case_b_fingerprint(&s, 1, true));
+}

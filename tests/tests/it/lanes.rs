@@ -48,6 +48,7 @@ fn every_event_is_named_in_the_row_of_its_lane() {
     let every = [
         Ev::Phold,
         Ev::Step,
+        Ev::RunAborted(Box::new(models::event::AbortCause { vehicle: 1, field: "vx" })),
         Ev::Sample,
         Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new() })),
         Ev::ControlTick,
@@ -85,6 +86,7 @@ fn the_list_above_is_exhaustive(e: &Ev) {
     match e {
         Ev::Phold
         | Ev::Step
+        | Ev::RunAborted(_)
         | Ev::Sample
         | Ev::Measured(_)
         | Ev::ControlTick

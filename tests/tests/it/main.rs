@@ -1,6 +1,7 @@
 //! The one integration-test binary of idcfd. Modules by subject; each test names what must hold.
 
 mod airships;
+mod bad_inputs;
 mod cli;
 mod detection;
 mod determinism;

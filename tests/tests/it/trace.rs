@@ -334,3 +334,34 @@ fn plot_writes_every_figure_as_svg_and_png() {
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("not an idcfd trace"), "{err}");
 }
+
+#[test]
+fn a_run_driven_to_a_non_finite_state_aborts_with_exit_4_and_a_readable_trace() {
+    let text =
+        std::fs::read_to_string(format!("{}/../scenarios/string9.ron", env!("CARGO_MANIFEST_DIR"))).unwrap();
+    // A vertical drag so large that explicit RK4 at h = 10 ms is unstable: the state overflows.
+    assert!(text.contains("        formations: ["));
+    let text = text.replacen(
+        "        formations: [",
+        "        plant: (drag_z_ns_per_m: 1.0e6),\n        formations: [",
+        1,
+    );
+    let scenario = dir().join("blow_up.ron");
+    std::fs::write(&scenario, text).unwrap();
+    let trace = dir().join("blow_up.mcap");
+    let (code, _, err) = idcfd(&["run", scenario.to_str().unwrap(), "--trace", trace.to_str().unwrap()]);
+    assert_eq!(code, 4, "{err}");
+    assert!(err.contains("vehicle 1: non-finite z at t = 0.24 s"), "{err}");
+    let t = tools::trace::read_trace(&std::fs::read(&trace).unwrap(), true);
+    assert!(t.damage.is_none(), "{:?}", t.damage);
+    assert_eq!(t.events.last().map(|e| e.kind.as_str()), Some("RunAborted"), "the cause is the last event");
+    assert!(t.result.as_ref().unwrap()["status"].starts_with("aborted: "));
+    assert!(
+        t.messages
+            .iter()
+            .any(|(topic, _, v)| topic == "/log" && v["message"] == "run aborted: vehicle 1: non-finite z")
+    );
+    let (code, out, err) = idcfd(&["replay", trace.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("replay identical"), "{out}");
+}

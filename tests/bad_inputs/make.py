@@ -1,0 +1,95 @@
+"""Writes the bad-input catalogue from scenarios/case_b_nofault.ron and scenarios/phold_small.ron
+(each file: one defect). Re-run after a change to those scenarios:
+
+    python3 tests/bad_inputs/make.py
+
+tests/tests/it/bad_inputs.rs checks every *.ron here: exit 3, a positioned or field-path
+message, no panic, no trace written, and the message pinned in golden/bad_inputs/.
+"""
+import os
+here = os.path.dirname(os.path.abspath(__file__))
+root = os.path.dirname(os.path.dirname(here))
+base = open(os.path.join(root, "scenarios", "case_b_nofault.ron")).read()
+phold = open(os.path.join(root, "scenarios", "phold_small.ron")).read()
+
+def sub(text, old, new, count=1):
+    assert old in text, old
+    return text.replace(old, new, count)
+
+B = base
+cases = {}
+def case(name, text):
+    assert name not in cases
+    cases[name] = text
+
+# Syntax and truncation.
+case("syntax_missing_comma", sub(B, "seed: 1,", "seed: 1"))
+case("syntax_unclosed_paren", sub(B, "(start_s: 400.0, end_s: 410.0)", "(start_s: 400.0, end_s: 410.0"))
+case("syntax_stray_token", sub(B, "duration_s: 1150.0,", "duration_s: 1150.0 %,"))
+case("truncated_half", B[: len(B) // 2])
+case("truncated_one_char", B[:-3])
+case("empty_file", "")
+# Unknown fields and wrong types.
+case("unknown_top_level_field", sub(B, "seed: 1,", "seed: 1,\n    seeds: 2,"))
+case("unknown_plant_field", sub(B, "        formations: [", "        plant: (mass: 2.0),\n        formations: ["))
+case("unknown_detection_field", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989, gain: 2.0),"))
+case("unknown_world_variant", sub(B, "world: Airships(", "world: Blimps("))
+case("wrong_type_seed_string", sub(B, "seed: 1,", 'seed: "one",'))
+case("wrong_type_speed_bool", sub(B, "speed_mps: 0.8,", "speed_mps: true,"))
+case("wrong_type_members_map", sub(B, "members: [1, 2, 3, 4, 5, 6, 7, 8, 9],", "members: {1: 2},"))
+# Non-physical values.
+case("mass_zero", sub(B, "        formations: [", "        plant: (mass_kg: 0.0),\n        formations: ["))
+case("mass_negative", sub(B, "        formations: [", "        plant: (mass_kg: -2.0),\n        formations: ["))
+case("inertia_zero", sub(B, "        formations: [", "        plant: (inertia_pitch_kgm2: 0.0),\n        formations: ["))
+case("step_zero", sub(B, "step_ms: 10.0", "step_ms: 0.0"))
+case("speed_nan", sub(B, "speed_mps: 0.8,", "speed_mps: NaN,"))
+case("speed_inf", sub(B, "speed_mps: 0.8,", "speed_mps: inf,"))
+case("huge_exponent", sub(B, "range_m: 3.0, los_deg: 0.0),\n                    (follower: 3", "range_m: 3.0e400, los_deg: 0.0),\n                    (follower: 3"))
+case("duration_negative", sub(B, "duration_s: 1150.0,", "duration_s: -1.0,"))
+case("altitude_negative", sub(B, "altitude_m: 5.0,", "altitude_m: -5.0,"))
+case("buoyancy_ratio_above_one", sub(B, "        formations: [", "        plant: (buoyancy_ratio: 1.5),\n        formations: ["))
+# Time settings.
+case("step_not_dividing_sample", sub(B, "step_ms: 10.0", "step_ms: 30.0"))
+case("network_period_zero", sub(B, "network_period_samples: 5", "network_period_samples: 0"))
+case("network_period_fraction", sub(B, "network_period_samples: 5", "network_period_samples: 2.5"))
+case("sample_overflowing", sub(B, "sample_ms: 100.0", "sample_ms: 1.0e30"))
+# Graphs and ids.
+case("edge_unknown_vehicle", sub(B, "(follower: 9, leader: 8,", "(follower: 9, leader: 12,"))
+case("edge_self_loop", sub(B, "(follower: 9, leader: 8,", "(follower: 9, leader: 9,"))
+case("edge_duplicate", sub(B, "(follower: 9, leader: 8, range_m: 3.0, los_deg: 0.0),", "(follower: 9, leader: 8, range_m: 3.0, los_deg: 0.0),\n                    (follower: 9, leader: 8, range_m: 3.0, los_deg: 0.0),"))
+case("follower_chain_without_leader", sub(sub(B, "(follower: 2, leader: 1,", "(follower: 2, leader: 3,"), "(follower: 3, leader: 2,", "(follower: 3, leader: 2,"))
+case("leader_follows_someone", sub(B, "(follower: 2, leader: 1,", "(follower: 1, leader: 2,"))
+case("leader_not_member", sub(B, "leader: 1,\n", "leader: 10,\n"))
+case("vehicle_id_duplicate", sub(B, "members: [1, 2, 3, 4, 5, 6, 7, 8, 9],", "members: [1, 2, 3, 4, 5, 6, 7, 8, 9, 9],"))
+case("monitor_indegree_below_2", sub(sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989), dnfd: (monitors: [3, 7]),"), "        network: (", "        network: (enabled: false,"))
+case("monitor_is_a_leader", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989), dnfd: (monitors: [1]),"))
+# Faults.
+case("fault_unknown_vehicle", sub(B, "        network: (", "        faults: [(vehicle: 12, motor: 1, kind: Float, onset_s: 100.0)],\n        network: ("))
+case("fault_unknown_motor", sub(B, "        network: (", "        faults: [(vehicle: 2, motor: 5, kind: Float, onset_s: 100.0)],\n        network: ("))
+case("fault_before_zero", sub(B, "        network: (", "        faults: [(vehicle: 2, motor: 1, kind: Float, onset_s: -1.0)],\n        network: ("))
+case("fault_after_end", sub(B, "        network: (", "        faults: [(vehicle: 2, motor: 1, kind: Float, onset_s: 5000.0)],\n        network: ("))
+case("fault_buoyancy_fraction", sub(B, "        network: (", "        faults: [(vehicle: 2, kind: BuoyancyLossSudden(fraction: 1.5), onset_s: 100.0)],\n        network: ("))
+# Network.
+case("loss_probability_above_one", sub(B, "loss: Bernoulli(prob: 0.2),", "loss: Bernoulli(prob: 1.2),"))
+case("outage_ends_before_start", sub(B, "(start_s: 400.0, end_s: 410.0)", "(start_s: 400.0, end_s: 390.0)"))
+# Detection.
+case("detection_alpha_one", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989), dnfd: (alpha: 1.0),"))
+case("detection_n1_above_n2", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989), dnfd: (n1: 200),"))
+case("detection_threshold_negative", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: -0.3),"))
+case("detection_poles_unstable", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989, poles: (-1.0, 0.0)),"))
+# References and threats.
+case("reference_speed_zero", sub(B, "speed_mps: 0.8,", "speed_mps: 0.0,"))
+case("threat_after_end", sub(B, "        network: (", "        threats: [(appears_s: 5000.0, centre_m: (50.0, 50.0), radius_m: 8.0)],\n        network: ("))
+case("threat_radius_negative", sub(B, "        network: (", "        threats: [(appears_s: 100.0, centre_m: (50.0, 50.0), radius_m: -8.0)],\n        network: ("))
+# PHOLD.
+case("phold_zero_lps", sub(phold, "lps: 64,", "lps: 0,"))
+# Deeply nested.
+case("deeply_nested", "(name: \"deep\", seed: 1, duration_s: 1.0, world: " + "[" * 200 + "]" * 200 + ")")
+
+for old in os.listdir(here):
+    if old.endswith(".ron"):
+        os.remove(os.path.join(here, old))
+for name, text in cases.items():
+    with open(os.path.join(here, name + ".ron"), "w") as f:
+        f.write(text)
+print(len(cases), "cases")
