@@ -488,30 +488,58 @@ pub struct Trace {
     pub damage: Option<String>,
 }
 
-/// Reads a trace's bytes; `with_messages` also keeps the JSON topics (for plots).
+/// The largest record, or chunk once decompressed, a trace may hold, bytes: a corrupt length
+/// field then fails as a typed error instead of asking for an impossible allocation.
+pub const RECORD_BYTES_MAX: usize = 64 << 20;
+
+/// Reads a trace's bytes; `with_messages` also keeps the JSON topics (for plots). Reading stops
+/// at the first damaged record (`damage` says why): chunk CRCs are checked before their records
+/// are used, record and chunk lengths are bounded by [`RECORD_BYTES_MAX`], and a file that reads
+/// to its end has its data and summary CRCs checked too.
 pub fn read_trace(bytes: &[u8], with_messages: bool) -> Trace {
-    use mcap::read::Options;
+    use mcap::records::Record;
+    use mcap::sans_io::{LinearReadEvent, LinearReader, LinearReaderOptions};
     let mut t = Trace::default();
-    let opts = Options::IgnoreEndMagic | Options::ValidateChunkCrcs;
-    let reader = match mcap::read::ChunkFlattener::new_with_options(bytes, opts) {
-        Ok(r) => r,
-        Err(e) => {
-            t.damage = Some(format!("not an MCAP file: {e}"));
-            return t;
-        }
-    };
+    let options = LinearReaderOptions::default()
+        .with_skip_end_magic(true)
+        .with_validate_chunk_crcs(true)
+        .with_prevalidate_chunk_crcs(true)
+        .with_record_length_limit(RECORD_BYTES_MAX);
+    let mut reader = LinearReader::new_with_options(options);
+    let mut rest = bytes;
     let mut topics: BTreeMap<u16, String> = BTreeMap::new();
-    for rec in reader {
+    while let Some(event) = reader.next_event() {
+        let (opcode, data) = match event {
+            Ok(LinearReadEvent::ReadRequest(need)) => {
+                let len = need.min(rest.len());
+                reader.insert(len).copy_from_slice(&rest[..len]);
+                reader.notify_read(len);
+                rest = &rest[len..];
+                continue;
+            }
+            Ok(LinearReadEvent::Record { data, opcode }) => (opcode, data),
+            Err(e) => {
+                t.damage = Some(e.to_string());
+                break;
+            }
+        };
+        let rec = match mcap::parse_record(opcode, data) {
+            Ok(r) => r,
+            Err(e) => {
+                t.damage = Some(e.to_string());
+                break;
+            }
+        };
         match rec {
-            Ok(mcap::records::Record::Metadata(m)) if m.name == "idcfd.run" => t.run = m.metadata,
-            Ok(mcap::records::Record::Metadata(m)) if m.name == "idcfd.result" => t.result = Some(m.metadata),
-            Ok(mcap::records::Record::Attachment { header, data, .. }) if header.name == "scenario.ron" => {
+            Record::Metadata(m) if m.name == "idcfd.run" => t.run = m.metadata,
+            Record::Metadata(m) if m.name == "idcfd.result" => t.result = Some(m.metadata),
+            Record::Attachment { header, data, .. } if header.name == "scenario.ron" => {
                 t.scenario_text = Some(String::from_utf8_lossy(&data).into_owned());
             }
-            Ok(mcap::records::Record::Channel(c)) => {
+            Record::Channel(c) => {
                 topics.insert(c.id, c.topic);
             }
-            Ok(mcap::records::Record::Message { header, data }) => {
+            Record::Message { header, data } => {
                 let topic = topics.get(&header.channel_id).map_or("", String::as_str);
                 if topic == EVENT_TOPIC {
                     let k = data.first().copied().unwrap_or(0) as usize;
@@ -535,14 +563,65 @@ pub fn read_trace(bytes: &[u8], with_messages: bool) -> Trace {
                     t.messages.push((topic.to_owned(), header.log_time, v));
                 }
             }
-            Ok(_) => {}
-            Err(e) => {
-                t.damage = Some(e.to_string());
-                break;
-            }
+            Record::Metadata(_)
+            | Record::Attachment { .. }
+            | Record::Header(_)
+            | Record::Footer(_)
+            | Record::Schema { .. }
+            | Record::Chunk { .. }
+            | Record::MessageIndex(_)
+            | Record::ChunkIndex(_)
+            | Record::AttachmentIndex(_)
+            | Record::Statistics(_)
+            | Record::MetadataIndex(_)
+            | Record::SummaryOffset(_)
+            | Record::DataEnd(_)
+            | Record::Unknown { .. } => {}
         }
     }
+    if t.damage.is_none() {
+        t.damage = check_section_crcs(bytes);
+    }
     t
+}
+
+/// Checks the CRCs of the data section (the `DataEnd` record) and of the summary section (the
+/// footer): the chunk CRCs cover the events, these cover everything else, so that no single-bit
+/// flip anywhere goes unnoticed. Returns what is wrong, if anything.
+pub fn check_section_crcs(bytes: &[u8]) -> Option<String> {
+    const MAGIC: usize = 8;
+    const FOOTER: usize = 1 + 8 + 20;
+    const DATA_END: usize = 1 + 8 + 4;
+    let u64_at =
+        |at: usize| bytes.get(at..at + 8).map(|b| u64::from_le_bytes(b.try_into().unwrap_or([0; 8])));
+    let u32_at =
+        |at: usize| bytes.get(at..at + 4).map(|b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4])));
+    let Some(foot) = bytes.len().checked_sub(MAGIC + FOOTER) else { return Some("no footer".to_owned()) };
+    if bytes[foot] != 0x02 {
+        return Some(format!("no footer record at byte {foot}"));
+    }
+    let (Some(summary_start), Some(summary_crc)) = (u64_at(foot + 9), u32_at(foot + 25)) else {
+        return Some("a truncated footer".to_owned());
+    };
+    let data_end_stop = if summary_start == 0 { foot } else { summary_start as usize };
+    let Some(de) = data_end_stop.checked_sub(DATA_END).filter(|&d| d < bytes.len() && bytes[d] == 0x0F)
+    else {
+        return Some(format!("no data end record before byte {data_end_stop}"));
+    };
+    let data_crc = u32_at(de + 9).unwrap_or(0);
+    if data_crc != 0 && crc32fast::hash(&bytes[..de]) != data_crc {
+        return Some("the data section's CRC does not match".to_owned());
+    }
+    if summary_start != 0 && summary_crc != 0 {
+        let end = foot + 1 + 8 + 16;
+        let Some(section) = bytes.get(summary_start as usize..end) else {
+            return Some(format!("the summary start {summary_start} lies outside the file"));
+        };
+        if crc32fast::hash(section) != summary_crc {
+            return Some("the summary section's CRC does not match".to_owned());
+        }
+    }
+    None
 }
 
 /// Reads a trace file, refusing what is not one.

@@ -7,6 +7,7 @@ mod detection;
 mod determinism;
 mod kernel;
 mod lanes;
+mod reliability;
 mod samplers;
 mod trace;
 
