@@ -523,6 +523,12 @@ pub fn read_trace(bytes: &[u8], with_messages: bool) -> Trace {
                 break;
             }
         };
+        // mcap 0.26's attachment parser slices before checking the record is long enough (found
+        // by tools/fuzz.sh): check that first.
+        if opcode == 0x09 && !attachment_fits(data) {
+            t.damage = Some("an attachment record shorter than its own fields".to_owned());
+            break;
+        }
         let rec = match mcap::parse_record(opcode, data) {
             Ok(r) => r,
             Err(e) => {
@@ -583,6 +589,18 @@ pub fn read_trace(bytes: &[u8], with_messages: bool) -> Trace {
         t.damage = check_section_crcs(bytes);
     }
     t
+}
+
+/// Whether an attachment record's body holds its fixed fields, two strings, the data length and
+/// the CRC (what `mcap::parse_record` assumes without checking).
+fn attachment_fits(body: &[u8]) -> bool {
+    let u32_at =
+        |at: usize| body.get(at..at + 4).map(|b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4])) as usize);
+    let Some(name) = u32_at(16) else { return false };
+    let Some(media_at) = 20usize.checked_add(name) else { return false };
+    let Some(media) = u32_at(media_at) else { return false };
+    let header = media_at.saturating_add(4).saturating_add(media).saturating_add(8);
+    body.len() >= header.saturating_add(4)
 }
 
 /// Checks the CRCs of the data section (the `DataEnd` record) and of the summary section (the

@@ -203,3 +203,28 @@ fn trace_damage_sweep_200_cuts_and_200_bit_flips() {
     }
     assert_eq!((cut_errors, flip_errors), (200, 200));
 }
+
+/// Regression (found by `tools/fuzz.sh`): an attachment record too short for its own fields made
+/// mcap's parser slice out of bounds; it is now a typed error.
+#[test]
+fn a_short_attachment_record_is_damage_not_a_panic() {
+    let mut b = b"\x89MCAP0\r\n".to_vec();
+    // Header record: profile "", library "".
+    b.push(0x01);
+    b.extend_from_slice(&8u64.to_le_bytes());
+    b.extend_from_slice(&[0; 8]);
+    // Attachment: log and create time, name "a", media type "", a data length of 0, then 2 of
+    // the CRC's 4 bytes.
+    let mut body = Vec::new();
+    body.extend_from_slice(&[0; 16]);
+    body.extend_from_slice(&1u32.to_le_bytes());
+    body.push(b'a');
+    body.extend_from_slice(&0u32.to_le_bytes());
+    body.extend_from_slice(&0u64.to_le_bytes());
+    body.extend_from_slice(&[0; 2]);
+    b.push(0x09);
+    b.extend_from_slice(&(body.len() as u64).to_le_bytes());
+    b.extend_from_slice(&body);
+    let t = catch_unwind(|| tools::trace::read_trace(&b, false)).expect("no panic");
+    assert_eq!(t.damage.as_deref(), Some("an attachment record shorter than its own fields"));
+}
