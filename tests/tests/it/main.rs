@@ -11,6 +11,15 @@ mod reliability;
 mod samplers;
 mod trace;
 
+/// `idcfd ARGS…` through its entry point: (exit code, stdout, stderr).
+pub fn idcfd(args: &[&str]) -> (i32, String, String) {
+    let mut out = Vec::new();
+    let mut err = Vec::new();
+    let argv = std::iter::once("idcfd").chain(args.iter().copied());
+    let code = tools::main_with(argv, &mut out, &mut err);
+    (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
+}
+
 /// Snapshot settings shared by every module: reviewed outputs live in `golden/`.
 #[macro_export]
 macro_rules! golden {

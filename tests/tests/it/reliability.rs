@@ -6,13 +6,7 @@ use std::path::PathBuf;
 
 use proptest::prelude::*;
 
-fn idcfd(args: &[&str]) -> (i32, String, String) {
-    let mut out = Vec::new();
-    let mut err = Vec::new();
-    let argv = std::iter::once("idcfd").chain(args.iter().copied());
-    let code = tools::main_with(argv, &mut out, &mut err);
-    (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
-}
+use crate::idcfd;
 
 fn case_b_text() -> String {
     std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_b.ron")).unwrap()

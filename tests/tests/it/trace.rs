@@ -7,13 +7,7 @@ use std::path::{Path, PathBuf};
 
 use serde_json::Value;
 
-fn idcfd(args: &[&str]) -> (i32, String, String) {
-    let mut out = Vec::new();
-    let mut err = Vec::new();
-    let argv = std::iter::once("idcfd").chain(args.iter().copied());
-    let code = tools::main_with(argv, &mut out, &mut err);
-    (code, String::from_utf8(out).unwrap(), String::from_utf8(err).unwrap())
-}
+use crate::idcfd;
 
 fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("idcfd-trace-{}", std::process::id()));
@@ -40,9 +34,20 @@ fn case_b_trace() -> PathBuf {
 }
 
 /// Copies a trace record by record through the MCAP writer, letting `edit` change the event log.
-fn rewrite(from: &Path, to: &Path, mut edit: impl FnMut(u64, &mut Vec<u8>)) {
+fn rewrite(from: &Path, to: &Path, edit: impl FnMut(u64, &mut Vec<u8>)) {
+    rewrite_with(from, to, |_| {}, edit);
+}
+
+/// [`rewrite`], also letting `meta` change the `idcfd.run` metadata.
+fn rewrite_with(
+    from: &Path,
+    to: &Path,
+    meta: impl FnOnce(&mut BTreeMap<String, String>),
+    mut edit: impl FnMut(u64, &mut Vec<u8>),
+) {
     let bytes = std::fs::read(from).unwrap();
-    let t = tools::trace::read_trace(&bytes, false);
+    let mut t = tools::trace::read_trace(&bytes, false);
+    meta(&mut t.run);
     let mut w = mcap::WriteOptions::new()
         .compression(Some(mcap::Compression::Zstd))
         .compression_threads(1)
@@ -143,38 +148,15 @@ fn a_trace_cut_in_half_reads_to_its_last_chunk_and_fails_clearly() {
 fn a_trace_of_another_engine_version_needs_force() {
     let p = case_b_trace();
     let other = dir().join("other_version.mcap");
-    let bytes = std::fs::read(&p).unwrap();
-    let t = tools::trace::read_trace(&bytes, false);
-    let mut run = t.run.clone();
-    run.insert("engine_version".into(), "0.0.1 (commit 0000000)".into());
-    // Same events, other version stamp.
-    let mut w = mcap::WriteOptions::new()
-        .create(std::io::BufWriter::new(std::fs::File::create(&other).unwrap()))
-        .unwrap();
-    w.write_metadata(&mcap::records::Metadata { name: "idcfd.run".into(), metadata: run }).unwrap();
-    w.attach(&mcap::Attachment {
-        log_time: 0,
-        create_time: 0,
-        name: "scenario.ron".into(),
-        media_type: "text/plain".into(),
-        data: Cow::Owned(t.scenario_text.clone().unwrap().into_bytes()),
-    })
-    .unwrap();
-    let ch =
-        w.add_channel(0, tools::trace::EVENT_TOPIC, tools::trace::EVENT_ENCODING, &BTreeMap::new()).unwrap();
-    for e in &t.events {
-        let mut data = vec![e.kind.len() as u8];
-        data.extend_from_slice(e.kind.as_bytes());
-        data.extend_from_slice(&e.record);
-        let h = mcap::records::MessageHeader {
-            channel_id: ch,
-            sequence: 0,
-            log_time: e.time_ns(),
-            publish_time: 0,
-        };
-        w.write_to_known_channel(&h, &data).unwrap();
-    }
-    w.finish().unwrap();
+    // Same events, another version stamp.
+    rewrite_with(
+        &p,
+        &other,
+        |run| {
+            run.insert("engine_version".into(), "0.0.1 (commit 0000000)".into());
+        },
+        |_, _| {},
+    );
     let (code, _, err) = idcfd(&["replay", other.to_str().unwrap()]);
     assert_eq!(code, 3);
     assert!(err.contains("recorded by idcfd 0.0.1 (commit 0000000)") && err.contains("--force"), "{err}");
