@@ -11,6 +11,7 @@ pub mod assemble;
 pub mod detect;
 pub mod event;
 pub mod faults;
+pub mod mission;
 pub mod network;
 pub mod onboard;
 pub mod ph;
