@@ -28,13 +28,16 @@ use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
 use crate::detect::monitor::{DetectionRuntime, Detectors, FormationView};
 use crate::event::Ev;
+use crate::mission::model::{MissionCore, MissionModel};
 use crate::network::NetworkModel;
 use crate::onboard::{OnboardCore, OnboardModel, Role};
+use crate::ph::{C64, Pose};
 use crate::phold::{PholdLp, lp_name};
 use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
 use crate::summary::{
-    DetectionSummary, FaultSummary, FormationSummary, MonitorStats, NetworkSummary, ReconfigurationSummary,
+    DecisionSummary, DetectionSummary, EngagementSummary, FaultSummary, FormationSummary,
+    MissionFormationSummary, MissionSummary, MonitorStats, NetworkSummary, ReconfigurationSummary,
     ReplanSummary, RunSummary, SuspectStats, VehicleSummary,
 };
 
@@ -142,11 +145,15 @@ pub fn receivers(w: &AirshipWorld, k: u32) -> Vec<u32> {
     out
 }
 
+/// The lateral acceleration mission legs are planned for, m/s² (the PH references' default:
+/// T̄ sin 0.25 / M, paper-notes §4.3).
+pub const MISSION_LATERAL_ACCEL_MPS2: f64 = 0.36;
+
 /// Which models a built simulation has, to read its results.
 #[derive(Debug, Clone, PartialEq)]
 enum Wiring {
     Phold { lps: Vec<ModelId> },
-    Airships { plant: ModelId, onboards: Vec<ModelId>, network: Option<ModelId> },
+    Airships { plant: ModelId, onboards: Vec<ModelId>, network: Option<ModelId>, mission: Option<ModelId> },
 }
 
 /// A wired simulation and the ids needed to read its results.
@@ -190,6 +197,7 @@ impl Built {
                     .map(|v| init.declare(format!("airship/{}/onboard", v.id)))
                     .collect::<Result<Vec<_>, _>>()?;
                 let network = w.network.as_ref().map(|_| init.declare("network")).transpose()?;
+                let mission = w.mission.as_ref().map(|_| init.declare("mission")).transpose()?;
                 let (plant_core, onboard_cores) = airship_cores(w, seed);
                 init.install(plant, PlantModel::new(plant_core, onboards.clone(), w.step, w.sample))?;
                 for (id, core) in onboards.iter().zip(onboard_cores) {
@@ -199,7 +207,22 @@ impl Built {
                     let ids = w.vehicles.iter().map(|v| v.id).collect();
                     init.install(id, NetworkModel::new(options.clone(), seed, ids, onboards.clone()))?;
                 }
-                Wiring::Airships { plant, onboards, network }
+                if let (Some(id), Some(m)) = (mission, &w.mission) {
+                    let starts: Vec<Pose> = m
+                        .formations
+                        .iter()
+                        .map(|f| {
+                            let v = &w.vehicles[f.members[0] as usize];
+                            Pose {
+                                pos: C64::new(v.start_m[0], v.start_m[1]),
+                                heading_rad: v.initial_heading_rad,
+                            }
+                        })
+                        .collect();
+                    let core = MissionCore::new(m.clone(), seed, &starts, MISSION_LATERAL_ACCEL_MPS2);
+                    init.install(id, MissionModel::new(core, plant, onboards.clone()))?;
+                }
+                Wiring::Airships { plant, onboards, network, mission }
             }
         };
         let sim = init.init(SimTime::ZERO)?;
@@ -253,6 +276,72 @@ impl Built {
             }
             Wiring::Phold { .. } => None,
         }
+    }
+
+    /// The mission model (scenarios with a mission).
+    pub fn mission(&self) -> Option<&MissionCore> {
+        match &self.wiring {
+            Wiring::Airships { mission: Some(id), .. } => {
+                self.sim.model::<MissionModel>(*id).map(|m| &m.core)
+            }
+            Wiring::Airships { mission: None, .. } | Wiring::Phold { .. } => None,
+        }
+    }
+
+    /// The mission part of the summary.
+    pub fn mission_summary(&self) -> Option<MissionSummary> {
+        let m = self.mission()?;
+        let name = |n: usize| m.world.nodes[n].0.clone();
+        let names = |r: &[usize]| r.iter().map(|&n| name(n)).collect::<Vec<_>>();
+        let formations = m
+            .world
+            .formations
+            .iter()
+            .enumerate()
+            .map(|(f, mf)| {
+                let tracks: Vec<_> = m.tracks.iter().filter(|t| t.formation == f).collect();
+                MissionFormationSummary {
+                    id: mf.id,
+                    route: tracks.first().map(|t| names(&t.route)).unwrap_or_default(),
+                    split_routes: tracks.iter().skip(1).map(|t| names(&t.route)).collect(),
+                    survivors: tracks.iter().map(|t| t.members.len() as u32).sum(),
+                    reached_target_at_s: tracks.first().and_then(|t| t.reached_target_s),
+                }
+            })
+            .collect();
+        Some(MissionSummary {
+            policy: m.world.policy.name(),
+            info: m.world.info.name(),
+            truth: m.world.game.configs[m.truth].iter().map(|c| c.name()).collect(),
+            munitions_delivered: m.delivered(),
+            munitions_fired: m.fired,
+            vehicles_lost: m.hits.len() as u32,
+            formations,
+            engagements: m
+                .engagements
+                .iter()
+                .map(|&(time_s, zone, f, hit)| EngagementSummary {
+                    time_s,
+                    zone,
+                    formation: m.world.formations[f].id,
+                    hit,
+                })
+                .collect(),
+            decisions: m
+                .decisions
+                .iter()
+                .map(|d| DecisionSummary {
+                    time_s: d.time_s,
+                    formation: d.formation,
+                    node: name(d.node),
+                    next: d.next.iter().map(|&n| name(n)).collect(),
+                    sizes: d.sizes.clone(),
+                    fired: d.fired,
+                    reason: d.reason,
+                })
+                .collect(),
+            unflyable_legs: m.unflyable_legs,
+        })
     }
 
     /// Every alarm raised, by time then monitor, with the paper's ids.
@@ -384,6 +473,7 @@ impl Built {
                     stale_dropped: stale,
                 }
             }),
+            mission: self.mission_summary(),
         }
     }
 }

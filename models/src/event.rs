@@ -7,6 +7,7 @@
 use engine::Lane;
 
 use crate::detect::monitor::Alarm;
+use crate::mission::model::RouteOrder;
 use crate::network::Packet;
 use crate::onboard::Reattachment;
 use crate::sensors::Measurement;
@@ -119,6 +120,40 @@ pub enum Ev {
         /// Whether a flyable path was found (if not, the old reference is kept).
         ok: bool,
     },
+    /// Mission: a decision epoch: group `group`'s reference reaches its next node now.
+    Epoch {
+        /// The group (mission track number).
+        group: u32,
+    },
+    /// Mission: a Markov combat transition: the unit of the zone group `group` crosses engaged
+    /// it, and `lost` of its vehicles are hit.
+    Engage {
+        /// The group.
+        group: u32,
+        /// Vehicles hit.
+        lost: u8,
+    },
+    /// Mission: scripted hit number `hit` of the scenario (one vehicle of its formation).
+    ScriptedHit {
+        /// Index into the scenario's scripted hits.
+        hit: u32,
+    },
+    /// Plant: body damage to vehicle `vehicle`: a sudden loss of all its buoyancy. In lane
+    /// DECISION with the combat transition that causes it; the plant applies it from this
+    /// instant on (the next step integrates the interval after it, as for a FAULT onset).
+    Hit {
+        /// Vehicle index.
+        vehicle: u32,
+    },
+    /// Onboard: a new route reference from the mission (leaders fly it; followers keep it in
+    /// case they are promoted).
+    Route(Box<RouteOrder>),
+    /// Onboard and plant: vehicle `vehicle` leads a sub-formation split off its formation: it
+    /// follows nobody any more.
+    Detached {
+        /// Vehicle index.
+        vehicle: u32,
+    },
 }
 
 impl engine::Event for Ev {
@@ -129,7 +164,14 @@ impl engine::Event for Ev {
             Ev::Sample | Ev::Measured(_) => lanes::SENSOR,
             Ev::ControlTick | Ev::Command { .. } | Ev::Reattached(_) => lanes::CONTROL,
             Ev::DetectTick | Ev::Alarm(_) => lanes::DETECT,
-            Ev::ThreatAppears { .. } | Ev::Replanned { .. } => lanes::DECISION,
+            Ev::ThreatAppears { .. }
+            | Ev::Replanned { .. }
+            | Ev::Epoch { .. }
+            | Ev::Engage { .. }
+            | Ev::ScriptedHit { .. }
+            | Ev::Route(_)
+            | Ev::Detached { .. }
+            | Ev::Hit { .. } => lanes::DECISION,
             Ev::FaultOnset { .. } => lanes::FAULT,
             Ev::Send(_) => lanes::CONTROL,
             Ev::Deliver(_) => lanes::NETWORK,
@@ -153,6 +195,12 @@ impl engine::Event for Ev {
             Ev::Send(_) => "Send",
             Ev::Deliver(_) => "Deliver",
             Ev::Replanned { .. } => "Replanned",
+            Ev::Epoch { .. } => "Epoch",
+            Ev::Engage { .. } => "Engage",
+            Ev::ScriptedHit { .. } => "ScriptedHit",
+            Ev::Hit { .. } => "Hit",
+            Ev::Route(_) => "Route",
+            Ev::Detached { .. } => "Detached",
         }
     }
 
@@ -215,6 +263,31 @@ impl engine::Event for Ev {
                 out.extend_from_slice(&threat.to_le_bytes());
                 out.push(u8::from(*detoured));
                 out.push(u8::from(*ok));
+            }
+            Ev::Epoch { group } => {
+                out.push(15);
+                out.extend_from_slice(&group.to_le_bytes());
+            }
+            Ev::Engage { group, lost } => {
+                out.push(16);
+                out.extend_from_slice(&group.to_le_bytes());
+                out.push(*lost);
+            }
+            Ev::ScriptedHit { hit } => {
+                out.push(17);
+                out.extend_from_slice(&hit.to_le_bytes());
+            }
+            Ev::Hit { vehicle } => {
+                out.push(18);
+                out.extend_from_slice(&vehicle.to_le_bytes());
+            }
+            Ev::Route(r) => {
+                out.push(19);
+                r.encode(out);
+            }
+            Ev::Detached { vehicle } => {
+                out.push(20);
+                out.extend_from_slice(&vehicle.to_le_bytes());
             }
         }
     }

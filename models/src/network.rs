@@ -458,6 +458,12 @@ impl engine::Model<crate::event::Ev> for NetworkModel {
             | Ev::DetectTick
             | Ev::Alarm(_)
             | Ev::Reattached(_)
+            | Ev::Epoch { .. }
+            | Ev::Engage { .. }
+            | Ev::ScriptedHit { .. }
+            | Ev::Hit { .. }
+            | Ev::Route(_)
+            | Ev::Detached { .. }
             | Ev::RunAborted(_) => panic!("network: unexpected event {event:?}"),
         }
     }

@@ -329,6 +329,29 @@ impl OnboardCore {
         Some(r)
     }
 
+    /// A route leg from the mission: a leader flies it (keeping any promotion delay), a
+    /// follower keeps it as the reference it would lead with, and a split's tail leader starts
+    /// leading with it.
+    pub fn route(&mut self, r: crate::mission::model::RouteOrder) {
+        if r.lead && matches!(self.role, Role::Follower(_)) {
+            self.role = Role::Leader(r.reference.clone());
+            self.trackers.clear();
+            self.reference_delay_s = 0.0;
+        } else if let Role::Leader(reference) = &mut self.role {
+            *reference = r.reference.clone();
+        }
+        self.backup_reference = Some(r.reference);
+    }
+
+    /// Vehicle `v` leads a split-off sub-formation: the view no longer has it follow anybody.
+    pub fn detached(&mut self, v: u32) {
+        if let Some(d) = self.detectors.as_mut()
+            && let Some(l) = d.view.leader_of.get_mut(v as usize)
+        {
+            *l = None;
+        }
+    }
+
     /// Keeps the measurement of this sample.
     pub fn measured(&mut self, m: Measurement) {
         self.last = Some(m);
@@ -474,6 +497,8 @@ impl Model<Ev> for OnboardModel {
                     }
                 }
             }
+            Ev::Route(r) => self.core.route(*r),
+            Ev::Detached { vehicle } => self.core.detached(vehicle),
             Ev::Phold
             | Ev::Step
             | Ev::Sample
@@ -481,6 +506,10 @@ impl Model<Ev> for OnboardModel {
             | Ev::FaultOnset { .. }
             | Ev::Send(_)
             | Ev::Reattached(_)
+            | Ev::Epoch { .. }
+            | Ev::Engage { .. }
+            | Ev::ScriptedHit { .. }
+            | Ev::Hit { .. }
             | Ev::RunAborted(_) => {
                 panic!("onboard {}: unexpected event {event:?}", self.core.vehicle)
             }

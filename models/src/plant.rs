@@ -266,6 +266,31 @@ impl PlantCore {
         self.faults[k].at_onset_n = Some(held);
     }
 
+    /// Body damage to `vehicle` at `now_s` (a mission hit): a sudden loss of all its buoyancy,
+    /// added to its faults.
+    pub fn hit(&mut self, vehicle: u32, now_s: f64) {
+        if (vehicle as usize) >= self.vehicles.len() {
+            return;
+        }
+        self.faults_of.resize(self.vehicles.len(), Vec::new());
+        let of = &mut self.faults_of[vehicle as usize];
+        of.push(self.faults.len());
+        self.faults.push(FaultState {
+            fault: Fault {
+                vehicle,
+                motor: None,
+                kind: crate::faults::FaultKind::BuoyancyLossSudden { fraction: 1.0 },
+                onset_s: now_s,
+            },
+            at_onset_n: Some(0.0),
+        });
+    }
+
+    /// `vehicle` leads a split-off sub-formation: its spacing is no longer scored.
+    pub fn detached(&mut self, vehicle: u32) {
+        self.pairs.retain(|p| p.follower != vehicle);
+    }
+
     /// Whether any of the vehicle's faults has begun.
     pub fn is_faulty(&self, vehicle: usize) -> bool {
         self.faults_of.get(vehicle).is_some_and(|ks| ks.iter().any(|k| self.faults[*k].at_onset_n.is_some()))
@@ -491,6 +516,8 @@ impl Model<Ev> for PlantModel {
             Ev::Command { vehicle, forces_n } => self.core.command(vehicle, *forces_n),
             Ev::FaultOnset { fault } => self.core.fault_onset(fault as usize),
             Ev::Reattached(r) => self.core.reattach(&r),
+            Ev::Hit { vehicle } => self.core.hit(vehicle, cx.now().as_secs_f64()),
+            Ev::Detached { vehicle } => self.core.detached(vehicle),
             Ev::RunAborted(c) => {
                 cx.abort(format!(
                     "vehicle {}: non-finite {} at t = {} s",
@@ -506,7 +533,11 @@ impl Model<Ev> for PlantModel {
             | Ev::ThreatAppears { .. }
             | Ev::Replanned { .. }
             | Ev::Send(_)
-            | Ev::Deliver(_) => {
+            | Ev::Deliver(_)
+            | Ev::Epoch { .. }
+            | Ev::Engage { .. }
+            | Ev::ScriptedHit { .. }
+            | Ev::Route(_) => {
                 panic!("plant: unexpected event {event:?}")
             }
         }

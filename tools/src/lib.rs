@@ -2,7 +2,8 @@
 //! clock and the terminal. Main entry: [`main_with`], which runs one command line and returns
 //! its exit code, so tests can drive the binary's logic in-process.
 //!
-//! Commands: `run`, `check`, `path`, `campaign`, `merge`, `bench phold`, `bench airship`. Errors are `anyhow` values here; [`exit::code_of`]
+//! Commands: `run`, `check`, `path`, `campaign`, `merge`, `calibrate`, `replay`, `diff`, `plot`,
+//! `game`, `bench phold`, `bench airship`. Errors are `anyhow` values here; [`exit::code_of`]
 //! maps them to the exit codes of DESIGN.md.
 
 pub mod bench;
@@ -10,6 +11,7 @@ pub mod calibrate;
 pub mod campaign;
 pub mod clock;
 pub mod exit;
+pub mod game;
 pub mod path;
 pub mod plot;
 pub mod run;
@@ -72,6 +74,8 @@ enum Command {
     Diff(DiffArgs),
     /// Figures (SVG and PNG) from a trace.
     Plot(plot::PlotArgs),
+    /// Play the mission game of a scenario (built-in case A) under a policy, or compare two.
+    Game(game::GameArgs),
     /// Benchmarks that print `key=value` figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -111,6 +115,7 @@ where
             }
             Ok(())
         }),
+        Command::Game(a) => game::game(&a, out),
         Command::Bench(b) => bench::bench(&b, out, err),
     };
     match result {

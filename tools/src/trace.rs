@@ -384,7 +384,23 @@ impl<W: Write + Seek> Recorder<Ev> for TraceWriter<W> {
                 let msg = format!("run aborted: vehicle {}: non-finite {}", c.vehicle, c.field);
                 self.log(t, Level::Error, "engine", msg);
             }
+            Ev::Hit { vehicle } => {
+                let msg = format!("vehicle {} hit: body damage, buoyancy lost", self.id(*vehicle));
+                self.log(t, Level::Warning, "mission", msg);
+            }
+            Ev::Route(r) if r.lead => {
+                let msg = format!("vehicle {} leads a sub-formation", self.id(r.vehicle));
+                self.log(t, Level::Info, "mission", msg);
+            }
+            Ev::Engage { group, lost } => {
+                let msg = format!("group {group} engaged: {lost} vehicle(s) hit");
+                self.log(t, Level::Warning, "mission", msg);
+            }
             Ev::Alarm(_)
+            | Ev::Route(_)
+            | Ev::Epoch { .. }
+            | Ev::ScriptedHit { .. }
+            | Ev::Detached { .. }
             | Ev::Phold
             | Ev::Step
             | Ev::Sample

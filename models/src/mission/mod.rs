@@ -1,5 +1,8 @@
-//! Mission decisions (paper Section II-C): the pieces of the blue–red stochastic game that do not
-//! depend on its geometry. The game itself, the DP lookup table and the rollout policy arrive with
-//! the decision issue; what is here is used by them and tested on its own.
+//! Mission decisions (paper Section II-C): the blue–red stochastic game, its exact DP lookup
+//! table, the one-step rollout over a recursive Bayesian filter, and the mission model that
+//! plays them in the engine (lane DECISION).
 
 pub mod bayes;
+pub mod config;
+pub mod game;
+pub mod model;

@@ -75,6 +75,8 @@ pub struct AirshipWorld {
     pub network: Option<NetworkOptions>,
     /// Detection and reconfiguration, with the DNFD monitors by vehicle index.
     pub detection: Option<(DetectionSpec, Vec<bool>)>,
+    /// Mission decisions, if any.
+    pub mission: Option<super::mission::MissionWorld>,
 }
 
 /// Checks a loss process's probabilities.
@@ -822,6 +824,7 @@ pub(crate) fn validate(
         faults: Vec::new(),
         network: None,
         detection: None,
+        mission: None,
     }
 }
 

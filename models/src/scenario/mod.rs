@@ -7,6 +7,7 @@
 //! or a field path (validation errors).
 
 pub mod airships;
+pub mod mission;
 mod schema;
 mod validate;
 

@@ -78,6 +78,10 @@ pub enum WorldSpec {
         /// Fault detection and reconfiguration (default: none).
         #[serde(default)]
         detection: Option<crate::detect::config::DetectionSpec>,
+        /// Mission decisions over a route graph (default: none; the leaders fly their
+        /// references).
+        #[serde(default)]
+        mission: Option<crate::mission::config::MissionSpec>,
     },
 }
 

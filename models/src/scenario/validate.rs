@@ -113,6 +113,7 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
             faults,
             network,
             detection,
+            mission,
         } => {
             let mut w =
                 super::airships::validate(&mut c, time, plant, control, sensors, formations, *metrics_from_s);
@@ -121,6 +122,8 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
             w.faults = super::airships::faults(&mut c, faults, duration, &w);
             w.network = super::airships::network(&mut c, network, &w);
             w.detection = detection.as_ref().and_then(|d| super::airships::detection(&mut c, d, &w));
+            w.mission =
+                mission.as_ref().and_then(|m| super::mission::mission(&mut c, m, formations, &w, duration));
             World::Airships(Box::new(w))
         }
     };

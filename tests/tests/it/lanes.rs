@@ -68,6 +68,21 @@ fn every_event_is_named_in_the_row_of_its_lane() {
         Ev::FaultOnset { fault: 0 },
         Ev::ThreatAppears { threat: 0 },
         Ev::Replanned { vehicle: 0, threat: 0, detoured: false, ok: true },
+        Ev::Epoch { group: 0 },
+        Ev::Engage { group: 0, lost: 1 },
+        Ev::ScriptedHit { hit: 0 },
+        Ev::Hit { vehicle: 0 },
+        Ev::Route(Box::new(models::mission::model::RouteOrder {
+            vehicle: 0,
+            reference: models::reference::Reference::Polyline(models::reference::Polyline::new(
+                vec![[0.0, 0.0], [1.0, 0.0]],
+                1.0,
+                0.0,
+                false,
+            )),
+            lead: false,
+        })),
+        Ev::Detached { vehicle: 0 },
     ];
     let rows = table();
     for e in &every {
@@ -98,6 +113,12 @@ fn the_list_above_is_exhaustive(e: &Ev) {
         | Ev::Deliver(_)
         | Ev::FaultOnset { .. }
         | Ev::ThreatAppears { .. }
-        | Ev::Replanned { .. } => {}
+        | Ev::Replanned { .. }
+        | Ev::Epoch { .. }
+        | Ev::Engage { .. }
+        | Ev::ScriptedHit { .. }
+        | Ev::Hit { .. }
+        | Ev::Route(_)
+        | Ev::Detached { .. } => {}
     }
 }

@@ -1,0 +1,514 @@
+//! The mission model: the game of [`super::game`] played in the engine (lane DECISION).
+//!
+//! - Every group (a formation, or a sub-formation after a split) has a *track*: its healthy
+//!   members in chain order, the node its current leg ends at, its route so far.
+//! - `Epoch` (a group's reference reaches its node): the group reports on the zones in range
+//!   (noisy information: the Bayesian filter), the policy picks the next edge (or a split, or a
+//!   suppression shot) from the game state built from every track, and the leaders get a PH leg
+//!   to the next node (`Route` to every member; a split's tail leader is `Detached` first).
+//!   The decision is the game's move: suppression, red's answer (its configuration's DP) and
+//!   the Binomial losses are drawn at once; the losses strike when the leg passes the zone
+//!   (`Engage`), so the game state is updated at the epoch and the airships at the crossing.
+//! - `Engage` / `ScriptedHit`: the victims are drawn uniformly among the group's (formation's)
+//!   healthy members and the plant gets `Hit` (a sudden loss of all buoyancy, paper §III).
+//!   The proximity sensors of the followers see the loss and re-attach (detection model); the
+//!   policy is re-derived at once with the new N (logged as a decision with reason "loss": the
+//!   group's next choice, applied on arrival where it is computed again with what was learnt).
+//!
+//! Headings at the nodes: a leg ends at its node heading along the bisector of the leg's own
+//! direction and the direction from the node to the group's target (the direction of the leg at
+//! the target); the next leg starts with that heading, so the executed path is G1.
+
+use engine::{Context, Model, ModelId, SimDuration, SimTime, Stream};
+
+use super::bayes::Belief;
+use super::game::{Action, Group, Info, Player, State};
+use crate::event::Ev;
+use crate::ph::{C64, PhPath, PhReference, Pose, Tangents};
+use crate::reference::Reference;
+use crate::scenario::mission::{Losses, MissionWorld};
+
+/// A new reference for one vehicle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RouteOrder {
+    /// The vehicle (index).
+    pub vehicle: u32,
+    /// The group's leg.
+    pub reference: Reference,
+    /// Whether this vehicle starts leading (a split's tail).
+    pub lead: bool,
+}
+
+impl RouteOrder {
+    /// The trace record: vehicle, lead flag, start time and length of the leg.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.vehicle.to_le_bytes());
+        out.push(u8::from(self.lead));
+        if let Reference::Ph(r) = &self.reference {
+            out.extend_from_slice(&r.start_s.to_bits().to_le_bytes());
+            out.extend_from_slice(&r.path.length().to_bits().to_le_bytes());
+        }
+    }
+}
+
+/// One group's track.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Track {
+    /// Formation (index into the mission's).
+    pub formation: usize,
+    /// Healthy members, chain order.
+    pub members: Vec<u32>,
+    /// The node its current leg ends at (the base before the first epoch).
+    pub node: usize,
+    /// Nodes visited, from the base.
+    pub route: Vec<usize>,
+    /// Where and how the current leg ends.
+    pub end: Pose,
+    /// When it reached its target, s.
+    pub reached_target_s: Option<f64>,
+}
+
+/// One decision, for the summary.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Decision {
+    /// When, s.
+    pub time_s: f64,
+    /// Formation id.
+    pub formation: u32,
+    /// The node it is taken at.
+    pub node: usize,
+    /// The next nodes: one, or two after a split (head first).
+    pub next: Vec<usize>,
+    /// Vehicles in each part.
+    pub sizes: Vec<u8>,
+    /// Munitions fired.
+    pub fired: u32,
+    /// "arrival" (a decision epoch) or "loss" (re-derived after a vehicle was hit).
+    pub reason: &'static str,
+}
+
+/// The mission's state and math.
+#[derive(Debug)]
+pub struct MissionCore {
+    /// The validated mission.
+    pub world: MissionWorld,
+    player: Player,
+    /// The true configuration.
+    pub truth: usize,
+    true_mask: u8,
+    /// One track per group, in creation order.
+    pub tracks: Vec<Track>,
+    shots: Vec<u8>,
+    belief: Belief,
+    reports: Stream,
+    suppress: Stream,
+    losses: Stream,
+    victims: Stream,
+    /// Munitions fired at zones.
+    pub fired: u32,
+    /// Every decision, in time order.
+    pub decisions: Vec<Decision>,
+    /// (time s, vehicle index) of every hit.
+    pub hits: Vec<(f64, u32)>,
+    /// Every engagement: (time of the crossing s, zone, formation index, vehicles hit).
+    pub engagements: Vec<(f64, usize, usize, u8)>,
+    /// Legs for which no flyable PH path existed at κ_max (flown with k = 1.25 instead).
+    pub unflyable_legs: u32,
+    kappa_max: f64,
+}
+
+impl MissionCore {
+    /// The mission at t = 0, each formation a group at the base, its leg ending at the
+    /// leader's start pose.
+    pub fn new(world: MissionWorld, seed: u64, starts: &[Pose], lateral_accel_mps2: f64) -> MissionCore {
+        let player = Player::new(world.game.clone());
+        let truth = world.truth.unwrap_or_else(|| {
+            Stream::new(seed, "mission/truth").below(world.game.configs.len() as u64) as usize
+        });
+        let true_mask = world.game.unit_mask(truth);
+        let n = world.game.configs.len();
+        let belief = match world.info {
+            Info::Perfect => {
+                let mut p = vec![0.0; n];
+                p[truth] = 1.0;
+                Belief::new(p).unwrap_or_else(|_| Belief::uniform(n))
+            }
+            Info::Noisy => Belief::uniform(n),
+        };
+        let base = world.game.def.base;
+        let tracks = world
+            .formations
+            .iter()
+            .enumerate()
+            .map(|(f, mf)| Track {
+                formation: f,
+                members: mf.members.clone(),
+                node: base,
+                route: vec![base],
+                end: starts[f],
+                reached_target_s: None,
+            })
+            .collect();
+        let kappa_max = lateral_accel_mps2 / (world.speed_mps * world.speed_mps);
+        MissionCore {
+            shots: vec![world.game.def.shots_per_unit; world.game.def.zones.len()],
+            player,
+            truth,
+            true_mask,
+            tracks,
+            belief,
+            reports: Stream::new(seed, "mission/reports"),
+            suppress: Stream::new(seed, "mission/suppress"),
+            losses: Stream::new(seed, "mission/losses"),
+            victims: Stream::new(seed, "mission/victims"),
+            fired: 0,
+            decisions: Vec::new(),
+            hits: Vec::new(),
+            engagements: Vec::new(),
+            unflyable_legs: 0,
+            kappa_max,
+            world,
+        }
+    }
+
+    /// The game state seen by group `t` deciding: every group with members, those before it
+    /// having moved this round. Returns the state and `t`'s position in it.
+    fn state_for(&self, t: usize, node: usize) -> (State, usize) {
+        let mut groups = Vec::new();
+        let mut at = 0;
+        for (i, tr) in self.tracks.iter().enumerate() {
+            if tr.members.is_empty() {
+                continue;
+            }
+            if i == t {
+                at = groups.len();
+            }
+            groups.push(Group {
+                formation: tr.formation as u8,
+                node: if i == t { node as u8 } else { tr.node as u8 },
+                n: tr.members.len() as u8,
+                moved: i < t,
+            });
+        }
+        (State { groups, shots: self.shots.clone() }, at)
+    }
+
+    fn heading_at(&self, from: [f64; 2], node: usize, target: usize) -> f64 {
+        let p = self.world.nodes[node].1;
+        let leg = libm::atan2(p[1] - from[1], p[0] - from[0]);
+        if node == target {
+            return leg;
+        }
+        let t = self.world.nodes[target].1;
+        let on = libm::atan2(t[1] - p[1], t[0] - p[0]);
+        let (x, y) = (libm::cos(leg) + libm::cos(on), libm::sin(leg) + libm::sin(on));
+        if libm::hypot(x, y) < 1e-9 { leg } else { libm::atan2(y, x) }
+    }
+
+    /// The PH leg from `start` to `node`, moving from `now_s` (None: the two poses coincide).
+    fn leg(&mut self, start: Pose, node: usize, target: usize, now_s: f64) -> Option<PhReference> {
+        let p = self.world.nodes[node].1;
+        let end = Pose {
+            pos: C64::new(p[0], p[1]),
+            heading_rad: self.heading_at([start.pos.re, start.pos.im], node, target),
+        };
+        let tuned = Tangents::Tuned { kappa_max_per_m: self.kappa_max };
+        let (path, tangents) = match PhPath::through(&[start, end], false, tuned) {
+            Ok(p) => (p, tuned),
+            Err(_) => {
+                self.unflyable_legs += 1;
+                let fixed = Tangents::Fixed(1.25);
+                (PhPath::through(&[start, end], false, fixed).ok()?, fixed)
+            }
+        };
+        Some(PhReference {
+            path,
+            speed_mps: self.world.speed_mps,
+            start_s: now_s,
+            tangents,
+            kappa_max_per_m: self.kappa_max,
+        })
+    }
+
+    /// The policy's action for track `t` at `node`, with the belief so far.
+    fn choose(&mut self, t: usize, node: usize) -> Option<Action> {
+        let (x, _) = self.state_for(t, node);
+        self.player.choose(self.world.policy, &x, &self.belief, self.truth)
+    }
+
+    fn record(&mut self, t: usize, node: usize, a: &Action, now_s: f64, reason: &'static str) {
+        let edges = &self.world.game.def.edges;
+        let moves = [Some(a.head), a.tail];
+        self.decisions.push(Decision {
+            time_s: now_s,
+            formation: self.world.formations[self.tracks[t].formation].id,
+            node,
+            next: moves.iter().flatten().map(|m| edges[m.edge].1).collect(),
+            sizes: moves.iter().flatten().map(|m| m.n).collect(),
+            fired: a.fired(),
+            reason,
+        });
+    }
+}
+
+/// What an epoch asks the engine to do.
+#[derive(Debug, Default)]
+pub struct EpochEffects {
+    /// (vehicle, order) to send to onboards.
+    pub routes: Vec<RouteOrder>,
+    /// Vehicles that start leading a split-off tail.
+    pub detached: Vec<u32>,
+    /// (delay from now, track, lost) of the engagements.
+    pub engagements: Vec<(SimDuration, u32, u8)>,
+    /// (delay from now, track) of the next epochs.
+    pub epochs: Vec<(SimDuration, u32)>,
+}
+
+impl MissionCore {
+    /// Group `t`'s leg ends now: decide and launch the next legs.
+    pub fn epoch(&mut self, t: usize, now_s: f64) -> EpochEffects {
+        let mut fx = EpochEffects::default();
+        let track = self.tracks[t].clone();
+        if track.members.is_empty() || track.reached_target_s.is_some() {
+            return fx;
+        }
+        let target = self.world.formations[track.formation].target;
+        if track.node == target && track.route.len() > 1 {
+            self.tracks[t].reached_target_s = Some(now_s);
+            return fx;
+        }
+        if self.world.info == Info::Noisy {
+            for z in self.world.game.def.reported[track.node].clone() {
+                let p = self.world.game.def.report_unit[self.world.game.configs[self.truth][z] as usize];
+                let r = usize::from(!self.reports.bernoulli(p));
+                let _ = self.belief.update(self.player.report_likelihood(z), r);
+            }
+        }
+        let Some(a) = self.choose(t, track.node) else { return fx };
+        self.record(t, track.node, &a, now_s, "arrival");
+        // The game's move, drawn now: suppression, red's answer, losses.
+        let (x, _) = self.state_for(t, track.node);
+        let markov = self.world.losses == Losses::Markov;
+        let r = self.player.resolve(
+            &x,
+            &a,
+            if markov { self.true_mask } else { 0 },
+            &mut self.suppress,
+            &mut self.losses,
+        );
+        self.shots = r.shots.clone();
+        self.fired += a.fired();
+        for z in r.engaged_zones() {
+            if self.world.info == Info::Noisy {
+                let _ = self.belief.update(self.player.engaged_likelihood(z), 0);
+            }
+        }
+        // Split the members: the head keeps the first ones (and the leader).
+        let mut parts = vec![(t, a.head)];
+        if let Some(tail) = a.tail {
+            let keep = track.members.len() - usize::from(tail.n);
+            let tail_members = self.tracks[t].members.split_off(keep);
+            fx.detached.push(tail_members[0]);
+            self.tracks.push(Track { members: tail_members, ..track.clone() });
+            parts.push((self.tracks.len() - 1, tail));
+        }
+        for (k, (ti, m)) in parts.into_iter().enumerate() {
+            let next = self.world.game.def.edges[m.edge].1;
+            let start = self.tracks[ti].end;
+            let Some(leg) = self.leg(start, next, target, now_s.max(self.world.start_s)) else { continue };
+            let depart_s = now_s.max(self.world.start_s);
+            let arrive_in = depart_s - now_s + leg.path.length() / self.world.speed_mps;
+            if let Ok(d) = SimDuration::from_secs_f64(arrive_in) {
+                fx.epochs.push((d, ti as u32));
+            }
+            if r.engaged[k]
+                && let Some(z) = r.threats[k]
+            {
+                let c = self.world.zones[z].0;
+                let s = closest_arc(&leg.path, C64::new(c[0], c[1]));
+                let at = depart_s - now_s + s / self.world.speed_mps;
+                self.engagements.push((now_s + at, z, track.formation, r.lost[k]));
+                if r.lost[k] > 0
+                    && let Ok(d) = SimDuration::from_secs_f64(at)
+                {
+                    fx.engagements.push((d, ti as u32, r.lost[k]));
+                }
+            }
+            let end = leg.path.length();
+            let tr = &mut self.tracks[ti];
+            tr.node = next;
+            tr.route.push(next);
+            tr.end = Pose { pos: leg.path.position_at(end), heading_rad: leg.path.tangent_at(end).arg() };
+            for (j, &v) in tr.members.iter().enumerate() {
+                fx.routes.push(RouteOrder {
+                    vehicle: v,
+                    reference: Reference::Ph(leg.clone()),
+                    lead: k == 1 && j == 0,
+                });
+            }
+        }
+        fx
+    }
+
+    /// `lost` vehicles of track `t` are hit now: the victims (indices), drawn uniformly.
+    pub fn engage(&mut self, t: usize, lost: u8, now_s: f64) -> Vec<u32> {
+        let mut out = Vec::new();
+        for _ in 0..lost {
+            let members = &mut self.tracks[t].members;
+            if members.is_empty() {
+                break;
+            }
+            let k = self.victims.below(members.len() as u64) as usize;
+            out.push(members.remove(k));
+        }
+        self.after_hits(t, &out, now_s);
+        out
+    }
+
+    /// Scripted hit on formation `f`: one victim drawn uniformly among its healthy members.
+    pub fn scripted_hit(&mut self, f: usize, now_s: f64) -> Option<u32> {
+        let alive: Vec<(usize, usize)> = self
+            .tracks
+            .iter()
+            .enumerate()
+            .filter(|(_, t)| t.formation == f)
+            .flat_map(|(ti, t)| (0..t.members.len()).map(move |k| (ti, k)))
+            .collect();
+        if alive.is_empty() {
+            return None;
+        }
+        let (ti, k) = alive[self.victims.below(alive.len() as u64) as usize];
+        let v = self.tracks[ti].members.remove(k);
+        self.after_hits(ti, &[v], now_s);
+        Some(v)
+    }
+
+    fn after_hits(&mut self, t: usize, victims: &[u32], now_s: f64) {
+        for &v in victims {
+            self.hits.push((now_s, v));
+        }
+        // Re-derive the group's next choice with the new N.
+        let tr = &self.tracks[t];
+        if victims.is_empty() || tr.members.is_empty() || tr.reached_target_s.is_some() {
+            return;
+        }
+        let target = self.world.formations[tr.formation].target;
+        if tr.node == target {
+            return;
+        }
+        let node = tr.node;
+        if let Some(a) = self.choose(t, node) {
+            self.record(t, node, &a, now_s, "loss");
+        }
+    }
+
+    /// Munitions delivered: m_p per healthy vehicle of the groups at their targets, minus the
+    /// munitions fired.
+    pub fn delivered(&self) -> f64 {
+        let at_target: usize =
+            self.tracks.iter().filter(|t| t.reached_target_s.is_some()).map(|t| t.members.len()).sum();
+        f64::from(self.world.game.def.munitions_per_vehicle) * at_target as f64 - f64::from(self.fired)
+    }
+}
+
+/// Arc length of the point of `path` closest to `c` (sampled every 0.25 m).
+fn closest_arc(path: &PhPath, c: C64) -> f64 {
+    let len = path.length();
+    let steps = (len / 0.25).ceil().max(1.0) as usize;
+    let mut best = (f64::INFINITY, 0.0);
+    for i in 0..=steps {
+        let s = len * i as f64 / steps as f64;
+        let d = (path.position_at(s) - c).abs();
+        if d < best.0 {
+            best = (d, s);
+        }
+    }
+    best.1
+}
+
+/// The mission as an event-handling model.
+#[derive(Debug)]
+pub struct MissionModel {
+    /// The mission's math.
+    pub core: MissionCore,
+    plant: ModelId,
+    onboards: Vec<ModelId>,
+}
+
+impl MissionModel {
+    /// A mission that sends hits to `plant` and routes to `onboards` (by vehicle index).
+    pub fn new(core: MissionCore, plant: ModelId, onboards: Vec<ModelId>) -> MissionModel {
+        MissionModel { core, plant, onboards }
+    }
+}
+
+impl Model<Ev> for MissionModel {
+    fn init(&mut self, cx: &mut Context<'_, Ev>) {
+        let me = cx.me();
+        for t in 0..self.core.tracks.len() {
+            cx.send(me, Ev::Epoch { group: t as u32 });
+        }
+        if let Losses::Scripted(hits) = &self.core.world.losses {
+            for (k, (at, _)) in hits.iter().enumerate() {
+                let _ = cx.schedule_at(SimTime::ZERO + *at, me, Ev::ScriptedHit { hit: k as u32 });
+            }
+        }
+    }
+
+    fn handle(&mut self, event: Ev, cx: &mut Context<'_, Ev>) {
+        let me = cx.me();
+        let now_s = cx.now().as_secs_f64();
+        match event {
+            Ev::Epoch { group } => {
+                let fx = self.core.epoch(group as usize, now_s);
+                for v in fx.detached {
+                    for &o in &self.onboards {
+                        cx.send(o, Ev::Detached { vehicle: v });
+                    }
+                    cx.send(self.plant, Ev::Detached { vehicle: v });
+                }
+                for r in fx.routes {
+                    cx.send(self.onboards[r.vehicle as usize], Ev::Route(Box::new(r)));
+                }
+                for (d, t, lost) in fx.engagements {
+                    cx.schedule_in(d, me, Ev::Engage { group: t, lost });
+                }
+                for (d, t) in fx.epochs {
+                    cx.schedule_in(d, me, Ev::Epoch { group: t });
+                }
+            }
+            Ev::Engage { group, lost } => {
+                for v in self.core.engage(group as usize, lost, now_s) {
+                    cx.send(self.plant, Ev::Hit { vehicle: v });
+                }
+            }
+            Ev::ScriptedHit { hit } => {
+                let f = match &self.core.world.losses {
+                    Losses::Scripted(h) => h.get(hit as usize).map(|(_, f)| *f),
+                    Losses::Markov => None,
+                };
+                if let Some(v) = f.and_then(|f| self.core.scripted_hit(f, now_s)) {
+                    cx.send(self.plant, Ev::Hit { vehicle: v });
+                }
+            }
+            Ev::Phold
+            | Ev::Step
+            | Ev::RunAborted(_)
+            | Ev::Sample
+            | Ev::Measured(_)
+            | Ev::ControlTick
+            | Ev::DetectTick
+            | Ev::Alarm(_)
+            | Ev::Reattached(_)
+            | Ev::Command { .. }
+            | Ev::Send(_)
+            | Ev::Deliver(_)
+            | Ev::FaultOnset { .. }
+            | Ev::ThreatAppears { .. }
+            | Ev::Replanned { .. }
+            | Ev::Hit { .. }
+            | Ev::Route(_)
+            | Ev::Detached { .. } => panic!("mission: unexpected event {event:?}"),
+        }
+    }
+}
