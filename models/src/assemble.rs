@@ -288,6 +288,17 @@ impl Built {
         }
     }
 
+    /// The mission model, to impose actions ([`MissionCore::overrides`]).
+    pub fn mission_mut(&mut self) -> Option<&mut MissionCore> {
+        match &self.wiring {
+            Wiring::Airships { mission: Some(id), .. } => {
+                let id = *id;
+                self.sim.model_mut::<MissionModel>(id).map(|m| &mut m.core)
+            }
+            Wiring::Airships { mission: None, .. } | Wiring::Phold { .. } => None,
+        }
+    }
+
     /// The mission part of the summary.
     pub fn mission_summary(&self) -> Option<MissionSummary> {
         let m = self.mission()?;

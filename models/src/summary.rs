@@ -110,7 +110,7 @@ pub struct DecisionSummary {
     pub sizes: Vec<u8>,
     /// Munitions fired.
     pub fired: u32,
-    /// `"arrival"` or `"loss"`.
+    /// `"arrival"`, `"loss"` or `"override"`.
     pub reason: &'static str,
 }
 

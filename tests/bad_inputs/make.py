@@ -1,5 +1,5 @@
-"""Writes the bad-input catalogue from scenarios/case_b_nofault.ron and scenarios/phold_small.ron
-(each file: one defect). Re-run after a change to those scenarios:
+"""Writes the bad-input catalogue from scenarios/case_b_nofault.ron, scenarios/case_a.ron and
+scenarios/phold_small.ron (each file: one defect). Re-run after a change to those scenarios:
 
     python3 tests/bad_inputs/make.py
 
@@ -11,6 +11,7 @@ here = os.path.dirname(os.path.abspath(__file__))
 root = os.path.dirname(os.path.dirname(here))
 base = open(os.path.join(root, "scenarios", "case_b_nofault.ron")).read()
 phold = open(os.path.join(root, "scenarios", "phold_small.ron")).read()
+mission = open(os.path.join(root, "scenarios", "case_a.ron")).read()
 
 def sub(text, old, new, count=1):
     assert old in text, old
@@ -81,6 +82,18 @@ case("detection_poles_unstable", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (
 case("reference_speed_zero", sub(B, "speed_mps: 0.8,", "speed_mps: 0.0,"))
 case("threat_after_end", sub(B, "        network: (", "        threats: [(appears_s: 5000.0, centre_m: (50.0, 50.0), radius_m: 8.0)],\n        network: ("))
 case("threat_radius_negative", sub(B, "        network: (", "        threats: [(appears_s: 100.0, centre_m: (50.0, 50.0), radius_m: -8.0)],\n        network: ("))
+# Mission (from case_a.ron).
+M = mission
+case("mission_p_kill_above_one", sub(M, "(edge: (\"m\", \"n2\"), p_kill: 0.3),", "(edge: (\"m\", \"n2\"), p_kill: 1.3),"))
+case("mission_p_suppress_negative", sub(M, "p_suppress: 0.5,", "p_suppress: -0.5,"))
+case("mission_report_probability_above_one", sub(M, "report_range_m: 100.0,", "report_range_m: 100.0,\n            reports: (unit: (1.2, -0.2)),"))
+case("mission_likelihood_row_sum", sub(M, "report_range_m: 100.0,", "report_range_m: 100.0,\n            reports: (decoy: (0.3, 0.8)),"))
+case("mission_no_path_to_target", sub(sub(M, "(formation: 1, node: \"T1\")", "(formation: 1, node: \"T9\")"), "(name: \"T3\", at_m: (120.0, -60.0)),", "(name: \"T3\", at_m: (120.0, -60.0)),\n                (name: \"T9\", at_m: (200.0, 200.0)),"))
+case("mission_zone_unknown_edge", sub(M, "(edge: (\"s1\", \"T3\"), p_kill: 0.25),", "(edge: (\"s1\", \"T2\"), p_kill: 0.25),"))
+case("mission_unknown_node", sub(M, "(\"s2\", \"T3\"),", "(\"s2\", \"T4\"),"))
+case("mission_route_cycle", sub(M, "(\"s2\", \"T3\"),", "(\"s2\", \"T3\"), (\"T3\", \"s2\"),"))
+case("mission_truth_wrong_count", sub(M, "truth: [Empty, Unit, Decoy, Unit],", "truth: [Unit, Unit, Decoy, Unit],"))
+case("mission_hit_unknown_formation", sub(M, "(at_s: 150.0, formation: 3),", "(at_s: 150.0, formation: 4),"))
 # PHOLD.
 case("phold_zero_lps", sub(phold, "lps: 64,", "lps: 0,"))
 # Deeply nested.

@@ -114,6 +114,9 @@ pub struct MissionCore {
     pub engagements: Vec<(f64, usize, usize, u8)>,
     /// Legs for which no flyable PH path existed at κ_max (flown with k = 1.25 instead).
     pub unflyable_legs: u32,
+    /// Actions imposed on a track's next epoch instead of the policy's (what-if studies and
+    /// tests; logged with reason "override").
+    pub overrides: std::collections::BTreeMap<usize, Action>,
     kappa_max: f64,
 }
 
@@ -166,6 +169,7 @@ impl MissionCore {
             hits: Vec::new(),
             engagements: Vec::new(),
             unflyable_legs: 0,
+            overrides: std::collections::BTreeMap::new(),
             kappa_max,
             world,
         }
@@ -284,8 +288,14 @@ impl MissionCore {
                 let _ = self.belief.update(self.player.report_likelihood(z), r);
             }
         }
-        let Some(a) = self.choose(t, track.node) else { return fx };
-        self.record(t, track.node, &a, now_s, "arrival");
+        let (a, reason) = match self.overrides.remove(&t) {
+            Some(a) => (a, "override"),
+            None => {
+                let Some(a) = self.choose(t, track.node) else { return fx };
+                (a, "arrival")
+            }
+        };
+        self.record(t, track.node, &a, now_s, reason);
         // The game's move, drawn now: suppression, red's answer, losses.
         let (x, _) = self.state_for(t, track.node);
         let markov = self.world.losses == Losses::Markov;

@@ -7,6 +7,7 @@ mod detection;
 mod determinism;
 mod kernel;
 mod lanes;
+mod mission;
 mod reliability;
 mod samplers;
 mod trace;
