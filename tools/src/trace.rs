@@ -288,9 +288,29 @@ impl<W: Write + Seek> TraceWriter<W> {
                 }
             }
         }
-        // The leaders' planned paths: at the first frame and after every re-plan.
+        // The mission's threat zones, coloured by what they hold (red: unit, orange: decoy,
+        // grey: empty).
+        if let Some(m) = built.mission() {
+            for (k, (c, r)) in m.world.zones.iter().enumerate() {
+                let color = match m.world.game.configs[m.truth][k] {
+                    models::mission::game::Content::Unit => json!({ "r": 1.0, "g": 0.1, "b": 0.1, "a": 0.4 }),
+                    models::mission::game::Content::Decoy => {
+                        json!({ "r": 1.0, "g": 0.6, "b": 0.0, "a": 0.4 })
+                    }
+                    models::mission::game::Content::Empty => {
+                        json!({ "r": 0.6, "g": 0.6, "b": 0.6, "a": 0.3 })
+                    }
+                };
+                let mut e = entity(t, &format!("threat_zone_{k}"));
+                e["cylinders"] = json!([{ "pose": pose(c[0], c[1], 0.05), "size": { "x": 2.0 * r, "y": 2.0 * r, "z": 0.1 }, "bottom_scale": 1.0, "top_scale": 1.0, "color": color }]);
+                entities.push(e);
+            }
+        }
+        // The leaders' planned paths: at the first frame and after every re-plan or mission
+        // decision.
         let replans: usize =
-            (0..p.vehicles.len()).filter_map(|i| built.onboard(i)).map(|o| o.replans.len()).sum();
+            (0..p.vehicles.len()).filter_map(|i| built.onboard(i)).map(|o| o.replans.len()).sum::<usize>()
+                + built.mission().map_or(0, |m| m.decisions.len());
         if self.paths_sent == 0 || replans + 1 != self.paths_sent {
             self.paths_sent = replans + 1;
             for (i, v) in p.vehicles.iter().enumerate() {
