@@ -91,7 +91,7 @@ pub struct MissionFormationSummary {
     pub split_routes: Vec<Vec<String>>,
     /// Healthy vehicles at the end.
     pub survivors: u32,
-    /// When its leading group reached the target, s.
+    /// When its leading group's reference reached the target (the group then holds there), s.
     pub reached_target_at_s: Option<f64>,
 }
 

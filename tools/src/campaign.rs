@@ -140,6 +140,36 @@ pub fn aggregate(runs: &[Value]) -> Value {
         "min_separation_m_min": separation.iter().copied().reduce(f64::min),
         "network_lost_fraction": if sent > 0.0 { Some(lost_packets / sent) } else { None },
         "detection": detection_aggregate(runs),
+        "mission": mission_aggregate(runs),
+    })
+}
+
+/// Mission figures over the runs that have a mission: munitions delivered (mean and its normal
+/// 95 % interval), vehicles lost, munitions fired, and the runs in which every formation reached
+/// its target. Null without a mission.
+fn mission_aggregate(runs: &[Value]) -> Value {
+    let missions: Vec<&Value> = runs.iter().filter_map(|r| r.get("mission")).collect();
+    if missions.is_empty() {
+        return Value::Null;
+    }
+    let col = |k: &str| missions.iter().filter_map(|m| m[k].as_f64()).collect::<Vec<f64>>();
+    let (delivered, ci) = models::mission::game::mean_ci95(&col("munitions_delivered"));
+    let mean = |v: Vec<f64>| v.iter().sum::<f64>() / v.len().max(1) as f64;
+    let all_reached = missions
+        .iter()
+        .filter(|m| {
+            m["formations"]
+                .as_array()
+                .is_some_and(|fs| fs.iter().all(|f| f["reached_target_at_s"].is_number()))
+        })
+        .count();
+    json!({
+        "runs": missions.len(),
+        "munitions_delivered_mean": delivered,
+        "munitions_delivered_ci95": ci,
+        "vehicles_lost_mean": mean(col("vehicles_lost")),
+        "munitions_fired_mean": mean(col("munitions_fired")),
+        "runs_all_targets_reached": all_reached,
     })
 }
 

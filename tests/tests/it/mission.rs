@@ -105,6 +105,46 @@ fn case_a_scripted_loses_exactly_three_and_the_survivors_reform_and_deliver() {
     // The policy was re-derived after every loss of a vehicle still short of its target.
     let after_loss = m["decisions"].as_array().unwrap().iter().filter(|d| d["reason"] == "loss").count();
     assert!(after_loss >= 2, "{}", m["decisions"]);
+    // Pinned: decisions, losses, detections and arrivals of seed 1.
+    let mut pinned = String::new();
+    for d in m["decisions"].as_array().unwrap() {
+        pinned += &format!(
+            "{:>8.3} s  F{} at {:<4} -> {} {} [{}]\n",
+            d["time_s"].as_f64().unwrap(),
+            d["formation"],
+            d["node"].as_str().unwrap(),
+            d["next"],
+            d["sizes"],
+            d["reason"].as_str().unwrap()
+        );
+    }
+    for v in vehicles.iter().filter(|v| v["status"] == "lost") {
+        pinned += &format!("lost: vehicle {} at {:.2} s\n", v["id"], v["lost_at_s"].as_f64().unwrap());
+    }
+    for d in detections {
+        pinned += &format!(
+            "{} on {} flags {} at {:.2} s\n",
+            d["detector"].as_str().unwrap(),
+            d["monitor"],
+            d["suspect"],
+            d["time_s"].as_f64().unwrap()
+        );
+    }
+    for f in m["formations"].as_array().unwrap() {
+        pinned += &format!(
+            "F{}: {} reached at {:.3} s with {}\n",
+            f["id"],
+            f["route"],
+            f["reached_target_at_s"].as_f64().unwrap(),
+            f["survivors"]
+        );
+    }
+    pinned += &format!(
+        "munitions delivered {}, fingerprint {}\n",
+        m["munitions_delivered"],
+        s["fingerprint"].as_str().unwrap()
+    );
+    crate::golden!("case_a_mission", pinned);
 }
 
 #[test]
