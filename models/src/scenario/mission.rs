@@ -93,7 +93,7 @@ pub(crate) fn mission(
             let (pa, pb) = (m.nodes[ia].at_m, m.nodes[ib].at_m);
             if ia == ib {
                 c.fail(p, format!("edge ({a:?}, {b:?}) is a loop"));
-            } else if !(libm::hypot(pb.0 - pa.0, pb.1 - pa.1) >= 1.0) {
+            } else if libm::hypot(pb.0 - pa.0, pb.1 - pa.1) < 1.0 {
                 c.fail(p, format!("edge ({a:?}, {b:?}): its nodes are less than 1 m apart"));
             } else if edges.contains(&(ia, ib)) {
                 c.fail(p, format!("duplicate edge ({a:?}, {b:?})"));
