@@ -914,20 +914,8 @@ impl Player {
                     }
                 }
                 let base = policy == Policy::Rollout;
-                let mut best: Option<(f64, Action)> = None;
-                for a in self.game.actions(x) {
-                    let s: f64 = masks
-                        .iter()
-                        .map(|(&m, &p)| (m, p))
-                        .collect::<Vec<_>>()
-                        .into_iter()
-                        .map(|(m, p)| p * self.q_fixed(x, &a, m, base))
-                        .sum();
-                    if best.as_ref().is_none_or(|(v, _)| s > *v + 1e-12) {
-                        best = Some((s, a));
-                    }
-                }
-                best.map(|(_, a)| a)
+                let actions = self.game.actions(x);
+                argmax(actions, |a| masks.iter().map(|(&m, &p)| p * self.q_fixed(x, a, m, base)).sum())
             }
         }
     }
