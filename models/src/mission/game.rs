@@ -1108,7 +1108,7 @@ mod tests {
     fn red_options(threats: [Option<usize>; 2]) -> Vec<[bool; 2]> {
         [[false, false], [true, false], [false, true], [true, true]]
             .into_iter()
-            .filter(|e| !(e[0] && threats[0].is_none()) && !(e[1] && threats[1].is_none()))
+            .filter(|e| (!e[0] || threats[0].is_some()) && (!e[1] || threats[1].is_some()))
             .collect()
     }
 
@@ -1162,7 +1162,7 @@ mod tests {
         let (blue, red) = reachable(g, units);
         let blue_radix: Vec<usize> = blue.iter().map(|x| g.actions(x).len()).collect();
         let red_radix: Vec<usize> =
-            red.iter().map(|(x, a, s)| red_options(g.threats(a, units, s)).len()).collect();
+            red.iter().map(|(_, a, s)| red_options(g.threats(a, units, s)).len()).collect();
         let (mut best, mut count) = (f64::NEG_INFINITY, 0u64);
         let mut pi = vec![0; blue.len()];
         loop {
