@@ -192,6 +192,44 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
             n.sent, n.delivered, n.lost, n.lost_outage
         )?;
     }
+    if let Some(m) = &s.mission {
+        writeln!(
+            out,
+            "mission: {} policy, {} information, zones hold [{}]",
+            m.policy,
+            m.info,
+            m.truth.join(", ")
+        )?;
+        for f in &m.formations {
+            let reached =
+                f.reached_target_at_s.map_or("not reached".to_owned(), |t| format!("reached at {t:.1} s"));
+            writeln!(
+                out,
+                "  formation {}: {} {reached}, {} survivors",
+                f.id,
+                f.route.join(" -> "),
+                f.survivors
+            )?;
+            for r in &f.split_routes {
+                writeln!(out, "    split off: {}", r.join(" -> "))?;
+            }
+        }
+        for e in &m.engagements {
+            writeln!(
+                out,
+                "  engagement: zone {} on formation {} at {:.1} s, {} hit",
+                e.zone, e.formation, e.time_s, e.hit
+            )?;
+        }
+        writeln!(
+            out,
+            "  munitions delivered {} ({} fired), {} vehicles lost, {} decisions",
+            m.munitions_delivered,
+            m.munitions_fired,
+            m.vehicles_lost,
+            m.decisions.len()
+        )?;
+    }
     Ok(())
 }
 
