@@ -56,6 +56,11 @@ const TOKENS: &[&str] = &[
     "(vehicle: 2, motor: 1, kind: Float, onset_s: 1.0)",
     "detection: (",
     "dnfd: (n1: 0)",
+    "units: 4,",
+    "p_kill: 1.0",
+    "splits: false,",
+    "(\"T3\", \"base\"), ",
+    "losses: Markov,",
     "\u{0}",
     "é",
     "🛩",
@@ -113,6 +118,37 @@ proptest! {
         let text = apply(&case_b_text(), &edits);
         let r = catch_unwind(|| models::Scenario::parse(&text, "fuzz.ron").map_err(|e| e.to_string()));
         prop_assert!(r.is_ok(), "parse panicked");
+        if let Ok(Err(msg)) = r {
+            prop_assert!(msg.contains("fuzz.ron"), "{}", msg);
+        }
+    }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig {
+        cases: 200,
+        rng_seed: proptest::test_runner::RngSeed::Fixed(93),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
+
+    /// An edited case A (the mission section included) parses to a scenario or an error naming
+    /// the file; a scenario that validates builds (the game solved) and runs its first second
+    /// without a panic.
+    #[test]
+    fn fuzz_mission_scenarios_never_panic(edits in proptest::collection::vec(edit(), 1..4)) {
+        let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_a.ron")).unwrap();
+        let text = apply(&base, &edits);
+        let r = catch_unwind(|| match models::Scenario::parse(&text, "fuzz.ron") {
+            Err(e) => Err(e.to_string()),
+            Ok(s) => {
+                let mut b = models::Built::new(&s, s.seed).map_err(|e| format!("fuzz.ron: {e}"))?;
+                let t = engine::SimTime::ZERO + engine::SimDuration::from_ms(1000).unwrap();
+                b.sim.run_until(t.min(b.end()), &mut engine::NoRecorder).map_err(|e| format!("fuzz.ron: {e}"))?;
+                Ok(())
+            }
+        });
+        prop_assert!(r.is_ok(), "parse, build or run panicked");
         if let Ok(Err(msg)) = r {
             prop_assert!(msg.contains("fuzz.ron"), "{}", msg);
         }
