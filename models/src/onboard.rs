@@ -90,6 +90,9 @@ pub struct OnboardCore {
     slot_error_m: f64,
     /// Re-attachments of this vehicle.
     pub reattachments: Vec<Reattachment>,
+    /// The mission holds this vehicle's group at its target: the heading that lays out its slot
+    /// stays where it is.
+    heading_held: bool,
 }
 
 /// One re-attachment of a vehicle after a detection or a loss.
@@ -163,6 +166,7 @@ impl OnboardCore {
             reference_delay_s: 0.0,
             slot_error_m: 0.0,
             reattachments: Vec::new(),
+            heading_held: false,
             vehicle,
             role,
             z_ref_m,
@@ -340,6 +344,7 @@ impl OnboardCore {
         } else if let Role::Leader(reference) = &mut self.role {
             *reference = r.reference.clone();
         }
+        self.heading_held = r.hold;
         self.backup_reference = Some(r.reference);
     }
 
@@ -366,11 +371,8 @@ impl OnboardCore {
     pub fn control(&mut self, now_s: f64) -> Option<[f64; 4]> {
         let m = self.last.take()?;
         let g = &self.gains;
-        let heading = self.heading.update(
-            self.estimator.speed_mps(),
-            self.estimator.course_rad(),
-            g.heading_speed_mps_min,
-        );
+        let speed = if self.heading_held { 0.0 } else { self.estimator.speed_mps() };
+        let heading = self.heading.update(speed, self.estimator.course_rad(), g.heading_speed_mps_min);
         let pos = [m.own.pos_m[0], m.own.pos_m[1]];
         let tilt = match &self.role {
             Role::Leader(reference) => {

@@ -37,13 +37,16 @@ pub struct RouteOrder {
     pub reference: Reference,
     /// Whether this vehicle starts leading (a split's tail).
     pub lead: bool,
+    /// The group holds at its target: a follower keeps its slot along the heading it has now
+    /// (its own course estimate is noise once the group is at rest, paper-notes A5).
+    pub hold: bool,
 }
 
 impl RouteOrder {
     /// The trace record: vehicle, lead flag, start time and length of the leg.
     pub fn encode(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(&self.vehicle.to_le_bytes());
-        out.push(u8::from(self.lead));
+        out.push(u8::from(self.lead) | (u8::from(self.hold) << 1));
         if let Reference::Ph(r) = &self.reference {
             out.extend_from_slice(&r.start_s.to_bits().to_le_bytes());
             out.extend_from_slice(&r.path.length().to_bits().to_le_bytes());
@@ -117,6 +120,8 @@ pub struct MissionCore {
     /// Actions imposed on a track's next epoch instead of the policy's (what-if studies and
     /// tests; logged with reason "override").
     pub overrides: std::collections::BTreeMap<usize, Action>,
+    /// The current leg of each track.
+    legs: std::collections::BTreeMap<usize, Reference>,
     kappa_max: f64,
 }
 
@@ -170,6 +175,7 @@ impl MissionCore {
             engagements: Vec::new(),
             unflyable_legs: 0,
             overrides: std::collections::BTreeMap::new(),
+            legs: std::collections::BTreeMap::new(),
             kappa_max,
             world,
         }
@@ -279,6 +285,17 @@ impl MissionCore {
         let target = self.world.formations[track.formation].target;
         if track.node == target && track.route.len() > 1 {
             self.tracks[t].reached_target_s = Some(now_s);
+            // The rendezvous hold: every member keeps the leg it ended and its heading.
+            if let Some(Reference::Ph(leg)) = &self.legs.get(&t) {
+                for &v in &track.members {
+                    fx.routes.push(RouteOrder {
+                        vehicle: v,
+                        reference: Reference::Ph(leg.clone()),
+                        lead: false,
+                        hold: true,
+                    });
+                }
+            }
             return fx;
         }
         if self.world.info == Info::Noisy {
@@ -354,8 +371,10 @@ impl MissionCore {
                     vehicle: v,
                     reference: Reference::Ph(leg.clone()),
                     lead: k == 1 && j == 0,
+                    hold: false,
                 });
             }
+            self.legs.insert(ti, Reference::Ph(leg));
         }
         fx
     }

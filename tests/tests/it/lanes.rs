@@ -81,6 +81,7 @@ fn every_event_is_named_in_the_row_of_its_lane() {
                 false,
             )),
             lead: false,
+            hold: false,
         })),
         Ev::Detached { vehicle: 0 },
     ];

@@ -60,7 +60,9 @@ fn case_a_scripted_loses_exactly_three_and_the_survivors_reform_and_deliver() {
             assert!(settled.is_some_and(|t| t <= 20.0), "{r}");
         }
     }
-    assert!(s["formation"]["min_separation_m"].as_f64().unwrap() > 1.0, "{}", s["formation"]);
+    // Nobody comes close, holding at the targets included (without the rendezvous hold an
+    // echelon folded to 0.85 m within a minute of arriving).
+    assert!(s["formation"]["min_separation_m"].as_f64().unwrap() > 1.5, "{}", s["formation"]);
     // The survivors reach their targets: the mission says so, and so do their positions.
     let m = &s["mission"];
     assert_eq!(m["vehicles_lost"], 3);
