@@ -827,14 +827,6 @@ impl Player {
         self.solvers.get(&self.game.unit_mask(self.worst)).map_or(0, Solver::states)
     }
 
-    /// V*_m(x) of the DP of unit mask m.
-    pub fn value(&mut self, mask: u8, x: &State) -> f64 {
-        let mut s = self.solvers.remove(&mask).unwrap_or_else(|| Solver::new(mask));
-        let v = s.value(&self.game, x);
-        self.solvers.insert(mask, s);
-        v
-    }
-
     fn best_of(&mut self, mask: u8, x: &State) -> Option<Action> {
         let mut s = self.solvers.remove(&mask).unwrap_or_else(|| Solver::new(mask));
         let a = s.best(&self.game, x);
