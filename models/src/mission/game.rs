@@ -264,6 +264,15 @@ fn binomial_pmf(n: u8, p: f64) -> Vec<f64> {
     out
 }
 
+/// Red's feasible engagement choices, fewest engagements first (the order of red's tie-break):
+/// a move can be engaged only if a unit with shots left is on its edge.
+fn red_options(threats: [Option<usize>; 2]) -> Vec<[bool; 2]> {
+    [[false, false], [true, false], [false, true], [true, true]]
+        .into_iter()
+        .filter(|e| (!e[0] || threats[0].is_some()) && (!e[1] || threats[1].is_some()))
+        .collect()
+}
+
 fn check_p(what: &'static str, p: f64) -> Result<(), GameError> {
     if p.is_finite() && (0.0..=1.0).contains(&p) { Ok(()) } else { Err(GameError::Probability(what, p)) }
 }
@@ -595,12 +604,8 @@ impl Game {
         threats: [Option<usize>; 2],
         value: &mut dyn FnMut(&State) -> f64,
     ) -> (f64, [bool; 2]) {
-        let choices: &[[bool; 2]] = &[[false, false], [true, false], [false, true], [true, true]];
         let mut best = (f64::INFINITY, [false, false]);
-        for &e in choices {
-            if (e[0] && threats[0].is_none()) || (e[1] && threats[1].is_none()) {
-                continue;
-            }
+        for e in red_options(threats) {
             let v: f64 = self.branches(x, a, shots, threats, e).iter().map(|(p, y)| p * value(y)).sum();
             if v < best.0 - 1e-12 {
                 best = (v, e);
@@ -1094,14 +1099,6 @@ mod tests {
             }
         }
         (blue, red)
-    }
-
-    /// Red's feasible engagement choices at a point.
-    fn red_options(threats: [Option<usize>; 2]) -> Vec<[bool; 2]> {
-        [[false, false], [true, false], [false, true], [true, true]]
-            .into_iter()
-            .filter(|e| (!e[0] || threats[0].is_some()) && (!e[1] || threats[1].is_some()))
-            .collect()
     }
 
     /// E[delivered] from x when blue plays `pi` (action index per blue state) and red `rho`
