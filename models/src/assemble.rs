@@ -28,9 +28,10 @@ use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
 use crate::detect::monitor::{DetectionRuntime, Detectors, FormationView};
 use crate::event::Ev;
+use crate::formation::Role;
 use crate::mission::model::{MissionCore, MissionModel};
 use crate::network::NetworkModel;
-use crate::onboard::{OnboardCore, OnboardModel, Role};
+use crate::onboard::{OnboardCore, OnboardModel};
 use crate::ph::{C64, Pose};
 use crate::phold::{PholdLp, lp_name};
 use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};

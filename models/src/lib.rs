@@ -11,6 +11,8 @@ pub mod assemble;
 pub mod detect;
 pub mod event;
 pub mod faults;
+pub mod formation;
+pub mod geom;
 pub mod mission;
 pub mod network;
 pub mod onboard;

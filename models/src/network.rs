@@ -335,58 +335,6 @@ mod tests {
     }
 }
 
-/// What a packet carries.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Payload {
-    /// The sender's course estimate ψ̂ of eq. (9), rad (for the nonabrupt detector).
-    pub course_rad: f64,
-    /// The sender's velocity estimate, m/s.
-    pub velocity_mps: [f64; 2],
-    /// A leader's reference x*, y* and its velocity (node 0 for its followers).
-    pub reference: Option<([f64; 2], [f64; 2])>,
-    /// How far the sender is from its slot: |formation error| for a follower, its distance to
-    /// the reference for a leader, m (what the detectors of its followers check).
-    pub slot_error_m: f64,
-}
-
-/// One packet.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Packet {
-    /// Sending vehicle index.
-    pub from: u32,
-    /// Receiving vehicle index.
-    pub to: u32,
-    /// Per-link sequence number (set by the network).
-    pub seq: u64,
-    /// Send time, ns.
-    pub sent_ns: u64,
-    /// Contents.
-    pub payload: Payload,
-}
-
-impl Packet {
-    /// Canonical bytes for the fingerprint.
-    pub fn encode(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.from.to_le_bytes());
-        out.extend_from_slice(&self.to.to_le_bytes());
-        out.extend_from_slice(&self.seq.to_le_bytes());
-        out.extend_from_slice(&self.sent_ns.to_le_bytes());
-        let p = &self.payload;
-        for v in [p.course_rad, p.velocity_mps[0], p.velocity_mps[1], p.slot_error_m] {
-            out.extend_from_slice(&v.to_bits().to_le_bytes());
-        }
-        match p.reference {
-            None => out.push(0),
-            Some((pos, vel)) => {
-                out.push(1);
-                for v in pos.iter().chain(&vel) {
-                    out.extend_from_slice(&v.to_bits().to_le_bytes());
-                }
-            }
-        }
-    }
-}
-
 /// The network as an event-handling model: `Send` (from an onboard, lane CONTROL) becomes a
 /// `Deliver` to the receiving onboard (lane NETWORK) later, or nothing.
 #[derive(Debug)]

@@ -18,33 +18,12 @@ use crate::airship::control::{
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
-use crate::detect::monitor::{Alarm, Detectors, Reattach};
-use crate::event::Ev;
-use crate::network::{Packet, Payload};
-use crate::ph::Threat;
+use crate::detect::monitor::{Detectors, Reattach};
+use crate::event::{Alarm, Ev, Measurement, Packet, Payload, Reattachment, RouteOrder};
+use crate::formation::Role;
+use crate::geom::{Vec2, length};
+use crate::ph::{Threat, ThreatEvent};
 use crate::reference::Reference;
-use crate::scenario::ThreatEvent;
-use crate::sensors::Measurement;
-
-/// A vehicle this one follows, with the geometry of eq. (2).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FollowSpec {
-    /// Index of the followed vehicle.
-    pub vehicle: u32,
-    /// ρ*, m.
-    pub range_m: f64,
-    /// λ*, rad (line of sight from the heading).
-    pub los_rad: f64,
-}
-
-/// What a vehicle's guidance does.
-#[derive(Clone, Debug, PartialEq)]
-pub enum Role {
-    /// Tracks a reference with the leader law.
-    Leader(Reference),
-    /// Keeps its offsets to the vehicles it follows (eq. (2)).
-    Follower(Vec<FollowSpec>),
-}
 
 /// The onboard computer of one vehicle.
 #[derive(Clone, Debug)]
@@ -75,7 +54,7 @@ pub struct OnboardCore {
     network_period_samples: u64,
     samples: u64,
     sent_course_rad: f64,
-    sent_velocity_mps: [f64; 2],
+    sent_velocity_mps: Vec2,
     /// The newest packet received from each sender.
     pub received: std::collections::BTreeMap<u32, Packet>,
     /// Packets dropped because a newer one from the same sender had arrived first.
@@ -93,23 +72,6 @@ pub struct OnboardCore {
     /// The mission holds this vehicle's group at its target: the heading that lays out its slot
     /// stays where it is.
     heading_held: bool,
-}
-
-/// One re-attachment of a vehicle after a detection or a loss.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Reattachment {
-    /// The re-attached vehicle (index).
-    pub vehicle: u32,
-    /// The vehicle it followed before (index).
-    pub from: Option<u32>,
-    /// The vehicle it follows now (None: it leads).
-    pub to: Option<u32>,
-    /// Its new range, m (0 when leading).
-    pub range_m: f64,
-    /// Its new line of sight, rad.
-    pub los_rad: f64,
-    /// When, s.
-    pub time_s: f64,
 }
 
 /// One re-plan of a leader's reference.
@@ -158,7 +120,7 @@ impl OnboardCore {
             network_period_samples: 0,
             samples: 0,
             sent_course_rad: 0.0,
-            sent_velocity_mps: [0.0; 2],
+            sent_velocity_mps: Vec2::zeros(),
             received: std::collections::BTreeMap::new(),
             stale_dropped: 0,
             detectors: None,
@@ -336,7 +298,7 @@ impl OnboardCore {
     /// A route leg from the mission: a leader flies it (keeping any promotion delay), a
     /// follower keeps it as the reference it would lead with, and a split's tail leader starts
     /// leading with it.
-    pub fn route(&mut self, r: crate::mission::model::RouteOrder) {
+    pub fn route(&mut self, r: RouteOrder) {
         if r.lead && matches!(self.role, Role::Follower(_)) {
             self.role = Role::Leader(r.reference.clone());
             self.trackers.clear();
@@ -373,11 +335,11 @@ impl OnboardCore {
         let g = &self.gains;
         let speed = if self.heading_held { 0.0 } else { self.estimator.speed_mps() };
         let heading = self.heading.update(speed, self.estimator.course_rad(), g.heading_speed_mps_min);
-        let pos = [m.own.pos_m[0], m.own.pos_m[1]];
+        let pos = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
         let tilt = match &self.role {
             Role::Leader(reference) => {
                 let r = reference.sample(now_s - self.reference_delay_s);
-                self.slot_error_m = libm::hypot(r.pos_m[0] - pos[0], r.pos_m[1] - pos[1]);
+                self.slot_error_m = length(r.pos_m - pos);
                 leader_tilt(g, r.pos_m, r.vel_mps, pos, self.estimator.velocity_mps())
             }
             Role::Follower(follows) => {
@@ -393,7 +355,7 @@ impl OnboardCore {
                     }
                 }
                 if self.terms.is_empty() {
-                    [0.0, 0.0]
+                    Vec2::zeros()
                 } else {
                     let e = formation_error(&self.terms, heading);
                     self.slot_error_m = libm::hypot(e[0], e[1]);

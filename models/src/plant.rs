@@ -20,9 +20,10 @@ use crate::airship::dynamics::{
 };
 use crate::airship::mixer::saturate;
 use crate::airship::params::{PlantParams, SensorNoise};
-use crate::event::Ev;
+use crate::event::{AbortCause, Ev, Measurement, NeighbourMeasurement, Reattachment};
 use crate::faults::{Fault, actuator_output, buoyancy};
-use crate::sensors::{Measurement, NeighbourMeasurement, SensorStreams};
+use crate::geom::Vec2;
+use crate::sensors::SensorStreams;
 
 /// Altitude above which a vehicle counts as airborne (and a ground contact as a crash), m.
 pub const AIRBORNE_ALTITUDE_M: f64 = 0.5;
@@ -169,7 +170,7 @@ pub struct VehicleInit {
     /// Commanded altitude as z, m.
     pub z_ref_m: f64,
     /// Start position on the ground, m.
-    pub start_m: [f64; 2],
+    pub start_m: Vec2,
     /// Indices of the vehicles it senses.
     pub senses: Vec<u32>,
 }
@@ -227,7 +228,7 @@ impl PlantCore {
 
     /// A follower re-attached: score its spacing against its new leader, let its proximity
     /// sensor see that leader, and track how the spacing settles.
-    pub fn reattach(&mut self, r: &crate::onboard::Reattachment) {
+    pub fn reattach(&mut self, r: &Reattachment) {
         self.pairs.retain(|p| p.follower != r.vehicle);
         if let Some(l) = r.to {
             self.pairs.push(SpacingPair { follower: r.vehicle, leader: l, range_m: r.range_m });
@@ -501,7 +502,7 @@ impl Model<Ev> for PlantModel {
             Ev::Step => {
                 if let Err((vehicle, field)) = self.core.step(self.step.as_secs_f64(), cx.now().as_secs_f64())
                 {
-                    cx.send(me, Ev::RunAborted(Box::new(crate::event::AbortCause { vehicle, field })));
+                    cx.send(me, Ev::RunAborted(Box::new(AbortCause { vehicle, field })));
                     return;
                 }
                 cx.schedule_in(self.step, me, Ev::Step);

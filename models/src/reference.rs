@@ -4,22 +4,23 @@
 //! default in every shipped scenario) or a constant-speed polyline through waypoints (sharp
 //! corners).
 
+use crate::geom::Vec2;
 use crate::ph::PhReference;
 
 /// Where the reference is at one time.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RefSample {
     /// x*, y*, m.
-    pub pos_m: [f64; 2],
+    pub pos_m: Vec2,
     /// ẋ*, ẏ*, m/s.
-    pub vel_mps: [f64; 2],
+    pub vel_mps: Vec2,
 }
 
 /// A polyline flown at constant speed from `start_s`; before it, the reference holds at the
 /// first waypoint. An open polyline ends at its last waypoint; a closed one loops.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Polyline {
-    points_m: Vec<[f64; 2]>,
+    points_m: Vec<Vec2>,
     /// Arc length at each point, m (closed: one more entry, the closing segment).
     cumulative_m: Vec<f64>,
     speed_mps: f64,
@@ -29,7 +30,7 @@ pub struct Polyline {
 
 impl Polyline {
     /// A polyline through `points_m` (≥ 2, no zero-length segment: validated by the scenario).
-    pub fn new(points_m: Vec<[f64; 2]>, speed_mps: f64, start_s: f64, closed: bool) -> Polyline {
+    pub fn new(points_m: Vec<Vec2>, speed_mps: f64, start_s: f64, closed: bool) -> Polyline {
         let mut cumulative_m = vec![0.0];
         let n = points_m.len();
         let segments = if closed { n } else { n - 1 };
@@ -57,12 +58,9 @@ impl Polyline {
         let (a, b) = (self.points_m[seg], self.points_m[(seg + 1) % n]);
         let len = self.cumulative_m[seg + 1] - self.cumulative_m[seg];
         let u = ((s - self.cumulative_m[seg]) / len).clamp(0.0, 1.0);
-        let dir = [(b[0] - a[0]) / len, (b[1] - a[1]) / len];
+        let dir = (b - a) / len;
         let v = if moving { self.speed_mps } else { 0.0 };
-        RefSample {
-            pos_m: [a[0] + u * (b[0] - a[0]), a[1] + u * (b[1] - a[1])],
-            vel_mps: [v * dir[0], v * dir[1]],
-        }
+        RefSample { pos_m: a + (b - a) * u, vel_mps: dir * v }
     }
 
     /// Direction of the first segment, rad.
@@ -88,7 +86,7 @@ impl Reference {
             Reference::Polyline(p) => p.sample(t_s),
             Reference::Ph(p) => {
                 let (pos, vel) = p.sample(t_s);
-                RefSample { pos_m: [pos.re, pos.im], vel_mps: [vel.re, vel.im] }
+                RefSample { pos_m: Vec2::new(pos.re, pos.im), vel_mps: Vec2::new(vel.re, vel.im) }
             }
         }
     }
@@ -110,7 +108,7 @@ impl Reference {
     }
 
     /// The start point, m.
-    pub fn start_m(&self) -> [f64; 2] {
+    pub fn start_m(&self) -> Vec2 {
         self.sample(0.0).pos_m
     }
 }
@@ -121,11 +119,16 @@ mod tests {
 
     #[test]
     fn a_closed_polyline_holds_then_moves_at_constant_speed_and_loops() {
-        let sq = Polyline::new(vec![[0.0, 0.0], [10.0, 0.0], [10.0, 10.0], [0.0, 10.0]], 1.0, 5.0, true);
+        let sq = Polyline::new(
+            vec![Vec2::new(0.0, 0.0), Vec2::new(10.0, 0.0), Vec2::new(10.0, 10.0), Vec2::new(0.0, 10.0)],
+            1.0,
+            5.0,
+            true,
+        );
         let r = Reference::Polyline(sq);
-        assert_eq!(r.sample(0.0), RefSample { pos_m: [0.0, 0.0], vel_mps: [0.0, 0.0] });
-        assert_eq!(r.sample(10.0).pos_m, [5.0, 0.0]);
-        assert_eq!(r.sample(10.0).vel_mps, [1.0, 0.0]);
+        assert_eq!(r.sample(0.0), RefSample { pos_m: Vec2::new(0.0, 0.0), vel_mps: Vec2::new(0.0, 0.0) });
+        assert_eq!(r.sample(10.0).pos_m, Vec2::new(5.0, 0.0));
+        assert_eq!(r.sample(10.0).vel_mps, Vec2::new(1.0, 0.0));
         let s = r.sample(20.0);
         assert!((s.pos_m[0] - 10.0).abs() < 1e-12 && (s.pos_m[1] - 5.0).abs() < 1e-12, "{s:?}");
         assert!((s.vel_mps[1] - 1.0).abs() < 1e-12);
@@ -136,7 +139,12 @@ mod tests {
 
     #[test]
     fn an_open_polyline_stops_at_its_end() {
-        let r = Reference::Polyline(Polyline::new(vec![[0.0, 0.0], [0.0, 4.0]], 2.0, 0.0, false));
-        assert_eq!(r.sample(100.0), RefSample { pos_m: [0.0, 4.0], vel_mps: [0.0, 0.0] });
+        let r = Reference::Polyline(Polyline::new(
+            vec![Vec2::new(0.0, 0.0), Vec2::new(0.0, 4.0)],
+            2.0,
+            0.0,
+            false,
+        ));
+        assert_eq!(r.sample(100.0), RefSample { pos_m: Vec2::new(0.0, 4.0), vel_mps: Vec2::new(0.0, 0.0) });
     }
 }

@@ -10,43 +10,7 @@ use engine::Stream;
 use crate::airship::control::OwnMeasurement;
 use crate::airship::dynamics::{PITCH, PITCH_RATE, ROLL, ROLL_RATE, State, VZ, X, Y, YAW, YAW_RATE, Z};
 use crate::airship::params::SensorNoise;
-
-/// One neighbour's relative position as measured by a proximity sensor.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct NeighbourMeasurement {
-    /// Index of the sensed vehicle.
-    pub vehicle: u32,
-    /// (x_j − x_i, y_j − y_i) + noise, m.
-    pub rel_m: [f64; 2],
-}
-
-/// Everything one vehicle measures at a sample.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Measurement {
-    /// Index of the measuring vehicle.
-    pub vehicle: u32,
-    /// Its own state, noisy.
-    pub own: OwnMeasurement,
-    /// The neighbours it senses, in the order of its sensing list.
-    pub neighbours: Vec<NeighbourMeasurement>,
-}
-
-impl Measurement {
-    /// Appends the canonical bytes (floats as bits) for the fingerprint.
-    pub fn encode(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.vehicle.to_le_bytes());
-        let o = &self.own;
-        for v in o.pos_m.iter().chain(&o.att_rad).chain(&o.rates_radps).chain(std::iter::once(&o.vz_mps)) {
-            out.extend_from_slice(&v.to_bits().to_le_bytes());
-        }
-        out.extend_from_slice(&(self.neighbours.len() as u32).to_le_bytes());
-        for n in &self.neighbours {
-            out.extend_from_slice(&n.vehicle.to_le_bytes());
-            out.extend_from_slice(&n.rel_m[0].to_bits().to_le_bytes());
-            out.extend_from_slice(&n.rel_m[1].to_bits().to_le_bytes());
-        }
-    }
-}
+use crate::geom::Vec2;
 
 /// The random streams of one vehicle's sensors.
 #[derive(Clone, Debug)]
@@ -89,10 +53,11 @@ impl SensorStreams {
     }
 
     /// A noisy relative position of neighbour state `other` seen from `me`.
-    pub fn relative(&mut self, me: &State, other: &State, n: &SensorNoise) -> [f64; 2] {
-        [
+    pub fn relative(&mut self, me: &State, other: &State, n: &SensorNoise) -> Vec2 {
+        // Arguments are evaluated in order: x is drawn before y, as always.
+        Vec2::new(
             self.proximity.normal(other[X] - me[X], n.proximity_m),
             self.proximity.normal(other[Y] - me[Y], n.proximity_m),
-        ]
+        )
     }
 }

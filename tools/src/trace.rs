@@ -314,7 +314,7 @@ impl<W: Write + Seek> TraceWriter<W> {
         if self.paths_sent == 0 || replans + 1 != self.paths_sent {
             self.paths_sent = replans + 1;
             for (i, v) in p.vehicles.iter().enumerate() {
-                let Some(models::onboard::Role::Leader(r)) = built.onboard(i).map(|o| &o.role) else {
+                let Some(models::formation::Role::Leader(r)) = built.onboard(i).map(|o| &o.role) else {
                     continue;
                 };
                 let points: Vec<Value> = match r {

@@ -18,6 +18,7 @@
 
 use super::mixer::{mix, saturate};
 use super::params::{ControlGains, PlantParams};
+use crate::geom::Vec2;
 
 /// What the flight controller reads of its own vehicle at a sample (already noisy).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -33,20 +34,20 @@ pub struct OwnMeasurement {
 }
 
 /// Clamps each tilt command to ±max.
-fn clamp_tilt(u: [f64; 2], max: f64) -> [f64; 2] {
+fn clamp_tilt(u: Vec2, max: f64) -> Vec2 {
     u.map(|v| v.clamp(-max, max))
 }
 
 /// The leader's outer loop: tilt commands toward the reference.
 pub fn leader_tilt(
     g: &ControlGains,
-    ref_pos_m: [f64; 2],
-    ref_vel_mps: [f64; 2],
-    pos_meas_m: [f64; 2],
-    vel_est_mps: [f64; 2],
-) -> [f64; 2] {
+    ref_pos_m: Vec2,
+    ref_vel_mps: Vec2,
+    pos_meas_m: Vec2,
+    vel_est_mps: Vec2,
+) -> Vec2 {
     let ff = if g.leader_velocity_feedforward { 1.0 } else { 0.0 };
-    let u = [0, 1].map(|i| {
+    let u = Vec2::from_fn(|i, _| {
         g.leader_kp_rad_per_m * (ref_pos_m[i] - pos_meas_m[i])
             - g.leader_kd_rads_per_m * (vel_est_mps[i] - ff * ref_vel_mps[i])
     });
@@ -58,7 +59,7 @@ pub fn leader_tilt(
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FormationTerm {
     /// r'_ij = (x'_j − x'_i, y'_j − y'_i), m.
-    pub rel_meas_m: [f64; 2],
+    pub rel_meas_m: Vec2,
     /// ρ*_ij, m.
     pub range_m: f64,
     /// λ*_ij, rad.
@@ -68,8 +69,8 @@ pub struct FormationTerm {
 }
 
 /// The formation error of eq. (2): `Σ k (r'_ij − ρ* [cos(λ* + ψ), sin(λ* + ψ)])`.
-pub fn formation_error(terms: &[FormationTerm], heading_rad: f64) -> [f64; 2] {
-    let mut e = [0.0; 2];
+pub fn formation_error(terms: &[FormationTerm], heading_rad: f64) -> Vec2 {
+    let mut e = Vec2::zeros();
     for t in terms {
         let (s, c) = libm::sincos(t.los_rad + heading_rad);
         e[0] += t.weight * (t.rel_meas_m[0] - t.range_m * c);
@@ -81,7 +82,7 @@ pub fn formation_error(terms: &[FormationTerm], heading_rad: f64) -> [f64; 2] {
 /// The follower's SPR operator h(s) = k_p + k_d s/(τ s + 1), per axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FollowerLaw {
-    lowpass: Option<[f64; 2]>,
+    lowpass: Option<Vec2>,
     decay: f64,
 }
 
@@ -97,14 +98,14 @@ impl FollowerLaw {
     }
 
     /// Tilt commands from the formation error of this sample.
-    pub fn tilt(&mut self, g: &ControlGains, error_m: [f64; 2]) -> [f64; 2] {
+    pub fn tilt(&mut self, g: &ControlGains, error_m: Vec2) -> Vec2 {
         let w = self.lowpass.unwrap_or(error_m);
-        let u = [0, 1].map(|i| {
+        let u = Vec2::from_fn(|i, _| {
             g.follower_kp_rad_per_m * error_m[i]
                 + g.follower_kd_rads_per_m * (error_m[i] - w[i]) / g.follower_tau_s
         });
         let a = self.decay;
-        self.lowpass = Some([0, 1].map(|i| a * w[i] + (1.0 - a) * error_m[i]));
+        self.lowpass = Some(Vec2::from_fn(|i, _| a * w[i] + (1.0 - a) * error_m[i]));
         clamp_tilt(u, g.tilt_rad_max)
     }
 }
@@ -130,7 +131,7 @@ pub struct AlphaBeta {
     alpha: f64,
     beta: f64,
     period_s: f64,
-    state: Option<([f64; 2], [f64; 2])>,
+    state: Option<(Vec2, Vec2)>,
 }
 
 impl AlphaBeta {
@@ -145,17 +146,14 @@ impl AlphaBeta {
     }
 
     /// Takes a measurement; returns the filtered position.
-    pub fn update(&mut self, meas: [f64; 2]) -> [f64; 2] {
+    pub fn update(&mut self, meas: Vec2) -> Vec2 {
         let (pos, vel) = match self.state {
-            None => (meas, [0.0; 2]),
+            None => (meas, Vec2::zeros()),
             Some((p, v)) => {
                 let t = self.period_s;
-                let pred = [p[0] + t * v[0], p[1] + t * v[1]];
-                let res = [meas[0] - pred[0], meas[1] - pred[1]];
-                (
-                    [pred[0] + self.alpha * res[0], pred[1] + self.alpha * res[1]],
-                    [v[0] + self.beta / t * res[0], v[1] + self.beta / t * res[1]],
-                )
+                let pred = p + v * t;
+                let res = meas - pred;
+                (pred + res * self.alpha, v + res * (self.beta / t))
             }
         };
         self.state = Some((pos, vel));
@@ -207,7 +205,7 @@ impl FlightControl {
         g: &ControlGains,
         m: &OwnMeasurement,
         z_ref_m: f64,
-        tilt_cmd_rad: [f64; 2],
+        tilt_cmd_rad: Vec2,
     ) -> [f64; 4] {
         let ez = m.pos_m[2] - z_ref_m;
         let iz_max = g.altitude_integral_n_max / g.altitude_ki_n_per_ms.max(f64::MIN_POSITIVE);
@@ -239,7 +237,7 @@ mod tests {
         // Leader 3 m ahead along a heading of 30°, LOS 0: error zero.
         let psi = 30f64.to_radians();
         let t = FormationTerm {
-            rel_meas_m: [3.0 * libm::cos(psi), 3.0 * libm::sin(psi)],
+            rel_meas_m: Vec2::new(3.0 * libm::cos(psi), 3.0 * libm::sin(psi)),
             range_m: 3.0,
             los_rad: 0.0,
             weight: 1.0,
@@ -258,16 +256,16 @@ mod tests {
         };
         let mut h = FollowerLaw::new(&g, 0.1);
         // A constant error gives exactly k_p e (no derivative kick at the first sample).
-        assert!((h.tilt(&g, [1.0, 0.0])[0] - 0.15).abs() < 1e-12);
-        assert!((h.tilt(&g, [1.0, 0.0])[0] - 0.15).abs() < 1e-12);
+        assert!((h.tilt(&g, Vec2::new(1.0, 0.0))[0] - 0.15).abs() < 1e-12);
+        assert!((h.tilt(&g, Vec2::new(1.0, 0.0))[0] - 0.15).abs() < 1e-12);
         // A step adds k_d/τ on its first sample, then decays geometrically by e^{−T/τ}.
-        let u1 = h.tilt(&g, [1.05, 0.0])[0];
-        let u2 = h.tilt(&g, [1.05, 0.0])[0];
+        let u1 = h.tilt(&g, Vec2::new(1.05, 0.0))[0];
+        let u2 = h.tilt(&g, Vec2::new(1.05, 0.0))[0];
         let a = libm::exp(-0.1 / 0.2);
         assert!((u1 - (0.15 * 1.05 + 0.3 * 0.05 / 0.2)).abs() < 1e-12, "{u1}");
         assert!((u2 - (0.15 * 1.05 + 0.3 * 0.05 * a / 0.2)).abs() < 1e-12, "{u2}");
         // and the command is clamped to the tilt bound
-        assert_eq!(h.tilt(&g, [9.0, -9.0]), [0.25, -0.25]);
+        assert_eq!(h.tilt(&g, Vec2::new(9.0, -9.0)), Vec2::new(0.25, -0.25));
     }
 
     #[test]
@@ -278,9 +276,9 @@ mod tests {
         assert!((a - 0.246184).abs() < 1e-6 && (b - 0.034729).abs() < 1e-6, "{a} {b}");
         assert_eq!(alpha_beta_gains(0.4, 0.0, 0.1), (1.0, 0.0));
         let mut t = AlphaBeta::new((a, b), 0.1);
-        let mut out = [0.0; 2];
+        let mut out = Vec2::zeros();
         for k in 0..400 {
-            out = t.update([3.0 + 0.05 * k as f64, -1.0]);
+            out = t.update(Vec2::new(3.0 + 0.05 * k as f64, -1.0));
         }
         assert!((out[0] - (3.0 + 0.05 * 399.0)).abs() < 1e-9, "{out:?}");
         assert!((out[1] + 1.0).abs() < 1e-12);
@@ -300,7 +298,7 @@ mod tests {
         let g = ControlGains::default();
         let mut fc = FlightControl::new(0.1);
         let m = OwnMeasurement { pos_m: [0.0, 0.0, -5.0], ..OwnMeasurement::default() };
-        let f = fc.forces(&p, &g, &m, -5.0, [0.0, 0.0]);
+        let f = fc.forces(&p, &g, &m, -5.0, Vec2::new(0.0, 0.0));
         for fi in f {
             assert!((fi - p.hover_thrust_n() / 4.0).abs() < 1e-12, "{f:?}");
         }

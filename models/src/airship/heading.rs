@@ -15,13 +15,14 @@
 //! the paper's sensor list does not provide.
 
 use super::params::PlantParams;
+use crate::geom::Vec2;
 
 /// State of the estimator of one vehicle.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeadingEstimator {
     pitch_filtered_rad: f64,
     roll_filtered_rad: f64,
-    velocity_mps: [f64; 2],
+    velocity_mps: Vec2,
     att_decay: f64,
     vel_decay: [f64; 2],
     drag: [f64; 2],
@@ -33,7 +34,7 @@ impl HeadingEstimator {
         HeadingEstimator {
             pitch_filtered_rad: 0.0,
             roll_filtered_rad: 0.0,
-            velocity_mps: [0.0; 2],
+            velocity_mps: Vec2::zeros(),
             att_decay: libm::exp(-period_s / filter_tau_s),
             vel_decay: [
                 libm::exp(-p.drag_ns_per_m[0] * period_s / p.mass_kg),
@@ -44,7 +45,7 @@ impl HeadingEstimator {
     }
 
     /// The estimated horizontal velocity at the current sample, m/s.
-    pub fn velocity_mps(&self) -> [f64; 2] {
+    pub fn velocity_mps(&self) -> Vec2 {
         self.velocity_mps
     }
 

@@ -24,6 +24,7 @@
 //! threshold J_th is 1.3 × the largest J_r over fault-free runs (`idcfd calibrate`), which holds
 //! the model errors the runs exhibit.
 
+use crate::geom::Vec2;
 use std::collections::VecDeque;
 
 /// Settings of the abrupt detector.
@@ -157,7 +158,7 @@ impl Dafd {
     /// One sample: the measured relative position ρ of the monitored vehicle and the monitor's
     /// own velocity estimate. Returns J_r once the window is full (and the filters have run for
     /// 5 τ_f).
-    pub fn update(&mut self, rho_m: [f64; 2], own_velocity_mps: [f64; 2]) -> Option<f64> {
+    pub fn update(&mut self, rho_m: Vec2, own_velocity_mps: Vec2) -> Option<f64> {
         let (t, d) = (self.spec.period_s, self.d);
         if !self.started {
             for (a, (&rho, &vk)) in self.axes.iter_mut().zip(rho_m.iter().zip(&own_velocity_mps)) {
@@ -240,8 +241,8 @@ mod tests {
                 v += h * (-s.drag_per_s * v + s.gain_mps2 * u + extra);
                 x += h * v;
             }
-            let rho = [rng.normal(x, 0.1), rng.normal(-2.0, 0.1)];
-            if let Some(j) = dafd.update(rho, [0.0, 0.0]) {
+            let rho = Vec2::new(rng.normal(x, 0.1), rng.normal(-2.0, 0.1));
+            if let Some(j) = dafd.update(rho, Vec2::zeros()) {
                 if t < 100.0 {
                     quiet = quiet.max(j);
                 } else if t < 102.0 {

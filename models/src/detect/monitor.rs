@@ -14,54 +14,9 @@ use super::dafd::{Dafd, DafdSpec};
 use super::dnfd::{Confirmation, Decision, DecisionLog, decision_function};
 use super::threshold::ThresholdTable;
 use crate::airship::params::PlantParams;
-use crate::network::Packet;
-use crate::onboard::FollowSpec;
-use crate::sensors::Measurement;
-
-/// Which detector raised an alarm.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Detector {
-    /// The abrupt detector.
-    Dafd,
-    /// The nonabrupt detector.
-    Dnfd,
-    /// The proximity sensors (a loss).
-    Proximity,
-}
-
-impl Detector {
-    /// The summary's name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Detector::Dafd => "DAFD",
-            Detector::Dnfd => "DNFD",
-            Detector::Proximity => "PROXIMITY",
-        }
-    }
-}
-
-/// A detection, broadcast to every vehicle.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Alarm {
-    /// Detector.
-    pub detector: Detector,
-    /// Monitor (vehicle index).
-    pub monitor: u32,
-    /// Suspect (vehicle index).
-    pub suspect: u32,
-    /// When, ns.
-    pub time_ns: u64,
-}
-
-impl Alarm {
-    /// Canonical bytes.
-    pub fn encode(&self, out: &mut Vec<u8>) {
-        out.push(self.detector as u8);
-        out.extend_from_slice(&self.monitor.to_le_bytes());
-        out.extend_from_slice(&self.suspect.to_le_bytes());
-        out.extend_from_slice(&self.time_ns.to_le_bytes());
-    }
-}
+use crate::event::{Alarm, Detector, Measurement, Packet};
+use crate::formation::FollowSpec;
+use crate::geom::{Vec2, length};
 
 /// The settings every vehicle's detectors share, derived once from the scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -390,7 +345,7 @@ impl Detectors {
         m: &Measurement,
         course_rad: f64,
         speed_mps: f64,
-        velocity_mps: [f64; 2],
+        velocity_mps: Vec2,
         tilt_rad: f64,
     ) -> Vec<Alarm> {
         let rt = std::sync::Arc::clone(&self.rt);
@@ -432,7 +387,7 @@ impl Detectors {
         let rel = m.neighbours.iter().find(|n| n.vehicle == j.vehicle).map(|n| n.rel_m);
         // Proximity: the followed vehicle is missing, or much farther than its slot.
         let prox = spec.proximity;
-        let far = rel.is_some_and(|r| libm::hypot(r[0], r[1]) > prox.range_factor * j.range_m)
+        let far = rel.is_some_and(|r| length(r) > prox.range_factor * j.range_m)
             && self.j_out_of_slot(j.vehicle, now_ns);
         self.missing = if rel.is_none() || (far && !held) { self.missing + 1 } else { 0 };
         if started && self.missing >= prox.missing_samples {

@@ -23,36 +23,10 @@ use engine::{Context, Model, ModelId, SimDuration, SimTime, Stream};
 
 use super::bayes::Belief;
 use super::game::{Action, Group, Info, Player, State};
-use crate::event::Ev;
+use crate::event::{Ev, RouteOrder};
 use crate::ph::{C64, PhPath, PhReference, Pose, Tangents};
 use crate::reference::Reference;
 use crate::scenario::mission::{Losses, MissionWorld};
-
-/// A new reference for one vehicle.
-#[derive(Clone, Debug, PartialEq)]
-pub struct RouteOrder {
-    /// The vehicle (index).
-    pub vehicle: u32,
-    /// The group's leg.
-    pub reference: Reference,
-    /// Whether this vehicle starts leading (a split's tail).
-    pub lead: bool,
-    /// The group holds at its target: a follower keeps its slot along the heading it has now
-    /// (its own course estimate is noise once the group is at rest, paper-notes A5).
-    pub hold: bool,
-}
-
-impl RouteOrder {
-    /// The trace record: vehicle, lead flag, start time and length of the leg.
-    pub fn encode(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.vehicle.to_le_bytes());
-        out.push(u8::from(self.lead) | (u8::from(self.hold) << 1));
-        if let Reference::Ph(r) = &self.reference {
-            out.extend_from_slice(&r.start_s.to_bits().to_le_bytes());
-            out.extend_from_slice(&r.path.length().to_bits().to_le_bytes());
-        }
-    }
-}
 
 /// One group's track.
 #[derive(Clone, Debug, PartialEq)]

@@ -9,4 +9,4 @@ pub mod threat;
 pub use complex::C64;
 pub use path::{PhError, PhPath, PhReference, Tangents, rounded_square};
 pub use quintic::{PhQuintic, Pose, hermite, hermite_solutions};
-pub use threat::{AvoidError, Avoidance, Threat, avoid_path, avoid_segment, clearance};
+pub use threat::{AvoidError, Avoidance, Threat, ThreatEvent, avoid_path, avoid_segment, clearance};

@@ -227,43 +227,6 @@ pub struct PhReference {
 }
 
 impl PhReference {
-    /// A re-plan at `now_s` from the reference's current pose through the rest of its poses
-    /// (a closed path loops back round to the current pose), around `threats`. Returns the new
-    /// reference (moving from `now_s`) and whether any detour was needed.
-    pub fn replanned(
-        &self,
-        now_s: f64,
-        threats: &[super::threat::Threat],
-        margin_m: f64,
-    ) -> Result<(PhReference, bool), super::threat::AvoidError> {
-        let s = (now_s - self.start_s).max(0.0) * self.speed_mps;
-        let (seg, _) = self.path.locate(s);
-        let here = Pose { pos: self.path.position_at(s), heading_rad: self.path.tangent_at(s).arg() };
-        let old = self.path.poses();
-        let n = self.path.segments.len();
-        let mut poses = vec![here];
-        if self.path.closed {
-            // The end of the current segment, round the loop, to the start of the current one.
-            poses.extend((1..=n).map(|k| old[(seg + k) % n]));
-        } else {
-            poses.extend(old[seg + 1..].iter().copied());
-        }
-        // Drop a next pose that coincides with the current one (a re-plan exactly at a joint).
-        poses.dedup_by(|b, a| (b.pos - a.pos).abs() < 1e-6);
-        let closed = self.path.closed;
-        if poses.len() < 2 {
-            return Ok((PhReference { start_s: now_s, ..self.clone() }, false));
-        }
-        let avoid = super::threat::Avoidance {
-            margin_m,
-            kappa_max_per_m: self.kappa_max_per_m,
-            tangents: self.tangents,
-        };
-        let (segments, detoured) = super::threat::avoid_path(&poses, closed, threats, &avoid)?;
-        let path = PhPath::from_segments(segments, closed);
-        Ok((PhReference { path, start_s: now_s, ..self.clone() }, detoured))
-    }
-
     /// Position, m, and feed-forward velocity, m/s, at `t_s`: s* = V (t − t₀), then
     /// x* + i y* = r(t_u(s*)) and ẋ* + i ẏ* = V r'/|r'| (paper-notes §4.4). An open path ends
     /// at rest at its last point.

@@ -7,12 +7,12 @@ use std::collections::BTreeMap;
 use engine::SimDuration;
 
 use super::airships::AirshipWorld;
+use super::checker::Checker;
 use super::schema::FormationSpec;
-use super::validate::Checker;
+use crate::formation::Role;
 use crate::mission::bayes::Likelihood;
 use crate::mission::config::{LossesSpec, MissionSpec};
 use crate::mission::game::{FormationDef, Game, GameDef, GameError, Info, Policy, ZoneDef};
-use crate::onboard::Role;
 
 /// A formation as the mission sees it.
 #[derive(Clone, Debug, PartialEq)]
@@ -105,7 +105,7 @@ pub(crate) fn mission(
     let base_node = node(c, format!("{base}.base"), &m.base);
     // Formations: in scenario order, each with one target.
     let mut mission_formations = Vec::new();
-    let vehicle_index = |id: u32| w.vehicles.iter().position(|v| v.id == id).map(|i| i as u32);
+    let vehicle_index = |id: u32| w.vehicle_index(id).map(|i| i as u32);
     for (fi, f) in formations.iter().enumerate() {
         let targets: Vec<(usize, &crate::mission::config::TargetSpec)> =
             m.targets.iter().enumerate().filter(|(_, t)| t.formation == f.id).collect();
@@ -189,7 +189,7 @@ pub(crate) fn mission(
     c.positive(&format!("{base}.report_range_m"), m.report_range_m);
     c.positive(&format!("{base}.speed_mps"), m.speed_mps);
     if !(m.start_s.is_finite() && m.start_s >= 0.0) {
-        c.fail(format!("{base}.start_s"), format!("must be a finite time ≥ 0 s, got {}", m.start_s));
+        c.out_of_range(format!("{base}.start_s"), format!("must be a finite time ≥ 0 s, got {}", m.start_s));
     }
     for (f, v) in [("units", m.units), ("decoys", m.decoys)] {
         if v as usize > m.zones.len() {
@@ -197,7 +197,7 @@ pub(crate) fn mission(
         }
     }
     if m.shots_per_unit == 0 {
-        c.fail(format!("{base}.shots_per_unit"), "must be at least 1");
+        c.out_of_range(format!("{base}.shots_per_unit"), "must be at least 1");
     }
     let losses = match &m.losses {
         LossesSpec::Markov => Losses::Markov,

@@ -7,91 +7,19 @@
 //! or a field path (validation errors).
 
 pub mod airships;
+mod checker;
+mod error;
 pub mod mission;
 mod schema;
 mod validate;
+mod validated;
 
-use std::fmt;
-
-use engine::SimDuration;
-
-use crate::phold::PholdParams;
-
-pub use airships::{AirshipWorld, ThreatEvent, VehicleSpec};
+pub use airships::{AirshipWorld, VehicleSpec};
+pub use error::{ERRORS_MAX, ErrorKind, FILE_BYTES_MAX, NESTING_MAX, ScenarioError, ScenarioErrors};
 pub use schema::{
     EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ScenarioFile, ThreatSpec, TimeSpec, WorldSpec,
 };
-
-/// Largest scenario file accepted, in bytes.
-pub const FILE_BYTES_MAX: usize = 4 << 20;
-
-/// Deepest nesting the parser follows before it gives up with an error.
-pub const NESTING_MAX: usize = 64;
-
-/// Most errors reported for one file.
-pub const ERRORS_MAX: usize = 50;
-
-/// One problem in a scenario file.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ScenarioError {
-    /// Field path, such as `world.Phold.remote_prob`; empty for syntax errors.
-    pub path: String,
-    /// 1-based line and column, where the parser knows them.
-    pub line_col: Option<(usize, usize)>,
-    /// What is wrong, naming the ids involved.
-    pub message: String,
-}
-
-/// Every problem found in one scenario file.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct ScenarioErrors {
-    /// The file name the errors refer to.
-    pub file: String,
-    /// The problems, in file order for syntax errors, in schema order for validation errors.
-    pub errors: Vec<ScenarioError>,
-}
-
-impl fmt::Display for ScenarioErrors {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        for (i, e) in self.errors.iter().enumerate() {
-            if i > 0 {
-                writeln!(f)?;
-            }
-            match (e.line_col, e.path.is_empty()) {
-                (Some((l, c)), true) => write!(f, "{}:{l}:{c}: {}", self.file, e.message)?,
-                (Some((l, c)), false) => {
-                    write!(f, "{}:{l}:{c}: {}: {}", self.file, e.path, e.message)?;
-                }
-                (None, _) => write!(f, "{}: {}: {}", self.file, e.path, e.message)?,
-            }
-        }
-        Ok(())
-    }
-}
-
-impl std::error::Error for ScenarioErrors {}
-
-/// What a scenario simulates.
-#[derive(Clone, Debug, PartialEq)]
-pub enum World {
-    /// The PHOLD benchmark.
-    Phold(PholdParams),
-    /// Airship formations.
-    Airships(Box<AirshipWorld>),
-}
-
-/// A validated scenario.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Scenario {
-    /// Scenario name, for summaries and traces.
-    pub name: String,
-    /// Master seed used unless the command line gives another.
-    pub seed: u64,
-    /// Simulated time span.
-    pub duration: SimDuration,
-    /// What is simulated.
-    pub world: World,
-}
+pub use validated::{Scenario, World};
 
 impl Scenario {
     /// Parses and validates scenario text; `file` names it in error messages.
@@ -99,6 +27,7 @@ impl Scenario {
         let fail = |errors| ScenarioErrors { file: file.to_owned(), errors };
         if text.len() > FILE_BYTES_MAX {
             return Err(fail(vec![ScenarioError {
+                kind: ErrorKind::TooLarge,
                 path: String::new(),
                 line_col: None,
                 message: format!("file is {} bytes, more than the {FILE_BYTES_MAX} accepted", text.len()),
@@ -111,6 +40,7 @@ impl Scenario {
             .from_str(text)
             .map_err(|e| {
                 fail(vec![ScenarioError {
+                    kind: ErrorKind::Syntax,
                     path: String::new(),
                     line_col: Some((e.span.start.line, e.span.start.col)),
                     message: e.code.to_string(),
@@ -123,6 +53,7 @@ impl Scenario {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use engine::SimDuration;
 
     const GOOD: &str = r#"(
         name: "t",

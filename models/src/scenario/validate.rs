@@ -1,61 +1,12 @@
 //! Validation: from the raw [`ScenarioFile`] to a typed [`Scenario`], every error with its path.
 
-use engine::{NS_PER_S, SimDuration};
+use engine::NS_PER_S;
 
+use super::checker::Checker;
+use super::error::ScenarioError;
 use super::schema::{ScenarioFile, WorldSpec};
-use super::{ERRORS_MAX, Scenario, ScenarioError, World};
+use super::validated::{Scenario, World};
 use crate::phold::PholdParams;
-
-/// Collects errors by field path, up to [`ERRORS_MAX`].
-#[derive(Debug, Default)]
-pub(crate) struct Checker {
-    errors: Vec<ScenarioError>,
-}
-
-impl Checker {
-    pub(crate) fn fail(&mut self, path: impl Into<String>, message: impl Into<String>) {
-        if self.errors.len() < ERRORS_MAX {
-            self.errors.push(ScenarioError { path: path.into(), line_col: None, message: message.into() });
-        }
-    }
-
-    /// A finite value strictly above zero.
-    pub(crate) fn positive(&mut self, path: &str, x: f64) {
-        if !(x.is_finite() && x > 0.0) {
-            self.fail(path, format!("must be a finite number > 0, got {x}"));
-        }
-    }
-
-    /// A probability.
-    pub(crate) fn probability(&mut self, path: &str, p: f64) {
-        if !(0.0..=1.0).contains(&p) {
-            self.fail(path, format!("must be in [0, 1], got {p}"));
-        }
-    }
-
-    /// A positive span of seconds that fits the nanosecond clock.
-    pub(crate) fn duration_s(&mut self, path: &str, secs: f64) -> SimDuration {
-        match SimDuration::from_secs_f64(secs) {
-            Ok(d) if d > SimDuration::ZERO => d,
-            Ok(_) => {
-                self.fail(path, format!("must be > 0 s, got {secs}"));
-                SimDuration::ZERO
-            }
-            Err(e) => {
-                self.fail(path, e.to_string());
-                SimDuration::ZERO
-            }
-        }
-    }
-
-    pub(crate) fn error_count(&self) -> usize {
-        self.errors.len()
-    }
-
-    pub(crate) fn finish<T>(self, value: T) -> Result<T, Vec<ScenarioError>> {
-        if self.errors.is_empty() { Ok(value) } else { Err(self.errors) }
-    }
-}
 
 /// Most PHOLD events pending at the start (memory: about 40 bytes each).
 const PHOLD_INITIAL_EVENTS_MAX: u64 = 100_000_000;
@@ -72,10 +23,10 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
     let world = match &raw.world {
         WorldSpec::Phold { lps, init_events, remote_prob, mean_increment_s } => {
             if *lps == 0 {
-                c.fail("world.Phold.lps", "must be at least 1");
+                c.out_of_range("world.Phold.lps", "must be at least 1");
             }
             if *init_events == 0 {
-                c.fail("world.Phold.init_events", "must be at least 1");
+                c.out_of_range("world.Phold.init_events", "must be at least 1");
             }
             c.probability("world.Phold.remote_prob", *remote_prob);
             c.positive("world.Phold.mean_increment_s", *mean_increment_s);

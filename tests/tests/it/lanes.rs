@@ -2,10 +2,8 @@
 //! lane the code gives it.
 
 use engine::Event;
-use models::detect::monitor::{Alarm, Detector};
-use models::network::{Packet, Payload};
-use models::onboard::Reattachment;
-use models::sensors::Measurement;
+use models::event::{AbortCause, Alarm, Detector, Measurement, Packet, Payload, Reattachment, RouteOrder};
+use models::geom::Vec2;
 use models::{Ev, lanes};
 
 fn table() -> Vec<(u8, String, String)> {
@@ -37,7 +35,7 @@ fn every_event_is_named_in_the_row_of_its_lane() {
         to: 1,
         seq: 0,
         sent_ns: 0,
-        payload: Payload { course_rad: 0.0, velocity_mps: [0.0; 2], reference: None, slot_error_m: 0.0 },
+        payload: Payload { course_rad: 0.0, velocity_mps: Vec2::zeros(), reference: None, slot_error_m: 0.0 },
     };
     let own = models::airship::control::OwnMeasurement {
         pos_m: [0.0; 3],
@@ -48,7 +46,7 @@ fn every_event_is_named_in_the_row_of_its_lane() {
     let every = [
         Ev::Phold,
         Ev::Step,
-        Ev::RunAborted(Box::new(models::event::AbortCause { vehicle: 1, field: "vx" })),
+        Ev::RunAborted(Box::new(AbortCause { vehicle: 1, field: "vx" })),
         Ev::Sample,
         Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new() })),
         Ev::ControlTick,
@@ -72,10 +70,10 @@ fn every_event_is_named_in_the_row_of_its_lane() {
         Ev::Engage { group: 0, lost: 1 },
         Ev::ScriptedHit { hit: 0 },
         Ev::Hit { vehicle: 0 },
-        Ev::Route(Box::new(models::mission::model::RouteOrder {
+        Ev::Route(Box::new(RouteOrder {
             vehicle: 0,
             reference: models::reference::Reference::Polyline(models::reference::Polyline::new(
-                vec![[0.0, 0.0], [1.0, 0.0]],
+                vec![Vec2::new(0.0, 0.0), Vec2::new(1.0, 0.0)],
                 1.0,
                 0.0,
                 false,

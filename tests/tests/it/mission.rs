@@ -229,7 +229,7 @@ fn a_split_is_flown_by_two_groups_each_with_a_leader() {
     // Nobody mistook the split for a loss.
     assert!(s.detections.is_empty(), "{:?}", s.detections);
     // Vehicle 3 led the tail and ended at T1 with the others.
-    assert!(matches!(b.onboard(2).unwrap().role, models::onboard::Role::Leader(_)));
+    assert!(matches!(b.onboard(2).unwrap().role, models::formation::Role::Leader(_)));
     let p = b.plant().unwrap();
     for v in &p.vehicles[..3] {
         let d = libm::hypot(v.state[0] - 120.0, v.state[1] - 60.0);

@@ -6,11 +6,11 @@
 
 use engine::Lane;
 
-use crate::detect::monitor::Alarm;
-use crate::mission::model::RouteOrder;
-use crate::network::Packet;
-use crate::onboard::Reattachment;
-use crate::sensors::Measurement;
+mod payload;
+
+pub use payload::{
+    AbortCause, Alarm, Detector, Measurement, NeighbourMeasurement, Packet, Payload, Reattachment, RouteOrder,
+};
 
 /// The lanes of one co-simulation instant, lower first.
 pub mod lanes {
@@ -55,15 +55,6 @@ pub mod lanes {
 /// PHOLD at 10 000 pending lost 15 % of its rate when a 48-byte variant crept in. Payloads larger
 /// than a few words are boxed.
 const _: () = assert!(size_of::<Ev>() <= 16, "Ev grew beyond 16 bytes: box the new payload");
-
-/// Why a run aborts: a vehicle's state component became NaN or infinite.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct AbortCause {
-    /// The vehicle's id.
-    pub vehicle: u32,
-    /// The state component.
-    pub field: &'static str,
-}
 
 /// Every event of an idcfd simulation.
 #[derive(Clone, Debug, PartialEq)]

@@ -1,0 +1,196 @@
+//! The payloads of [`Ev`](super::Ev): what models tell each other, beside the enum that carries it.
+//!
+//! These types belong to no model: the sender builds them, the receiver reads them, and the event
+//! log encodes them (`encode`: floats as bits, little-endian integers, fixed field order; changing
+//! it changes every fingerprint). Vehicles are named by index (0-based, scenario order) unless a
+//! field says id.
+
+use crate::airship::control::OwnMeasurement;
+use crate::geom::Vec2;
+use crate::reference::Reference;
+
+/// Why a run aborts: a vehicle's state component became NaN or infinite.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct AbortCause {
+    /// The vehicle's id.
+    pub vehicle: u32,
+    /// The state component.
+    pub field: &'static str,
+}
+
+/// One neighbour's relative position as measured by a proximity sensor.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct NeighbourMeasurement {
+    /// Index of the sensed vehicle.
+    pub vehicle: u32,
+    /// (x_j − x_i, y_j − y_i) + noise, m.
+    pub rel_m: Vec2,
+}
+
+/// Everything one vehicle measures at a sample.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Measurement {
+    /// Index of the measuring vehicle.
+    pub vehicle: u32,
+    /// Its own state, noisy.
+    pub own: OwnMeasurement,
+    /// The neighbours it senses, in the order of its sensing list.
+    pub neighbours: Vec<NeighbourMeasurement>,
+}
+
+impl Measurement {
+    /// Appends the canonical bytes (floats as bits) for the fingerprint.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.vehicle.to_le_bytes());
+        let o = &self.own;
+        for v in o.pos_m.iter().chain(&o.att_rad).chain(&o.rates_radps).chain(std::iter::once(&o.vz_mps)) {
+            out.extend_from_slice(&v.to_bits().to_le_bytes());
+        }
+        out.extend_from_slice(&(self.neighbours.len() as u32).to_le_bytes());
+        for n in &self.neighbours {
+            out.extend_from_slice(&n.vehicle.to_le_bytes());
+            out.extend_from_slice(&n.rel_m[0].to_bits().to_le_bytes());
+            out.extend_from_slice(&n.rel_m[1].to_bits().to_le_bytes());
+        }
+    }
+}
+
+/// What a packet carries.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Payload {
+    /// The sender's course estimate ψ̂ of eq. (9), rad (for the nonabrupt detector).
+    pub course_rad: f64,
+    /// The sender's velocity estimate, m/s.
+    pub velocity_mps: Vec2,
+    /// A leader's reference x*, y* and its velocity (node 0 for its followers).
+    pub reference: Option<(Vec2, Vec2)>,
+    /// How far the sender is from its slot: |formation error| for a follower, its distance to
+    /// the reference for a leader, m (what the detectors of its followers check).
+    pub slot_error_m: f64,
+}
+
+/// One packet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Packet {
+    /// Sending vehicle index.
+    pub from: u32,
+    /// Receiving vehicle index.
+    pub to: u32,
+    /// Per-link sequence number (set by the network).
+    pub seq: u64,
+    /// Send time, ns.
+    pub sent_ns: u64,
+    /// Contents.
+    pub payload: Payload,
+}
+
+impl Packet {
+    /// Canonical bytes for the fingerprint.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.from.to_le_bytes());
+        out.extend_from_slice(&self.to.to_le_bytes());
+        out.extend_from_slice(&self.seq.to_le_bytes());
+        out.extend_from_slice(&self.sent_ns.to_le_bytes());
+        let p = &self.payload;
+        for v in [p.course_rad, p.velocity_mps[0], p.velocity_mps[1], p.slot_error_m] {
+            out.extend_from_slice(&v.to_bits().to_le_bytes());
+        }
+        match p.reference {
+            None => out.push(0),
+            Some((pos, vel)) => {
+                out.push(1);
+                for v in pos.iter().chain(&vel) {
+                    out.extend_from_slice(&v.to_bits().to_le_bytes());
+                }
+            }
+        }
+    }
+}
+
+/// One re-attachment of a vehicle after a detection or a loss.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Reattachment {
+    /// The re-attached vehicle (index).
+    pub vehicle: u32,
+    /// The vehicle it followed before (index).
+    pub from: Option<u32>,
+    /// The vehicle it follows now (None: it leads).
+    pub to: Option<u32>,
+    /// Its new range, m (0 when leading).
+    pub range_m: f64,
+    /// Its new line of sight, rad.
+    pub los_rad: f64,
+    /// When, s.
+    pub time_s: f64,
+}
+
+/// Which detector raised an alarm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Detector {
+    /// The abrupt detector.
+    Dafd,
+    /// The nonabrupt detector.
+    Dnfd,
+    /// The proximity sensors (a loss).
+    Proximity,
+}
+
+impl Detector {
+    /// The summary's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Detector::Dafd => "DAFD",
+            Detector::Dnfd => "DNFD",
+            Detector::Proximity => "PROXIMITY",
+        }
+    }
+}
+
+/// A detection, broadcast to every vehicle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Alarm {
+    /// Detector.
+    pub detector: Detector,
+    /// Monitor (vehicle index).
+    pub monitor: u32,
+    /// Suspect (vehicle index).
+    pub suspect: u32,
+    /// When, ns.
+    pub time_ns: u64,
+}
+
+impl Alarm {
+    /// Canonical bytes.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.push(self.detector as u8);
+        out.extend_from_slice(&self.monitor.to_le_bytes());
+        out.extend_from_slice(&self.suspect.to_le_bytes());
+        out.extend_from_slice(&self.time_ns.to_le_bytes());
+    }
+}
+
+/// A new reference for one vehicle.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RouteOrder {
+    /// The vehicle (index).
+    pub vehicle: u32,
+    /// The group's leg.
+    pub reference: Reference,
+    /// Whether this vehicle starts leading (a split's tail).
+    pub lead: bool,
+    /// The group holds at its target: a follower keeps its slot along the heading it has now
+    /// (its own course estimate is noise once the group is at rest, paper-notes A5).
+    pub hold: bool,
+}
+
+impl RouteOrder {
+    /// The trace record: vehicle, lead flag, start time and length of the leg.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.vehicle.to_le_bytes());
+        out.push(u8::from(self.lead) | (u8::from(self.hold) << 1));
+        if let Reference::Ph(r) = &self.reference {
+            out.extend_from_slice(&r.start_s.to_bits().to_le_bytes());
+            out.extend_from_slice(&r.path.length().to_bits().to_le_bytes());
+        }
+    }
+}

@@ -1,0 +1,222 @@
+//! Validation of the airship world: time settings, parameters, formation graphs, references,
+//! and the initial layout on the ground.
+//!
+//! One file per section of the schema; [`validate`] checks the sections every world has and
+//! lays the vehicles out, the callers in `scenario::validate` add faults, threats, the network,
+//! detection and the mission.
+
+mod detection;
+mod faults;
+mod graph;
+mod network;
+mod physics;
+mod reference;
+mod world;
+
+pub(crate) use detection::detection;
+pub(crate) use faults::{faults, threats};
+pub(crate) use network::network;
+pub use world::{AirshipWorld, START_SEPARATION_M_MIN, VEHICLES_MAX, VehicleSpec};
+
+use std::collections::BTreeMap;
+
+use crate::airship::params::{ControlGains, SensorNoise};
+use crate::formation::{FollowSpec, Role};
+use crate::geom::{Vec2, polar};
+use crate::plant::SpacingPair;
+use crate::scenario::checker::Checker;
+use crate::scenario::schema::{EdgeSpec, FormationSpec, PlantSpec, TimeSpec};
+use graph::graph;
+use physics::{gains, noise, plant, time};
+use reference::reference;
+
+pub(crate) fn validate(
+    c: &mut Checker,
+    time_spec: &TimeSpec,
+    plant_spec: &PlantSpec,
+    control: &ControlGains,
+    sensors: &SensorNoise,
+    formations: &[FormationSpec],
+    metrics_from_s: f64,
+) -> AirshipWorld {
+    let (step, sample, p) = time(c, time_spec);
+    let params = plant(c, plant_spec);
+    gains(c, control);
+    noise(c, sensors);
+    if !(metrics_from_s.is_finite() && metrics_from_s >= 0.0) {
+        c.out_of_range(
+            "world.Airships.metrics_from_s",
+            format!("must be a finite time ≥ 0 s, got {metrics_from_s}"),
+        );
+    }
+    if formations.is_empty() {
+        c.fail("world.Airships.formations", "needs at least one formation");
+    }
+    // Vehicle ids are unique across the whole scenario.
+    let mut index_of: BTreeMap<u32, u32> = BTreeMap::new();
+    let mut formation_ids: Vec<u32> = Vec::new();
+    for (fi, f) in formations.iter().enumerate() {
+        let path = format!("world.Airships.formations[{fi}]");
+        if formation_ids.contains(&f.id) {
+            c.fail(format!("{path}.id"), format!("duplicate formation id {}", f.id));
+        }
+        formation_ids.push(f.id);
+        if f.members.is_empty() {
+            c.fail(format!("{path}.members"), format!("formation {} has no members", f.id));
+        }
+        for (mi, m) in f.members.iter().enumerate() {
+            if index_of.contains_key(m) {
+                c.fail(format!("{path}.members[{mi}]"), format!("duplicate vehicle id {m}"));
+            } else if index_of.len() < VEHICLES_MAX {
+                index_of.insert(*m, index_of.len() as u32);
+            }
+        }
+        c.positive(&format!("{path}.altitude_m"), f.altitude_m);
+    }
+    if index_of.len() >= VEHICLES_MAX {
+        c.fail("world.Airships.formations", format!("more than {VEHICLES_MAX} vehicles"));
+    }
+    let mut vehicles: Vec<Option<VehicleSpec>> = vec![None; index_of.len()];
+    let mut pairs = Vec::new();
+    for (fi, f) in formations.iter().enumerate() {
+        let path = format!("world.Airships.formations[{fi}]");
+        let reference = reference(c, &format!("{path}.reference"), &f.reference);
+        let (Some(first), Some(reference)) = (graph(c, &path, f), reference) else { continue };
+        let heading = reference.initial_heading_rad();
+        let start = layout(f, &first, reference.start_m(), heading);
+        // Each follower's edges in file order, gathered once.
+        let mut edges_of: BTreeMap<u32, Vec<&EdgeSpec>> = BTreeMap::new();
+        for e in &f.edges {
+            edges_of.entry(e.follower).or_default().push(e);
+        }
+        for m in &f.members {
+            let Some(&idx) = index_of.get(m) else { continue };
+            let follows: Vec<FollowSpec> = edges_of
+                .get(m)
+                .into_iter()
+                .flatten()
+                .filter_map(|e| {
+                    Some(FollowSpec {
+                        vehicle: *index_of.get(&e.leader)?,
+                        range_m: e.range_m,
+                        los_rad: e.los_deg.to_radians(),
+                    })
+                })
+                .collect();
+            if let Some(e) = first.get(m) {
+                pairs.push(SpacingPair { follower: idx, leader: index_of[&e.leader], range_m: e.range_m });
+            }
+            let senses = follows.iter().map(|f| f.vehicle).collect();
+            let role = if *m == f.leader { Role::Leader(reference.clone()) } else { Role::Follower(follows) };
+            vehicles[idx as usize] = Some(VehicleSpec {
+                id: *m,
+                formation: f.id,
+                z_ref_m: -f.altitude_m,
+                start_m: start[m],
+                role,
+                initial_heading_rad: heading,
+                senses,
+            });
+        }
+    }
+    let vehicles: Vec<VehicleSpec> = vehicles.into_iter().flatten().collect();
+    start_clashes(c, &vehicles);
+    pairs.sort_by_key(|p| p.follower);
+    let mut index_of_id = BTreeMap::new();
+    for (i, v) in vehicles.iter().enumerate() {
+        index_of_id.entry(v.id).or_insert(i);
+    }
+    AirshipWorld {
+        step,
+        sample,
+        network_period_samples: p,
+        plant: params,
+        gains: *control,
+        noise: *sensors,
+        vehicles,
+        pairs,
+        metrics_from_s,
+        threats: Vec::new(),
+        threat_margin_m: 2.0,
+        faults: Vec::new(),
+        network: None,
+        detection: None,
+        mission: None,
+        index_of_id,
+    }
+}
+
+/// Lays a formation out on the ground: the leader at the reference start, each follower at its
+/// offset behind the vehicle it follows, along the initial heading. A follower's place depends
+/// only on its chain, so members are placed in any order; each is placed once, after walking up
+/// to the nearest placed ancestor (linear in the members).
+fn layout(
+    f: &FormationSpec,
+    first: &BTreeMap<u32, &EdgeSpec>,
+    leader_start_m: Vec2,
+    heading_rad: f64,
+) -> BTreeMap<u32, Vec2> {
+    let mut start: BTreeMap<u32, Vec2> = BTreeMap::new();
+    start.insert(f.leader, leader_start_m);
+    for m in &f.members {
+        let mut chain = Vec::new();
+        let mut at = *m;
+        while !start.contains_key(&at) {
+            chain.push(at);
+            at = first[&at].leader;
+        }
+        for v in chain.into_iter().rev() {
+            let e = first[&v];
+            let l = start[&e.leader];
+            let a = e.los_deg.to_radians() + heading_rad;
+            start.insert(v, l - polar(e.range_m, a));
+        }
+    }
+    start
+}
+
+/// Most start clashes reported.
+const CLASHES_MAX: usize = 5;
+
+/// Nobody starts on top of anybody else: the first [`CLASHES_MAX`] pairs (i, j), i < j in
+/// vehicle order, that start closer than [`START_SEPARATION_M_MIN`]. Vehicles are binned in
+/// square cells of that side, so only the 3 × 3 cells around each are compared.
+fn start_clashes(c: &mut Checker, vehicles: &[VehicleSpec]) {
+    let cell = |p: Vec2| {
+        let k = |x: f64| libm::floor(x / START_SEPARATION_M_MIN) as i64;
+        (k(p[0]), k(p[1]))
+    };
+    let mut bins: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
+    for (i, v) in vehicles.iter().enumerate() {
+        bins.entry(cell(v.start_m)).or_default().push(i);
+    }
+    let mut clashes = 0;
+    for (i, a) in vehicles.iter().enumerate() {
+        let (cx, cy) = cell(a.start_m);
+        let mut near: Vec<usize> = (cx - 1..=cx + 1)
+            .flat_map(|x| (cy - 1..=cy + 1).map(move |y| (x, y)))
+            .filter_map(|k| bins.get(&k))
+            .flatten()
+            .copied()
+            .filter(|&j| j > i)
+            .collect();
+        near.sort_unstable();
+        for j in near {
+            let b = &vehicles[j];
+            let d = libm::hypot(a.start_m[0] - b.start_m[0], a.start_m[1] - b.start_m[1]);
+            if d < START_SEPARATION_M_MIN {
+                c.fail(
+                    "world.Airships.formations",
+                    format!(
+                        "vehicles {} and {} start {d:.3} m apart (at least {START_SEPARATION_M_MIN} m needed)",
+                        a.id, b.id
+                    ),
+                );
+                clashes += 1;
+                if clashes == CLASHES_MAX {
+                    return;
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,83 @@
+//! The validated airship world: every vehicle laid out, and the typed parameters of every model.
+
+use std::collections::BTreeMap;
+
+use engine::SimDuration;
+
+use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
+use crate::detect::config::DetectionSpec;
+use crate::faults::Fault;
+use crate::formation::Role;
+use crate::geom::Vec2;
+use crate::network::NetworkOptions;
+use crate::ph::ThreatEvent;
+use crate::plant::SpacingPair;
+
+/// Closest two vehicles may start on the ground, m.
+pub const START_SEPARATION_M_MIN: f64 = 1.0;
+
+/// Most vehicles in one scenario.
+pub const VEHICLES_MAX: usize = 100_000;
+
+/// One vehicle, validated and laid out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct VehicleSpec {
+    /// The paper's id.
+    pub id: u32,
+    /// Formation id.
+    pub formation: u32,
+    /// Commanded altitude as z (down), m.
+    pub z_ref_m: f64,
+    /// Start position on the ground, m.
+    pub start_m: Vec2,
+    /// Guidance role.
+    pub role: Role,
+    /// The formation's initial heading, rad.
+    pub initial_heading_rad: f64,
+    /// Indices of the vehicles its proximity sensors see.
+    pub senses: Vec<u32>,
+}
+
+/// A validated airship world.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AirshipWorld {
+    /// Integration step h.
+    pub step: SimDuration,
+    /// Sensor and control period T_s.
+    pub sample: SimDuration,
+    /// p in T_n = p·T_s.
+    pub network_period_samples: u32,
+    /// Plant parameters.
+    pub plant: PlantParams,
+    /// Control gains.
+    pub gains: ControlGains,
+    /// Sensor noise.
+    pub noise: SensorNoise,
+    /// Every vehicle, by index (formation order, then member order).
+    pub vehicles: Vec<VehicleSpec>,
+    /// Follower–leader pairs scored for spacing (each follower's first edge).
+    pub pairs: Vec<SpacingPair>,
+    /// Spacing is scored from this time, s.
+    pub metrics_from_s: f64,
+    /// Threats that appear during the run, in time order of the file.
+    pub threats: Vec<ThreatEvent>,
+    /// Safety margin of re-planned paths, m.
+    pub threat_margin_m: f64,
+    /// Faults to inject, in file order.
+    pub faults: Vec<Fault>,
+    /// The network, if the onboard computers talk.
+    pub network: Option<NetworkOptions>,
+    /// Detection and reconfiguration, with the DNFD monitors by vehicle index.
+    pub detection: Option<(DetectionSpec, Vec<bool>)>,
+    /// Mission decisions, if any.
+    pub mission: Option<crate::scenario::mission::MissionWorld>,
+    /// Index of each vehicle id in `vehicles` (the first, were an id repeated).
+    pub(super) index_of_id: BTreeMap<u32, usize>,
+}
+
+impl AirshipWorld {
+    /// The index in `vehicles` of the vehicle with id `id`, if there is one (O(log n)).
+    pub fn vehicle_index(&self, id: u32) -> Option<usize> {
+        self.index_of_id.get(&id).copied()
+    }
+}
