@@ -10,18 +10,29 @@
 //! ```
 //!
 //! Airships: one plant holds the truth of every airship; each vehicle has its own onboard
-//! computer. Lanes in brackets.
+//! computer; a network model carries their packets, and a mission model (scenarios with a
+//! mission) decides routes and draws combat. Lanes in brackets.
 //!
 //! ```text
-//!            ┌── Step every h [DYNAMICS] ──┐
+//!            ┌── Step every h [DYNAMICS] ──┐        FaultOnset [FAULT] (to itself)
 //!            │                             ▼
 //!         ┌──┴──────────────────────────────────┐
-//!         │ plant: truth, RK4, ground, metrics  │◀── Sample every T_s [SENSOR]
+//!         │ plant: truth, RK4, faults, ground,  │◀── Sample every T_s [SENSOR]
+//!         │ metrics                             │◀── Reattached [CONTROL], Hit, Detached [DECISION]
 //!         └──┬───────────────────────────▲──────┘
 //!  Measured  │ [SENSOR]                  │ Command {forces} [CONTROL]
 //!            ▼                           │
-//!   airship/{id}/onboard ── ControlTick [CONTROL] (to itself) ──┘
-//!   (guidance, PID, mixer, eq. (9) estimator)
+//!   airship/{id}/onboard ────────────────┘   DetectTick [DETECT], ControlTick [CONTROL] (to itself)
+//!   (guidance, PID, mixer, eq. (9),          Alarm [DETECT] to every onboard
+//!    DAFD, DNFD, proximity)
+//!       │  ▲
+//!  Send │  │ Deliver [NETWORK]
+//!  [CONTROL] │
+//!       ▼  │
+//!   network: per-link loss, bursts, outages, delay
+//!
+//!   mission ── Route, Detached [DECISION] ──▶ onboards;  Hit [DECISION] ──▶ plant
+//!   (epochs, the game's policy, Engage and ScriptedHit to itself)
 //! ```
 
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
@@ -387,13 +398,13 @@ impl Built {
             .filter_map(|i| self.onboard(i))
             .flat_map(|o| o.reattachments.iter())
             .map(|r| {
-                let track = p.reattached.iter().find(|t| t.vehicle == r.vehicle && t.at_s == r.time_s);
+                let track = p.reattached.iter().find(|t| t.vehicle == r.vehicle && t.at_s == r.time_s());
                 let settled_s = track.and_then(|t| t.settled_after_s);
                 ReconfigurationSummary {
                     vehicle: id(r.vehicle),
                     from: r.from.map(id),
                     to: r.to.map(id),
-                    time_s: r.time_s,
+                    time_s: r.time_s(),
                     range_m: r.range_m,
                     settled_after_s: settled_s,
                 }

@@ -1,10 +1,18 @@
-//! Each vehicle's own computer: guidance, flight control and the course estimator.
+//! Each vehicle's own computer: guidance, flight control, the course estimator, its detectors,
+//! what it sends on the network, and re-attachment after an alarm.
 //!
 //! [`OnboardCore`] is the math; [`OnboardModel`] the shell:
-//! - `Measured` (lane SENSOR): keeps the sample and asks itself for a `ControlTick` at the same
-//!   instant (lane CONTROL), so that later issues' detectors (lane DETECT) act in between;
+//! - `Measured` (lane SENSOR): keeps the sample and asks itself, at the same instant, for a
+//!   `DetectTick` (lane DETECT) when it has detectors, else directly for the `ControlTick`;
+//! - `Deliver` (lane NETWORK): a packet from another vehicle, kept for the detectors;
+//! - `DetectTick` (lane DETECT): DAFD, DNFD and the proximity check on this sample; an alarm is
+//!   broadcast to every vehicle ([`ALARM_LATENCY`] later); then the `ControlTick`;
+//! - `Alarm` (lane DETECT): applied to this vehicle's view of the formation graph, which may
+//!   re-attach it (the plant is told with `Reattached`);
 //! - `ControlTick` (lane CONTROL): guidance (leader law or follower law eq. (2)), the PID loops
-//!   and the mixer, then sends the motor commands to the plant, held until the next tick.
+//!   and the mixer, then sends the motor commands to the plant, held until the next tick, and
+//!   every T_n hands its packets to the network (`Send`);
+//! - `ThreatAppears`, `Route`, `Detached` (lane DECISION): re-plans and mission orders.
 //!
 //! Per tick: the heading ψ is the eq. (9) course estimate of the previous tick, frozen below
 //! the speed floor; after the forces are computed the estimator advances with this sample's
@@ -290,7 +298,7 @@ impl OnboardCore {
             t.reset();
             self.trackers.push(t);
         }
-        let r = Reattachment { vehicle: self.vehicle, from, to, range_m, los_rad, time_s };
+        let r = Reattachment { vehicle: self.vehicle, from, to, range_m, los_rad, time_ns: now_ns };
         self.reattachments.push(r);
         Some(r)
     }
@@ -372,7 +380,10 @@ impl OnboardCore {
     }
 }
 
-/// Delay of an alarm broadcast: one network tick.
+/// Delay of an alarm broadcast, fixed at 1 ms whatever the scenario's network tick (the
+/// broadcast is a reliable channel outside the network model; ARCHITECTURE.md, departures).
+/// It only has to be positive, so that every vehicle applies an alarm after the DETECT lane of
+/// the instant that raised it.
 pub const ALARM_LATENCY: engine::SimDuration = engine::SimDuration::from_ns(1_000_000);
 
 /// The onboard computer as an event-handling model.
@@ -435,7 +446,7 @@ impl Model<Ev> for OnboardModel {
                 let me = cx.me();
                 for a in self.core.detect(cx.now().as_ns()) {
                     // Alarms go on a reliable (acknowledged) channel: every vehicle has them
-                    // one network tick later.
+                    // ALARM_LATENCY later.
                     for &peer in &self.peers {
                         cx.schedule_in(ALARM_LATENCY, peer, Ev::Alarm(Box::new(a)));
                     }

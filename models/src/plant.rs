@@ -242,7 +242,7 @@ impl PlantCore {
             vehicle: r.vehicle,
             leader: r.to,
             range_m: r.range_m,
-            at_s: r.time_s,
+            at_s: r.time_s(),
             below_since_s: None,
             settled_after_s: None,
             error_m: None,

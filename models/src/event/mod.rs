@@ -221,7 +221,7 @@ impl engine::Event for Ev {
                 for v in [r.from, r.to] {
                     out.extend_from_slice(&v.unwrap_or(u32::MAX).to_le_bytes());
                 }
-                for v in [r.range_m, r.los_rad, r.time_s] {
+                for v in [r.range_m, r.los_rad, r.time_s()] {
                     out.extend_from_slice(&v.to_bits().to_le_bytes());
                 }
             }

@@ -120,8 +120,15 @@ pub struct Reattachment {
     pub range_m: f64,
     /// Its new line of sight, rad.
     pub los_rad: f64,
-    /// When, s.
-    pub time_s: f64,
+    /// When, ns since the start.
+    pub time_ns: u64,
+}
+
+impl Reattachment {
+    /// When, s (`time_ns × 1e-9`, the conversion the detectors use).
+    pub fn time_s(&self) -> f64 {
+        self.time_ns as f64 * 1e-9
+    }
 }
 
 /// Which detector raised an alarm.

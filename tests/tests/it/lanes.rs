@@ -58,7 +58,7 @@ fn every_event_is_named_in_the_row_of_its_lane() {
             to: None,
             range_m: 0.0,
             los_rad: 0.0,
-            time_s: 0.0,
+            time_ns: 0,
         })),
         Ev::Command { vehicle: 0, forces_n: Box::new([0.0; 4]) },
         Ev::Send(Box::new(packet)),
