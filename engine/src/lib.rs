@@ -47,7 +47,10 @@
 //! returns. More than [`INSTANT_EVENTS_MAX_DEFAULT`] events at one instant (configurable) end it
 //! with [`RunError::InstantCap`] rather than hang. The number of pending events is capped.
 
+mod context;
+mod error;
 mod fingerprint;
+mod model;
 mod queue;
 mod rng;
 mod sim;
@@ -55,12 +58,12 @@ mod time;
 
 use std::fmt;
 
+pub use context::{Context, RunStats};
+pub use error::{InitError, RunError, SchedError};
 pub use fingerprint::Fingerprint;
+pub use model::{Delivery, Model, NoRecorder, Recorder};
 pub use rng::{Stream, stream_id};
-pub use sim::{
-    Context, Delivery, INSTANT_EVENTS_MAX_DEFAULT, InitError, Model, NoRecorder, PENDING_EVENTS_MAX_DEFAULT,
-    Recorder, RunError, RunStats, SchedError, SimInit, Simulation,
-};
+pub use sim::{INSTANT_EVENTS_MAX_DEFAULT, PENDING_EVENTS_MAX_DEFAULT, SimInit, Simulation};
 pub use time::{NS_PER_S, SimDuration, SimTime, TimeError};
 
 /// A model's id, handed out by [`SimInit::declare`] in declaration order, never reused.
