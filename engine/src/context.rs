@@ -20,7 +20,7 @@ const SEQ_MAX: u64 = (1 << 56) - 1;
 /// Counters of a simulation so far.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub struct RunStats {
-    /// Current simulation time.
+    /// The simulation time when the counters were read.
     pub now: SimTime,
     /// Events delivered to handlers (cancelled ones are not counted).
     pub delivered: u64,
@@ -36,28 +36,43 @@ pub struct RunStats {
     pub stopped: bool,
 }
 
+/// The out-of-line part of one queue entry.
 struct Slot<E> {
-    /// `(lane << 56) | seq`.
+    /// `(lane << 56) | seq`, with `seq` mirrored under the reverse-ties test switch.
     order: u64,
+    /// The receiving model.
     to: ModelId,
+    /// The payload; `None` once delivered or cancelled.
     event: Option<E>,
 }
 
 /// The kernel state a handler may touch through its `Context`.
 pub(crate) struct Core<E: Event> {
+    /// The current simulation time.
     pub(crate) now: SimTime,
     /// Lane of the event being handled; `None` during `init` and between run calls.
     pub(crate) current_lane: Option<Lane>,
+    /// The pending entries: time and slab slot.
     pub(crate) queue: RadixQueue,
+    /// The rest of each entry, indexed by slot.
     slab: Vec<Slot<E>>,
+    /// Slots whose entry was popped, free for reuse.
     free: Vec<u32>,
+    /// The sequence number of the next scheduling call.
     next_seq: u64,
+    /// One random stream per model, by id.
     streams: Vec<Stream>,
+    /// The master seed.
     pub(crate) seed: u64,
+    /// A handler called [`Context::stop`].
     pub(crate) stop: bool,
+    /// The first scheduling error of the current call.
     pub(crate) error: Option<SchedError>,
+    /// The first abort reason of the current call.
     pub(crate) abort: Option<String>,
+    /// The counters (their `now` is filled in when read).
     pub(crate) stats: RunStats,
+    /// The cap on live pending events.
     pending_max: usize,
     /// Test switch: among equal (time, lane), the last scheduled first.
     reverse_ties: bool,
@@ -209,7 +224,9 @@ impl<'a, E: Event> Context<'a, E> {
 
     /// Delivers `event` to `to` at the current instant, after every event already pending for
     /// this instant in the same or a lower lane. Its lane must not be lower than the lane being
-    /// delivered (that would be the past: [`SchedError::PastLane`]).
+    /// delivered (that would be the past: [`SchedError::PastLane`]). Returns the key that
+    /// cancels it, or [`EventKey::INVALID`] if it cannot be scheduled; the run then ends with
+    /// that error once this handler returns.
     #[inline]
     pub fn send(&mut self, to: ModelId, event: E) -> EventKey {
         let now = self.core.now;
@@ -217,7 +234,9 @@ impl<'a, E: Event> Context<'a, E> {
         self.record(result)
     }
 
-    /// Delivers `event` to `to` after `delay`.
+    /// Delivers `event` to `to` after `delay`. Returns the key that cancels it, or
+    /// [`EventKey::INVALID`] if it cannot be scheduled; the run then ends with that error once
+    /// this handler returns.
     #[inline]
     pub fn schedule_in(&mut self, delay: SimDuration, to: ModelId, event: E) -> EventKey {
         let now = self.core.now;
@@ -230,8 +249,10 @@ impl<'a, E: Event> Context<'a, E> {
         }
     }
 
-    /// Delivers `event` to `to` at `at`. A time before `now` is an error; the run also aborts
-    /// with it once this handler returns, so an ignored error cannot hide.
+    /// Delivers `event` to `to` at `at`. Returns the key that cancels it, or why it cannot be
+    /// scheduled (a time before `now`, a lane already passed, an unknown target, a full queue);
+    /// the run also ends with that error once this handler returns, so an ignored error cannot
+    /// hide.
     pub fn schedule_at(&mut self, at: SimTime, to: ModelId, event: E) -> Result<EventKey, SchedError> {
         let result = self.core.schedule(at, to, event);
         if let Err(e) = &result {
@@ -240,7 +261,8 @@ impl<'a, E: Event> Context<'a, E> {
         result
     }
 
-    /// Cancels a pending event. Returns whether it was still pending.
+    /// Cancels a pending event. Returns `true` if it was still pending, `false` if it was
+    /// already delivered or cancelled (or the key is [`EventKey::INVALID`]).
     pub fn cancel(&mut self, key: EventKey) -> bool {
         self.core.cancel(key)
     }
@@ -250,7 +272,8 @@ impl<'a, E: Event> Context<'a, E> {
         self.core.stop = true;
     }
 
-    /// Ends the run with an error once this handler returns (non-finite state and the like).
+    /// Ends the run with [`RunError::Aborted`](crate::RunError::Aborted) once this handler
+    /// returns (non-finite state and the like). The first reason given in a call is kept.
     pub fn abort(&mut self, reason: impl Into<String>) {
         self.core.abort.get_or_insert_with(|| reason.into());
     }

@@ -1,8 +1,8 @@
 //! The kernel's errors: why an event could not be scheduled, why a run stopped, and why a
 //! simulation could not be assembled.
 //!
-//! Each error names the event (its `Debug` text), the model and the simulation time it concerns,
-//! so its message can be read without a trace.
+//! Each error carries what it concerns (the event as its `Debug` text, the model, the simulation
+//! time), so its message can be read without a trace.
 
 use std::fmt;
 
@@ -13,16 +13,55 @@ use crate::{Lane, ModelId};
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum SchedError {
     /// The requested time is earlier than `now`.
-    Past { event: String, to: ModelId, now: SimTime, at: SimTime },
+    Past {
+        /// The event, as its `Debug` text.
+        event: String,
+        /// The model it was addressed to.
+        to: ModelId,
+        /// The simulation time of the scheduling call.
+        now: SimTime,
+        /// The requested delivery time.
+        at: SimTime,
+    },
     /// The requested time is `now` but the event's lane was already passed at this instant:
     /// it would be delivered after events that must follow it.
-    PastLane { event: String, to: ModelId, now: SimTime, lane: Lane, current: Lane },
+    PastLane {
+        /// The event, as its `Debug` text.
+        event: String,
+        /// The model it was addressed to.
+        to: ModelId,
+        /// The simulation time of the scheduling call, which is also the requested time.
+        now: SimTime,
+        /// The event's lane.
+        lane: Lane,
+        /// The lane being delivered at `now`, higher than `lane`.
+        current: Lane,
+    },
     /// `now + delay` does not fit in `u64` nanoseconds.
-    Overflow { event: String, to: ModelId, now: SimTime, delay: SimDuration },
+    Overflow {
+        /// The event, as its `Debug` text.
+        event: String,
+        /// The model it was addressed to.
+        to: ModelId,
+        /// The simulation time of the scheduling call.
+        now: SimTime,
+        /// The requested delay after `now`.
+        delay: SimDuration,
+    },
     /// No model has this id.
-    UnknownTarget { event: String, to: ModelId },
+    UnknownTarget {
+        /// The event, as its `Debug` text.
+        event: String,
+        /// The id that no model was declared under.
+        to: ModelId,
+    },
     /// The pending-event cap was reached.
-    QueueFull { event: String, pending_max: usize },
+    QueueFull {
+        /// The event, as its `Debug` text.
+        event: String,
+        /// The cap on pending events ([`SimInit::pending_max`](crate::SimInit::pending_max)).
+        pending_max: usize,
+    },
 }
 
 impl fmt::Display for SchedError {
@@ -55,12 +94,39 @@ impl std::error::Error for SchedError {}
 /// Why a run stopped with an error. The simulation state stays inspectable.
 #[derive(Clone, Debug, PartialEq)]
 pub enum RunError {
-    /// A handler (or an `init`) tried to schedule an event that cannot be scheduled.
-    Sched { model: String, at: SimTime, error: SchedError },
-    /// More than `cap` events were delivered at one instant: a zero-delay loop.
-    InstantCap { at: SimTime, cap: u64, last_event: String, last_model: String },
-    /// A model gave up: non-finite state, a broken physical invariant.
-    Aborted { model: String, at: SimTime, reason: String },
+    /// A handler (or an `init`) tried to schedule an event that cannot be scheduled. Only the
+    /// first such error of the call is kept.
+    Sched {
+        /// The declared name of the model whose handler (or `init`) scheduled it.
+        model: String,
+        /// The simulation time of that call.
+        at: SimTime,
+        /// Why the event could not be scheduled.
+        error: SchedError,
+    },
+    /// More than `cap` events were due at one instant: a zero-delay loop. The event that would
+    /// have exceeded the cap was taken from the queue and not delivered.
+    InstantCap {
+        /// The instant.
+        at: SimTime,
+        /// The cap on events delivered at one instant
+        /// ([`SimInit::instant_events_max`](crate::SimInit::instant_events_max)).
+        cap: u64,
+        /// The event that would have exceeded the cap, as its `Debug` text.
+        last_event: String,
+        /// The declared name of the model it was addressed to.
+        last_model: String,
+    },
+    /// A model gave up ([`Context::abort`](crate::Context::abort)): non-finite state, a
+    /// broken physical invariant.
+    Aborted {
+        /// The declared name of the model that gave up.
+        model: String,
+        /// The simulation time it gave up at.
+        at: SimTime,
+        /// The reason it gave.
+        reason: String,
+    },
 }
 
 impl fmt::Display for RunError {
@@ -83,17 +149,22 @@ impl std::error::Error for RunError {}
 /// Why a simulation could not be assembled.
 #[derive(Clone, Debug, PartialEq)]
 pub enum InitError {
-    /// Two models declared with one name.
+    /// A model declared under a name already taken (the name).
     DuplicateName(String),
     /// Two names hash to one stream number (practically impossible; checked anyway).
-    StreamCollision { a: String, b: String },
-    /// `install` got an id that `declare` did not hand out.
+    StreamCollision {
+        /// The name declared first.
+        a: String,
+        /// The name being declared.
+        b: String,
+    },
+    /// `install` got an id that `declare` did not hand out (the id).
     UnknownId(ModelId),
-    /// `install` got an id twice.
+    /// `install` got an id twice (the declared name of its model).
     AlreadyInstalled(String),
-    /// A declared model was never installed.
+    /// A declared model was never installed (its declared name).
     NotInstalled(String),
-    /// A model's `init` failed.
+    /// A model's `init` failed (how).
     Run(RunError),
 }
 

@@ -37,15 +37,19 @@
 //!
 //! A run is a function of the models, the master seed and nothing else: no clock, no OS entropy,
 //! no hash-map iteration. Each model draws only from its own [`Stream`], keyed by the seed and
-//! the model's declared name, so adding a model never shifts another's draws. The
-//! [`Fingerprint`] module documents the hash chain that certifies this bit for bit.
+//! the model's declared name, so adding a model never shifts another's draws. The hash chain
+//! that certifies this bit for bit is documented on [`Fingerprint`].
 //!
 //! # Limits
 //!
-//! Scheduling into the past (an earlier time, or an earlier lane at the current time), an unknown target or an overflowing time is an error that names the
-//! event, `now` and the requested time ([`SchedError`]), and ends the run once the handler
+//! Scheduling into the past (an earlier time, or an earlier lane at the current time), to an
+//! unknown target, beyond the time range or beyond the cap on pending events
+//! ([`PENDING_EVENTS_MAX_DEFAULT`], configurable) is a [`SchedError`] that names the event, its
+//! target and, where they matter, `now` and the requested time; it ends the run once the handler
 //! returns. More than [`INSTANT_EVENTS_MAX_DEFAULT`] events at one instant (configurable) end it
-//! with [`RunError::InstantCap`] rather than hang. The number of pending events is capped.
+//! with [`RunError::InstantCap`] rather than hang.
+
+#![warn(missing_docs)]
 
 mod context;
 mod error;
@@ -88,7 +92,7 @@ impl fmt::Display for ModelId {
 #[derive(Copy, Clone, PartialEq, Eq, PartialOrd, Ord, Hash, Debug)]
 pub struct Lane(pub u8);
 
-/// A handle to cancel a pending event.
+/// A handle to cancel a pending event, returned by the scheduling calls of [`Context`].
 #[derive(Copy, Clone, PartialEq, Eq, Hash, Debug)]
 pub struct EventKey {
     slot: u32,

@@ -11,7 +11,9 @@ use crate::{Event, Lane, ModelId};
 /// A simulation component: it owns its state and reacts to events addressed to it.
 ///
 /// `init` runs once, in id order, at the start time; `handle` runs for each event delivered to
-/// the model. Both reach time, the queue and randomness only through the [`Context`].
+/// the model. Both reach time, the queue and randomness only through the [`Context`]. The
+/// `Any` bound lets [`Simulation::model`](crate::Simulation::model) hand a model back as its
+/// concrete type.
 pub trait Model<E: Event>: Any {
     /// Called once before the first event, at the start time, in model-id order.
     fn init(&mut self, _cx: &mut Context<'_, E>) {}
@@ -26,13 +28,14 @@ pub struct Delivery<'a, E> {
     pub at: SimTime,
     /// Same-instant lane.
     pub lane: Lane,
-    /// Global insertion number: FIFO among equal `(time, lane)`.
+    /// The global sequence number of its scheduling call: FIFO among equal `(time, lane)`.
     pub seq: u64,
     /// Receiving model.
     pub to: ModelId,
     /// The event itself.
     pub event: &'a E,
-    /// The canonical record that was hashed into the fingerprint.
+    /// The canonical record that was hashed into the fingerprint: the header, then the
+    /// event's [`Event::encode`] bytes (layout on [`Fingerprint`]).
     pub record: &'a [u8],
     /// The fingerprint after this event.
     pub fingerprint: Fingerprint,
@@ -42,7 +45,8 @@ pub struct Delivery<'a, E> {
 
 /// Sees every delivered event, in delivery order, before its handler runs.
 pub trait Recorder<E: Event> {
-    /// Called once per delivered event.
+    /// Called once per delivered event, before its handler runs. `delivery` borrows the
+    /// kernel's buffers: a recorder copies what it keeps.
     fn record(&mut self, delivery: &Delivery<'_, E>);
 }
 

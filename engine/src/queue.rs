@@ -9,8 +9,8 @@
 //!
 //! Why a radix heap: the kernel's keys are monotone integers, so a push is O(1) (one `Vec::push`
 //! into one of the buckets) and each entry moves down at most `64 / DIGIT_BITS` times,
-//! sequentially, before it is popped. At a million pending events a binary heap misses cache on almost every level of every
-//! sift; the radix heap touches memory in streams. A queue entry is 12 bytes (time, slab slot);
+//! sequentially, before it is popped. At a million pending events a binary heap misses cache
+//! on almost every level of every sift; the radix heap touches memory in streams. A queue entry is 12 bytes (time, slab slot);
 //! the lane, sequence number, target and payload live out of line in the kernel's slab and are
 //! read only when an entry reaches the current instant.
 
@@ -87,7 +87,8 @@ impl RadixQueue {
         self.nonempty[b / 64] |= 1 << (b % 64);
     }
 
-    /// Adds an entry. `time_ns` must not be earlier than the last popped or peeked time.
+    /// Adds an entry. `time_ns` must not be earlier than the current instant: the last time
+    /// moved into `current`, which a `pop_due` stopped by its limit may already have advanced.
     #[inline]
     pub(crate) fn push(&mut self, time_ns: u64, order: u64, slot: u32) {
         assert!(

@@ -56,7 +56,6 @@ impl<E: Event> SimInit<E> {
         }
     }
 
-    /// Sets the cap on events delivered at one instant.
     /// A test switch, never for results: among events of equal (time, lane), deliver the last
     /// scheduled first instead of FIFO. The run is then a different (still deterministic) run
     /// with a different fingerprint: the determinism suite uses it to show that its
@@ -66,19 +65,24 @@ impl<E: Event> SimInit<E> {
         self
     }
 
+    /// Sets the cap on events delivered at one instant (default
+    /// [`INSTANT_EVENTS_MAX_DEFAULT`]); one more ends the run with [`RunError::InstantCap`].
     pub fn instant_events_max(mut self, cap: u64) -> Self {
         self.instant_events_max = cap;
         self
     }
 
-    /// Sets the cap on pending events.
+    /// Sets the cap on pending events (default [`PENDING_EVENTS_MAX_DEFAULT`]); scheduling
+    /// beyond it is [`SchedError::QueueFull`](crate::SchedError::QueueFull).
     pub fn pending_max(mut self, cap: usize) -> Self {
         self.pending_max = cap;
         self
     }
 
     /// Reserves the next id for a model with a stable, unique name; the name also selects the
-    /// model's random stream.
+    /// model's random stream. Returns the id, or [`InitError::DuplicateName`] for a name
+    /// already declared and [`InitError::StreamCollision`] for a name whose stream number is
+    /// taken.
     pub fn declare(&mut self, name: impl Into<String>) -> Result<ModelId, InitError> {
         let name = name.into();
         if self.by_name.contains_key(&name) {
@@ -96,12 +100,13 @@ impl<E: Event> SimInit<E> {
         Ok(id)
     }
 
-    /// The id declared under `name`.
+    /// The id declared under `name`, or `None` if no model was declared under it.
     pub fn id_of(&self, name: &str) -> Option<ModelId> {
         self.by_name.get(name).copied()
     }
 
-    /// Installs the model for a declared id.
+    /// Installs the model for a declared id. Fails with [`InitError::UnknownId`] for an id
+    /// `declare` did not hand out and [`InitError::AlreadyInstalled`] for one installed before.
     pub fn install(&mut self, id: ModelId, model: impl Model<E>) -> Result<(), InitError> {
         let slot = self.models.get_mut(id.index()).ok_or(InitError::UnknownId(id))?;
         if slot.is_some() {
@@ -111,7 +116,9 @@ impl<E: Event> SimInit<E> {
         Ok(())
     }
 
-    /// Runs every model's `init` at `t0`, in id order, and returns the simulation.
+    /// Runs every model's `init` at `t0`, in id order, and returns the simulation. Fails with
+    /// [`InitError::NotInstalled`] if a declared model was never installed, and with
+    /// [`InitError::Run`] if an `init` scheduled what cannot be scheduled or aborted.
     pub fn init(self, t0: SimTime) -> Result<Simulation<E>, InitError> {
         let mut models = Vec::with_capacity(self.models.len());
         for (i, m) in self.models.into_iter().enumerate() {
@@ -138,7 +145,8 @@ impl<E: Event> SimInit<E> {
     }
 }
 
-/// A running simulation.
+/// A simulation assembled by [`SimInit::init`]: its models, the kernel core and the fingerprint
+/// so far. After a [`RunError`] its state stays inspectable.
 pub struct Simulation<E: Event> {
     core: Core<E>,
     models: Vec<Box<dyn Model<E>>>,
@@ -160,13 +168,17 @@ impl<E: Event> fmt::Debug for Simulation<E> {
 
 impl<E: Event> Simulation<E> {
     /// Delivers every event due at or before `end`, then sets `now = end` (unless a model
-    /// stopped the run first).
+    /// stopped the run first, or `end` is [`SimTime::MAX`]). Returns the counters after the
+    /// call, or the error that ended it.
     pub fn run_until(&mut self, end: SimTime, rec: &mut dyn Recorder<E>) -> Result<RunStats, RunError> {
         self.run(end, u64::MAX, rec)
     }
 
-    /// Delivers at most `events_max` events due at or before `end`. `now` moves to `end` only if
-    /// the queue has nothing left before it.
+    /// Delivers at most `events_max` events due at or before `end`, and none after a handler
+    /// that called [`Context::stop`]. `now` moves to `end` only if the queue has nothing left
+    /// at or before it (and `end` is not [`SimTime::MAX`]). Returns the counters after the
+    /// call ([`RunStats::stopped`] tells a stop), or the first error, which ends the call at
+    /// the event that caused it.
     pub fn run(
         &mut self,
         end: SimTime,
@@ -227,7 +239,8 @@ impl<E: Event> Simulation<E> {
         Ok(self.stats())
     }
 
-    /// Delivers the next event, whenever it is due. Returns false when the queue is empty.
+    /// Delivers the next event, whenever it is due. Returns `true` if one was delivered and
+    /// `false` if none was pending (cancelled entries are skipped), or the error it caused.
     pub fn step(&mut self, rec: &mut dyn Recorder<E>) -> Result<bool, RunError> {
         let before = self.core.stats.delivered;
         self.run(SimTime::MAX, 1, rec)?;
@@ -245,12 +258,12 @@ impl<E: Event> Simulation<E> {
         Ok(())
     }
 
-    /// The current time.
+    /// The current simulation time.
     pub fn now(&self) -> SimTime {
         self.core.now
     }
 
-    /// Counters so far.
+    /// The counters so far, with the current time.
     pub fn stats(&self) -> RunStats {
         RunStats { now: self.core.now, ..self.core.stats }
     }
@@ -260,23 +273,23 @@ impl<E: Event> Simulation<E> {
         self.fingerprint
     }
 
-    /// The master seed.
+    /// The master seed the simulation was assembled under.
     pub fn seed(&self) -> u64 {
         self.core.seed
     }
 
-    /// The declared name of a model.
+    /// The declared name of a model, or `None` for an id that was never declared.
     pub fn name(&self, id: ModelId) -> Option<&str> {
         self.names.get(id.index()).map(String::as_str)
     }
 
-    /// The model with this id, if it is a `T`.
+    /// The model with this id, or `None` if no model has it or the model is not a `T`.
     pub fn model<T: Model<E>>(&self, id: ModelId) -> Option<&T> {
         let m: &dyn Any = self.models.get(id.index())?.as_ref();
         m.downcast_ref::<T>()
     }
 
-    /// The model with this id, mutably, if it is a `T`.
+    /// The model with this id, mutably, or `None` if no model has it or the model is not a `T`.
     pub fn model_mut<T: Model<E>>(&mut self, id: ModelId) -> Option<&mut T> {
         let m: &mut dyn Any = self.models.get_mut(id.index())?.as_mut();
         m.downcast_mut::<T>()
@@ -292,7 +305,7 @@ impl<E: Event> Simulation<E> {
         self.core.slab_bytes()
     }
 
-    /// Queue entries, cancelled ones included.
+    /// Entries in the queue, cancelled ones included (they are skipped when popped).
     pub fn queue_entries(&self) -> usize {
         self.core.queue.len()
     }
