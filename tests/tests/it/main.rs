@@ -10,6 +10,7 @@ mod lanes;
 mod mission;
 mod reliability;
 mod samplers;
+mod structure;
 mod trace;
 
 /// `idcfd ARGS…` through its entry point: (exit code, stdout, stderr).
