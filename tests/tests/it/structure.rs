@@ -8,9 +8,6 @@
 //! module, so counting them would make every file that names a re-export part of a circle.
 //! `main.rs` is a crate of its own (the binary) and has no edges; its length is checked.
 //! Everything from a file's first `#[cfg(test)]` line on is its tests and is not read.
-//!
-//! `python3 ../shared/tools/modgraph.py CRATE/src 600` is the script this test replaced; on the
-//! same sources both find the same circles and long files.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
