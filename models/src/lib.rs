@@ -16,6 +16,7 @@ pub mod geom;
 pub mod mission;
 pub mod network;
 pub mod onboard;
+pub mod ordered;
 pub mod ph;
 pub mod phold;
 pub mod plant;

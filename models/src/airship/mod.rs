@@ -3,6 +3,7 @@
 //! Pure functions and small filters; the event-handling models that use them are
 //! [`crate::plant`] (the physical world) and [`crate::onboard`] (each vehicle's computer).
 
+pub mod attitude;
 pub mod control;
 pub mod dynamics;
 pub mod heading;

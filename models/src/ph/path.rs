@@ -27,9 +27,21 @@ pub enum PhError {
     /// Fewer than two poses.
     TooFewPoses(usize),
     /// Two consecutive poses at the same position.
-    ZeroChord { segment: usize },
+    ZeroChord {
+        /// The segment (0-based), between poses `segment` and `segment + 1`.
+        segment: usize,
+    },
     /// No tangent scale brings the segment's max |κ| within the bound.
-    NotFlyable { segment: usize, kappa_best_per_m: f64, kappa_max_per_m: f64, tangent_scale: f64 },
+    NotFlyable {
+        /// The segment (0-based).
+        segment: usize,
+        /// The smallest max |κ| any tried tangent scale gave, 1/m.
+        kappa_best_per_m: f64,
+        /// The bound it had to respect, 1/m.
+        kappa_max_per_m: f64,
+        /// The tangent scale that gave `kappa_best_per_m`.
+        tangent_scale: f64,
+    },
 }
 
 impl fmt::Display for PhError {

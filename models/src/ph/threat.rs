@@ -49,11 +49,22 @@ pub struct Threat {
 #[derive(Clone, Debug, PartialEq)]
 pub enum AvoidError {
     /// A segment's end pose lies inside a threat.
-    EndpointInside { threat: usize },
+    EndpointInside {
+        /// The threat (index in the list given).
+        threat: usize,
+    },
     /// No safety-circle waypoint gives a clear and flyable detour.
-    NoFlyablePath { threat: usize, last: Option<PhError> },
+    NoFlyablePath {
+        /// The threat (index in the list given).
+        threat: usize,
+        /// Why the last candidate detour failed, if it failed to be built at all.
+        last: Option<PhError>,
+    },
     /// The finished path enters this threat (a detour around another one crosses it).
-    Conflict { threat: usize },
+    Conflict {
+        /// The threat (index in the list given).
+        threat: usize,
+    },
 }
 
 impl fmt::Display for AvoidError {

@@ -23,6 +23,7 @@ use std::collections::BTreeMap;
 use crate::airship::params::{ControlGains, SensorNoise};
 use crate::formation::{FollowSpec, Role};
 use crate::geom::{Vec2, polar};
+use crate::ordered::IdSet;
 use crate::plant::SpacingPair;
 use crate::scenario::checker::Checker;
 use crate::scenario::schema::{EdgeSpec, FormationSpec, PlantSpec, TimeSpec};
@@ -53,7 +54,8 @@ pub(crate) fn validate(
         c.fail("world.Airships.formations", "needs at least one formation");
     }
     // Vehicle ids are unique across the whole scenario.
-    let mut index_of: BTreeMap<u32, u32> = BTreeMap::new();
+    // Declaration order gives the index: the set's position of an id is its vehicle index.
+    let mut index_of: IdSet<u32> = IdSet::default();
     let mut formation_ids: Vec<u32> = Vec::new();
     for (fi, f) in formations.iter().enumerate() {
         let path = format!("world.Airships.formations[{fi}]");
@@ -65,10 +67,10 @@ pub(crate) fn validate(
             c.fail(format!("{path}.members"), format!("formation {} has no members", f.id));
         }
         for (mi, m) in f.members.iter().enumerate() {
-            if index_of.contains_key(m) {
+            if index_of.contains(m) {
                 c.fail(format!("{path}.members[{mi}]"), format!("duplicate vehicle id {m}"));
             } else if index_of.len() < VEHICLES_MAX {
-                index_of.insert(*m, index_of.len() as u32);
+                index_of.insert(*m);
             }
         }
         c.positive(&format!("{path}.altitude_m"), f.altitude_m);
@@ -90,21 +92,23 @@ pub(crate) fn validate(
             edges_of.entry(e.follower).or_default().push(e);
         }
         for m in &f.members {
-            let Some(&idx) = index_of.get(m) else { continue };
+            let Some(idx) = index_of.get_index_of(m).map(|i| i as u32) else { continue };
             let follows: Vec<FollowSpec> = edges_of
                 .get(m)
                 .into_iter()
                 .flatten()
                 .filter_map(|e| {
                     Some(FollowSpec {
-                        vehicle: *index_of.get(&e.leader)?,
+                        vehicle: index_of.get_index_of(&e.leader)? as u32,
                         range_m: e.range_m,
                         los_rad: e.los_deg.to_radians(),
                     })
                 })
                 .collect();
-            if let Some(e) = first.get(m) {
-                pairs.push(SpacingPair { follower: idx, leader: index_of[&e.leader], range_m: e.range_m });
+            // (A leader missing from the index is a member past VEHICLES_MAX, already an error.)
+            if let Some((e, leader)) = first.get(m).and_then(|e| Some((e, index_of.get_index_of(&e.leader)?)))
+            {
+                pairs.push(SpacingPair { follower: idx, leader: leader as u32, range_m: e.range_m });
             }
             let senses = follows.iter().map(|f| f.vehicle).collect();
             let role = if *m == f.leader { Role::Leader(reference.clone()) } else { Role::Follower(follows) };
