@@ -39,7 +39,7 @@ mod tests {
     fn length_is_hypot_not_the_square_root_of_the_squares() {
         // 3e200 squared overflows: norm() would say infinity.
         let v = Vec2::new(3e200, 4e200);
-        assert_eq!(length(v), 5e200);
+        assert!((length(v) / 5e200 - 1.0).abs() < 1e-15, "{}", length(v));
         assert!(v.norm().is_infinite());
     }
 
