@@ -8,7 +8,7 @@ use crate::reference::Reference;
 
 /// A vehicle this one follows, with the geometry of eq. (2).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct FollowSpec {
+pub struct FollowEdge {
     /// Index of the followed vehicle.
     pub vehicle: u32,
     /// ρ*, m.
@@ -23,5 +23,5 @@ pub enum Role {
     /// Tracks a reference with the leader law.
     Leader(Reference),
     /// Keeps its offsets to the vehicles it follows (eq. (2)).
-    Follower(Vec<FollowSpec>),
+    Follower(Vec<FollowEdge>),
 }

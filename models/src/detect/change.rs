@@ -25,7 +25,7 @@ pub fn wrap(a: f64) -> f64 {
 
 /// Settings of one change test.
 #[derive(Clone, Debug, PartialEq)]
-pub struct ChangeTestSpec {
+pub struct ChangeTestParams {
     /// T_1 = N_1 T_s, ns.
     pub test_ns: u64,
     /// T_2 = N_2 T_s, ns.
@@ -40,7 +40,7 @@ pub struct ChangeTestSpec {
     pub table: ThresholdTable,
 }
 
-impl ChangeTestSpec {
+impl ChangeTestParams {
     /// Nominal test-window count N_1 of this spec.
     pub fn n_nominal(&self) -> u32 {
         (self.test_ns / self.spacing_ns) as u32
@@ -105,7 +105,7 @@ impl HeadingSequence {
     }
 
     /// Evaluates the test at `t_ns`.
-    pub fn evaluate(&mut self, t_ns: u64, spec: &ChangeTestSpec) -> Option<ChangeEval> {
+    pub fn evaluate(&mut self, t_ns: u64, spec: &ChangeTestParams) -> Option<ChangeEval> {
         let test_from = t_ns.saturating_sub(spec.test_ns);
         let window_from = t_ns.saturating_sub(spec.window_ns);
         if t_ns < spec.window_ns {
@@ -153,8 +153,8 @@ mod tests {
     use crate::detect::threshold::{ThresholdTable, beta_binomial_ns, paper_ns};
     use engine::Stream;
 
-    fn spec(table: ThresholdTable, floor: f64) -> ChangeTestSpec {
-        ChangeTestSpec {
+    fn spec(table: ThresholdTable, floor: f64) -> ChangeTestParams {
+        ChangeTestParams {
             test_ns: 5_000_000_000,
             window_ns: 15_000_000_000,
             spacing_ns: 500_000_000,

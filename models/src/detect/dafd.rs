@@ -29,7 +29,7 @@ use std::collections::VecDeque;
 
 /// Settings of the abrupt detector.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct DafdSpec {
+pub struct DafdParams {
     /// T_s, s.
     pub period_s: f64,
     /// c = C/M of the nominal model, 1/s.
@@ -49,7 +49,7 @@ pub struct DafdSpec {
     pub residual_tau_s: f64,
 }
 
-impl DafdSpec {
+impl DafdParams {
     /// The discrete observer: (a12, a22, b2, l1, l2) of
     /// `ρ⁺ = ρ + a12 v − T v_k + b1 u`, `v⁺ = a22 v + b2 u`, gain L = [l1, l2].
     fn discrete(&self) -> Discrete {
@@ -73,7 +73,7 @@ impl DafdSpec {
     pub fn vertices_stable(&self, spread: f64) -> bool {
         let d = self.discrete();
         [1.0 - spread, 1.0, 1.0 + spread].iter().all(|&fc| {
-            let v = DafdSpec { drag_per_s: self.drag_per_s * fc, ..*self }.discrete();
+            let v = DafdParams { drag_per_s: self.drag_per_s * fc, ..*self }.discrete();
             // Error matrix [[1 − l1, a12], [−l2, a22]] with the vertex's a12, a22 and nominal L.
             let tr = 1.0 - d.l1 + v.a22;
             let det = (1.0 - d.l1) * v.a22 + v.a12 * d.l2;
@@ -107,7 +107,7 @@ struct Axis {
 /// The detector of one monitor on one monitored vehicle.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Dafd {
-    spec: DafdSpec,
+    spec: DafdParams,
     d: Discrete,
     decay_d: f64,
     decay_f: f64,
@@ -123,7 +123,7 @@ pub struct Dafd {
 
 impl Dafd {
     /// A detector that has seen nothing yet.
-    pub fn new(spec: DafdSpec) -> Dafd {
+    pub fn new(spec: DafdParams) -> Dafd {
         let window = libm::round(spec.window_s / spec.period_s).max(1.0) as usize;
         Dafd {
             d: spec.discrete(),
@@ -205,8 +205,8 @@ mod tests {
     use super::*;
     use engine::Stream;
 
-    fn spec() -> DafdSpec {
-        DafdSpec {
+    fn spec() -> DafdParams {
+        DafdParams {
             period_s: 0.1,
             drag_per_s: 0.25,
             gain_mps2: 1.4715,

@@ -8,14 +8,14 @@
 
 use std::collections::BTreeMap;
 
-use super::change::{ChangeTestSpec, HeadingSequence};
+use super::change::{ChangeTestParams, HeadingSequence};
 use super::config::{DetectionSpec, ThresholdLaw};
-use super::dafd::{Dafd, DafdSpec};
+use super::dafd::{Dafd, DafdParams};
 use super::dnfd::{Confirmation, Decision, DecisionLog, decision_function};
 use super::threshold::ThresholdTable;
 use crate::airship::params::PlantParams;
 use crate::event::{Alarm, Detector, Measurement, Packet};
-use crate::formation::FollowSpec;
+use crate::formation::FollowEdge;
 use crate::geom::{Vec2, length};
 
 /// The settings every vehicle's detectors share, derived once from the scenario.
@@ -24,13 +24,13 @@ pub struct DetectionRuntime {
     /// The scenario's settings.
     pub spec: DetectionSpec,
     /// DAFD's observer.
-    pub dafd: Option<DafdSpec>,
+    pub dafd: Option<DafdParams>,
     /// The decision test on the own (subsampled) sequence.
-    pub own_test: ChangeTestSpec,
+    pub own_test: ChangeTestParams,
     /// The test on k's sequence (at T_n).
-    pub k_test: ChangeTestSpec,
+    pub k_test: ChangeTestParams,
     /// The paper's test (full rate, binomial n_s, ν floor 0.5°), for comparison only.
-    pub paper_test: ChangeTestSpec,
+    pub paper_test: ChangeTestParams,
     /// T_s, ns.
     pub period_ns: u64,
     /// T_n, ns.
@@ -52,7 +52,7 @@ impl DetectionRuntime {
         dnfd_monitors: Vec<bool>,
     ) -> DetectionRuntime {
         let period_s = period_ns as f64 * 1e-9;
-        let dafd = spec.dafd.map(|d| DafdSpec {
+        let dafd = spec.dafd.map(|d| DafdParams {
             period_s,
             drag_per_s: params.drag_ns_per_m[0] / params.mass_kg,
             gain_mps2: (params.mass_kg * params.gravity_mps2 - params.buoyancy_n) / params.mass_kg,
@@ -72,7 +72,7 @@ impl DetectionRuntime {
                 ThresholdLaw::Binomial => ThresholdTable::binomial(nn, mm, n.alpha, n.p_f),
             }
         };
-        let spec_at = |spacing_ns: u64, floor_deg: f64, table: ThresholdTable| ChangeTestSpec {
+        let spec_at = |spacing_ns: u64, floor_deg: f64, table: ThresholdTable| ChangeTestParams {
             test_ns,
             window_ns,
             spacing_ns,
@@ -101,7 +101,7 @@ impl DetectionRuntime {
 #[derive(Clone, Debug, PartialEq)]
 pub struct FormationView {
     /// The followed vehicle of each vehicle (None: a leader).
-    pub leader_of: Vec<Option<FollowSpec>>,
+    pub leader_of: Vec<Option<FollowEdge>>,
     /// Excluded vehicles (flagged or lost).
     pub excluded: Vec<bool>,
     /// Formation of each vehicle.
@@ -112,23 +112,23 @@ pub struct FormationView {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Reattach {
     /// Follow another vehicle at this offset.
-    Follow(FollowSpec),
+    Follow(FollowEdge),
     /// Lead the formation (the leader was lost).
     Lead,
 }
 
 /// Sum of two body-frame offsets (range, line-of-sight) (paper-notes A14).
-fn add_offsets(a: &FollowSpec, b: &FollowSpec, vehicle: u32) -> FollowSpec {
+fn add_offsets(a: &FollowEdge, b: &FollowEdge, vehicle: u32) -> FollowEdge {
     let x = a.range_m * libm::cos(a.los_rad) + b.range_m * libm::cos(b.los_rad);
     let y = a.range_m * libm::sin(a.los_rad) + b.range_m * libm::sin(b.los_rad);
-    FollowSpec { vehicle, range_m: libm::hypot(x, y), los_rad: libm::atan2(y, x) }
+    FollowEdge { vehicle, range_m: libm::hypot(x, y), los_rad: libm::atan2(y, x) }
 }
 
 /// Difference a − b of two offsets.
-fn sub_offsets(a: &FollowSpec, b: &FollowSpec, vehicle: u32) -> FollowSpec {
+fn sub_offsets(a: &FollowEdge, b: &FollowEdge, vehicle: u32) -> FollowEdge {
     let x = a.range_m * libm::cos(a.los_rad) - b.range_m * libm::cos(b.los_rad);
     let y = a.range_m * libm::sin(a.los_rad) - b.range_m * libm::sin(b.los_rad);
-    FollowSpec { vehicle, range_m: libm::hypot(x, y), los_rad: libm::atan2(y, x) }
+    FollowEdge { vehicle, range_m: libm::hypot(x, y), los_rad: libm::atan2(y, x) }
 }
 
 impl FormationView {
@@ -171,7 +171,7 @@ impl FormationView {
     }
 
     /// j of vehicle i.
-    pub fn j(&self, i: u32) -> Option<FollowSpec> {
+    pub fn j(&self, i: u32) -> Option<FollowEdge> {
         self.leader_of[i as usize]
     }
 

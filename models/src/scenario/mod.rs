@@ -14,7 +14,7 @@ mod schema;
 mod validate;
 mod validated;
 
-pub use airships::{AirshipWorld, VehicleSpec};
+pub use airships::{AirshipWorld, VehicleSetup};
 pub use error::{ERRORS_MAX, ErrorKind, FILE_BYTES_MAX, NESTING_MAX, ScenarioError, ScenarioErrors};
 pub use schema::{
     EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ScenarioFile, ThreatSpec, TimeSpec, WorldSpec,

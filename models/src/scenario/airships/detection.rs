@@ -123,7 +123,7 @@ pub(crate) fn detection(
     }
     let spread = d.dafd.map_or(0.0, |a| a.polytope_spread);
     if let Some(a) = d.dafd.filter(|_| c.error_count() == before) {
-        let spec = crate::detect::dafd::DafdSpec {
+        let spec = crate::detect::dafd::DafdParams {
             period_s: w.sample.as_secs_f64(),
             drag_per_s: w.plant.drag_ns_per_m[0] / w.plant.mass_kg,
             gain_mps2: w.plant.hover_thrust_n() / w.plant.mass_kg,

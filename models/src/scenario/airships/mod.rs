@@ -16,12 +16,12 @@ mod world;
 pub(crate) use detection::detection;
 pub(crate) use faults::{faults, threats};
 pub(crate) use network::network;
-pub use world::{AirshipWorld, START_SEPARATION_M_MIN, VEHICLES_MAX, VehicleSpec};
+pub use world::{AirshipWorld, START_SEPARATION_M_MIN, VEHICLES_MAX, VehicleSetup};
 
 use std::collections::BTreeMap;
 
 use crate::airship::params::{ControlGains, SensorNoise};
-use crate::formation::{FollowSpec, Role};
+use crate::formation::{FollowEdge, Role};
 use crate::geom::{Vec2, polar};
 use crate::ordered::IdSet;
 use crate::plant::SpacingPair;
@@ -78,7 +78,7 @@ pub(crate) fn validate(
     if index_of.len() >= VEHICLES_MAX {
         c.fail("world.Airships.formations", format!("more than {VEHICLES_MAX} vehicles"));
     }
-    let mut vehicles: Vec<Option<VehicleSpec>> = vec![None; index_of.len()];
+    let mut vehicles: Vec<Option<VehicleSetup>> = vec![None; index_of.len()];
     let mut pairs = Vec::new();
     for (fi, f) in formations.iter().enumerate() {
         let path = format!("world.Airships.formations[{fi}]");
@@ -93,12 +93,12 @@ pub(crate) fn validate(
         }
         for m in &f.members {
             let Some(idx) = index_of.get_index_of(m).map(|i| i as u32) else { continue };
-            let follows: Vec<FollowSpec> = edges_of
+            let follows: Vec<FollowEdge> = edges_of
                 .get(m)
                 .into_iter()
                 .flatten()
                 .filter_map(|e| {
-                    Some(FollowSpec {
+                    Some(FollowEdge {
                         vehicle: index_of.get_index_of(&e.leader)? as u32,
                         range_m: e.range_m,
                         los_rad: e.los_deg.to_radians(),
@@ -112,7 +112,7 @@ pub(crate) fn validate(
             }
             let senses = follows.iter().map(|f| f.vehicle).collect();
             let role = if *m == f.leader { Role::Leader(reference.clone()) } else { Role::Follower(follows) };
-            vehicles[idx as usize] = Some(VehicleSpec {
+            vehicles[idx as usize] = Some(VehicleSetup {
                 id: *m,
                 formation: f.id,
                 z_ref_m: -f.altitude_m,
@@ -123,7 +123,7 @@ pub(crate) fn validate(
             });
         }
     }
-    let vehicles: Vec<VehicleSpec> = vehicles.into_iter().flatten().collect();
+    let vehicles: Vec<VehicleSetup> = vehicles.into_iter().flatten().collect();
     start_clashes(c, &vehicles);
     pairs.sort_by_key(|p| p.follower);
     let mut index_of_id = BTreeMap::new();
@@ -185,7 +185,7 @@ const CLASHES_MAX: usize = 5;
 /// Nobody starts on top of anybody else: the first [`CLASHES_MAX`] pairs (i, j), i < j in
 /// vehicle order, that start closer than [`START_SEPARATION_M_MIN`]. Vehicles are binned in
 /// square cells of that side, so only the 3 × 3 cells around each are compared.
-fn start_clashes(c: &mut Checker, vehicles: &[VehicleSpec]) {
+fn start_clashes(c: &mut Checker, vehicles: &[VehicleSetup]) {
     let cell = |p: Vec2| {
         let k = |x: f64| libm::floor(x / START_SEPARATION_M_MIN) as i64;
         (k(p[0]), k(p[1]))

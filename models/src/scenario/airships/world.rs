@@ -21,7 +21,7 @@ pub const VEHICLES_MAX: usize = 100_000;
 
 /// One vehicle, validated and laid out.
 #[derive(Clone, Debug, PartialEq)]
-pub struct VehicleSpec {
+pub struct VehicleSetup {
     /// The paper's id.
     pub id: u32,
     /// Formation id.
@@ -54,7 +54,7 @@ pub struct AirshipWorld {
     /// Sensor noise.
     pub noise: SensorNoise,
     /// Every vehicle, by index (formation order, then member order).
-    pub vehicles: Vec<VehicleSpec>,
+    pub vehicles: Vec<VehicleSetup>,
     /// Follower–leader pairs scored for spacing (each follower's first edge).
     pub pairs: Vec<SpacingPair>,
     /// Spacing is scored from this time, s.
