@@ -2,7 +2,7 @@
 //!
 //! Wall-clock figures are added by `tools` and never enter the fingerprint.
 
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// What a finished run reports, independent of the machine it ran on.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -115,7 +115,7 @@ pub struct DecisionSummary {
 }
 
 /// Network counters over every link.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NetworkSummary {
     /// Packets sent.
     pub sent: u64,
@@ -206,7 +206,7 @@ pub struct ReconfigurationSummary {
 }
 
 /// What one vehicle's detectors saw.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct MonitorStats {
     /// The vehicle.
     pub vehicle: u32,
@@ -223,7 +223,7 @@ pub struct MonitorStats {
 }
 
 /// One monitor on one monitored vehicle.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SuspectStats {
     /// The monitored vehicle.
     pub suspect: u32,

@@ -180,12 +180,9 @@ pub fn phold_heap(p: &PholdParams, events: u64, seed: u64) -> (SideResult, Vec<u
     (side, handled)
 }
 
-/// The median of a non-empty slice.
-pub fn median(xs: &[f64]) -> f64 {
-    let mut v = xs.to_vec();
-    v.sort_by(f64::total_cmp);
-    let n = v.len();
-    if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) }
+/// The median of the repetitions' figures (`--reps` is at least 1).
+fn median(xs: &[f64]) -> f64 {
+    crate::stats::median(xs).unwrap_or(f64::NAN)
 }
 
 fn phold(a: &PholdArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {

@@ -53,22 +53,16 @@ pub fn calibrate(a: &CalibrateArgs, out: &mut dyn Write) -> Result<()> {
     let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).collect();
     let runs = crate::campaign::run_seeds(&scenario, &seeds, a.jobs)?;
     // (J_r, seed, monitor, suspect) of the largest; and each run's largest.
-    let mut best: Option<(f64, u64, u64, u64)> = None;
+    let mut best: Option<(f64, u64, u32, u32)> = None;
     let mut per_run = Vec::new();
-    for r in &runs {
-        let seed = r["seed"].as_u64().unwrap_or(0);
+    for r in crate::campaign::record::records(&runs)? {
         let mut run_max = 0.0f64;
-        for m in r["detectors"].as_array().map_or(&[][..], Vec::as_slice) {
-            for s in m["suspects"].as_array().map_or(&[][..], Vec::as_slice) {
-                let j = s["dafd_max_residual_m"].as_f64().unwrap_or(0.0);
+        for m in &r.detectors {
+            for s in &m.suspects {
+                let j = s.dafd_max_residual_m;
                 run_max = run_max.max(j);
                 if best.is_none_or(|b| j > b.0) {
-                    best = Some((
-                        j,
-                        seed,
-                        m["vehicle"].as_u64().unwrap_or(0),
-                        s["suspect"].as_u64().unwrap_or(0),
-                    ));
+                    best = Some((j, r.seed, m.vehicle, s.suspect));
                 }
             }
         }
@@ -80,8 +74,9 @@ pub fn calibrate(a: &CalibrateArgs, out: &mut dyn Write) -> Result<()> {
             runs.len()
         );
     };
-    per_run.sort_by(f64::total_cmp);
-    let median = per_run[per_run.len() / 2];
+    // Printed as the "median of run maxima" since calibrate was written: the upper median (the
+    // larger middle value of an even number of runs).
+    let median = crate::stats::upper_median(&per_run).unwrap_or(max);
     writeln!(
         out,
         "calibrate {}: {} fault-free runs (seeds {}..{}): J_r max {max:.4} m (seed {seed}, monitor {monitor} on {suspect}), median of run maxima {median:.4} m",

@@ -15,6 +15,7 @@ pub mod game;
 pub mod path;
 pub mod plot;
 pub mod run;
+pub mod stats;
 pub mod trace;
 
 use std::ffi::OsString;

@@ -1,0 +1,135 @@
+//! Statistics of samples and rates: the one place `tools` computes a median, a quantile or an
+//! interval, each named for what it computes.
+//!
+//! Samples are `f64` slices in any order (sorted here with `total_cmp`, so NaN sorts last and
+//! never panics); an empty sample has no median or quantile (`None`). Nothing here reads a
+//! clock or a random number: the same sample gives the same figure on every machine.
+
+/// The median: the middle value of the sorted sample, or the mean of the two middle values
+/// when the sample has an even size. `None` when empty.
+pub fn median(xs: &[f64]) -> Option<f64> {
+    let v = sorted(xs);
+    let n = v.len();
+    match n {
+        0 => None,
+        _ if n % 2 == 1 => Some(v[n / 2]),
+        _ => Some(0.5 * (v[n / 2 - 1] + v[n / 2])),
+    }
+}
+
+/// The upper median: the value of rank ⌊n/2⌋ + 1 of the sorted sample (the median when n is
+/// odd, the larger of the two middle values when it is even). `None` when empty. Kept for
+/// `idcfd calibrate`, whose printed "median of run maxima" has always been this figure.
+pub fn upper_median(xs: &[f64]) -> Option<f64> {
+    let v = sorted(xs);
+    v.get(v.len() / 2).copied()
+}
+
+/// The nearest-rank quantile: the value of rank ⌈q n⌉ (at least 1) of the sorted sample, so
+/// always a value of the sample; q = 0.5 gives the lower median, q = 1 the maximum. `None`
+/// when empty.
+pub fn nearest_rank_quantile(xs: &[f64], q: f64) -> Option<f64> {
+    let v = sorted(xs);
+    if v.is_empty() {
+        return None;
+    }
+    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
+    Some(v[rank - 1])
+}
+
+/// The arithmetic mean; `None` when empty.
+pub fn mean(xs: &[f64]) -> Option<f64> {
+    if xs.is_empty() { None } else { Some(xs.iter().sum::<f64>() / xs.len() as f64) }
+}
+
+/// The mean and its normal-approximation 95 % interval (mean ± 1.96 s/√n, s the sample
+/// standard deviation). NaN for an empty sample; the point interval for a single value.
+pub fn mean_ci95_normal(xs: &[f64]) -> (f64, [f64; 2]) {
+    let n = xs.len() as f64;
+    if xs.is_empty() {
+        return (f64::NAN, [f64::NAN, f64::NAN]);
+    }
+    let mean = xs.iter().sum::<f64>() / n;
+    if xs.len() < 2 {
+        return (mean, [mean, mean]);
+    }
+    let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
+    let half = 1.959_963_984_540_054 * libm::sqrt(var / n);
+    (mean, [mean - half, mean + half])
+}
+
+/// The exact (Clopper–Pearson) one-sided 95 % upper bound of a rate with `x` events in `n`
+/// trials: the p with P(X ≤ x; n, p) = 0.05, by bisection to the last bit. `None` for no
+/// trials (or more than `u32::MAX` of them), 1 when every trial was an event.
+pub fn clopper_pearson_upper_95(x: u64, n: u64) -> Option<f64> {
+    if n == 0 {
+        return None;
+    }
+    if x >= n {
+        return Some(1.0);
+    }
+    let (n32, x) = (u32::try_from(n).ok()?, x as i64);
+    let (mut lo, mut hi) = (x as f64 / n as f64, 1.0);
+    for _ in 0..100 {
+        let mid = 0.5 * (lo + hi);
+        if models::detect::threshold::binomial_cdf(n32, mid, x) > 0.05 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Some(hi)
+}
+
+fn sorted(xs: &[f64]) -> Vec<f64> {
+    let mut v = xs.to_vec();
+    v.sort_by(f64::total_cmp);
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_median_of_an_even_sample_is_the_mean_of_its_two_middle_values() {
+        assert_eq!(median(&[4.0, 1.0, 3.0, 2.0]), Some(2.5));
+        assert_eq!(median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(median(&[]), None);
+    }
+
+    #[test]
+    fn the_upper_median_of_an_even_sample_is_its_larger_middle_value() {
+        assert_eq!(upper_median(&[4.0, 1.0, 3.0, 2.0]), Some(3.0));
+        assert_eq!(upper_median(&[3.0, 1.0, 2.0]), Some(2.0));
+        assert_eq!(upper_median(&[]), None);
+    }
+
+    #[test]
+    fn nearest_rank_quantiles_are_values_of_the_sample() {
+        let xs = [5.0, 1.0, 4.0, 2.0, 3.0, 6.0, 7.0, 8.0, 9.0, 10.0];
+        assert_eq!(nearest_rank_quantile(&xs, 0.5), Some(5.0), "the lower median");
+        assert_eq!(nearest_rank_quantile(&xs, 0.9), Some(9.0));
+        assert_eq!(nearest_rank_quantile(&xs, 1.0), Some(10.0));
+        assert_eq!(nearest_rank_quantile(&xs, 0.0), Some(1.0));
+        assert_eq!(nearest_rank_quantile(&[], 0.5), None);
+    }
+
+    #[test]
+    fn the_normal_interval_is_symmetric_about_the_mean() {
+        let (m, [lo, hi]) = mean_ci95_normal(&[1.0, 2.0, 3.0, 4.0]);
+        assert_eq!(m, 2.5);
+        assert!((m - lo - (hi - m)).abs() < 1e-12 && hi > m);
+        assert_eq!(mean_ci95_normal(&[7.0]), (7.0, [7.0, 7.0]));
+        assert!(mean_ci95_normal(&[]).0.is_nan());
+    }
+
+    #[test]
+    fn zero_events_in_n_trials_bound_the_rate_near_three_over_n() {
+        // The "rule of three": -ln(0.05) / n ≈ 3 / n for large n.
+        let b = clopper_pearson_upper_95(0, 1000).unwrap();
+        assert!((b - (1.0 - libm::pow(0.05, 1.0 / 1000.0))).abs() < 1e-9, "{b}");
+        assert_eq!(clopper_pearson_upper_95(5, 5), Some(1.0));
+        assert_eq!(clopper_pearson_upper_95(0, 0), None);
+    }
+}
