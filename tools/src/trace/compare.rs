@@ -1,0 +1,179 @@
+//! Comparing event logs: the first divergent event of two logs, `idcfd replay` (a trace against
+//! its re-simulation) and `idcfd diff` (two traces).
+//!
+//! Events compare by kind and canonical record bytes; a report names the first index that
+//! differs, each side's header fields and the first payload byte that differs.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use anyhow::{Result, bail};
+use engine::{Delivery, Event, Recorder, SimTime};
+use models::{Built, Ev, lanes};
+
+use super::format::LoggedEvent;
+use super::read::load_trace;
+use crate::exit::BadInput;
+
+/// The first difference between two event logs: a report and its index, or None.
+pub fn first_divergence(
+    expected: &[LoggedEvent],
+    found: &[LoggedEvent],
+    name_of: &dyn Fn(u32) -> String,
+) -> Option<String> {
+    let n = expected.len().min(found.len());
+    let i = (0..n).find(|&i| expected[i].record != found[i].record || expected[i].kind != found[i].kind);
+    let describe = |e: &LoggedEvent| {
+        format!(
+            "seq {}, t={:.9} s, lane {}, target {} ({}), kind {}",
+            e.seq(),
+            e.time_ns() as f64 * 1e-9,
+            lanes::name(engine::Lane(e.lane())),
+            e.target(),
+            name_of(e.target()),
+            e.kind
+        )
+    };
+    match i {
+        Some(i) => {
+            let (a, b) = (&expected[i], &found[i]);
+            let mut fields = Vec::new();
+            for (name, x, y) in [
+                ("time_ns", a.time_ns(), b.time_ns()),
+                ("lane", u64::from(a.lane()), u64::from(b.lane())),
+                ("seq", a.seq(), b.seq()),
+                ("target", u64::from(a.target()), u64::from(b.target())),
+            ] {
+                if x != y {
+                    fields.push(format!("{name}: expected {x}, found {y}"));
+                }
+            }
+            if a.kind != b.kind {
+                fields.push(format!("kind: expected {}, found {}", a.kind, b.kind));
+            }
+            let (pa, pb) = (a.payload(), b.payload());
+            if let Some(k) = (0..pa.len().min(pb.len())).find(|&k| pa[k] != pb[k]) {
+                fields.push(format!("payload byte {k}: expected 0x{:02x}, found 0x{:02x}", pa[k], pb[k]));
+            } else if pa.len() != pb.len() {
+                fields.push(format!("payload length: expected {}, found {}", pa.len(), pb.len()));
+            }
+            Some(format!(
+                "first divergent event: index {i}\n  expected: {}\n  found:    {}\n  differs: {}\n  expected payload: {}\n  found payload:    {}",
+                describe(a),
+                describe(b),
+                fields.join("; "),
+                hex(pa),
+                hex(pb)
+            ))
+        }
+        None if expected.len() != found.len() => {
+            let (longer, which) =
+                if expected.len() > found.len() { (expected, "missing from") } else { (found, "extra in") };
+            Some(format!(
+                "first divergent event: index {n} ({} the second log)\n  {}",
+                which,
+                describe(&longer[n])
+            ))
+        }
+        None => None,
+    }
+}
+
+fn hex(b: &[u8]) -> String {
+    let mut s = String::new();
+    for x in b.iter().take(64) {
+        let _ = write!(s, "{x:02x}");
+    }
+    if b.len() > 64 {
+        s.push('…');
+    }
+    s
+}
+
+/// Records every delivered event of a re-simulation.
+#[derive(Debug, Default)]
+struct Collect(Vec<LoggedEvent>);
+
+impl Recorder<Ev> for Collect {
+    fn record(&mut self, d: &Delivery<'_, Ev>) {
+        self.0.push(LoggedEvent {
+            index: d.index,
+            kind: d.event.kind().to_owned(),
+            record: d.record.to_vec(),
+        });
+    }
+}
+
+/// `idcfd replay`: re-simulates a trace and compares event by event. Ok(report) when identical;
+/// an error with the divergence (exit 5) or the damage (exit 3) otherwise.
+pub fn replay(path: &Path, force: bool) -> Result<String> {
+    let t = load_trace(path, false)?;
+    let name = path.display().to_string();
+    let version = t.run.get("engine_version").cloned().unwrap_or_default();
+    if version != crate::VERSION && !force {
+        bail!(BadInput(format!(
+            "{name}: recorded by idcfd {version}, this is idcfd {}: its events may differ for that reason alone (--force replays anyway)",
+            crate::VERSION
+        )));
+    }
+    let text =
+        t.scenario_text.clone().ok_or_else(|| BadInput(format!("{name}: no scenario.ron attachment")))?;
+    let seed: u64 = t
+        .run
+        .get("seed")
+        .and_then(|s| s.parse().ok())
+        .ok_or_else(|| BadInput(format!("{name}: idcfd.run metadata has no seed")))?;
+    let scenario_name = t.run.get("scenario_name").cloned().unwrap_or_default();
+    let scenario = models::Scenario::parse(&text, &format!("{name}:scenario.ron"))?;
+    let mut built = Built::new(&scenario, seed)?;
+    let end = t.run.get("until_ns").and_then(|s| s.parse().ok()).map_or(built.end(), SimTime::from_ns);
+    let mut found = Collect::default();
+    // The run may end in an abort: that is part of what is compared.
+    let _ = built.sim.run_until(end, &mut found);
+    let names = |id: u32| built.sim.name(engine::ModelId(id)).unwrap_or("?").to_owned();
+    if let Some(d) = &t.damage {
+        // Compare what could be read, then report the damage.
+        if let Some(report) =
+            first_divergence(&t.events, &found.0[..t.events.len().min(found.0.len())], &names)
+        {
+            bail!(crate::exit::Diverged(format!("replay diverged ({scenario_name}, seed {seed})\n{report}")));
+        }
+        bail!(BadInput(format!(
+            "{name}: read {} events, identical to the re-simulation, then the trace is damaged: {d}",
+            t.events.len()
+        )));
+    }
+    if let Some(report) = first_divergence(&t.events, &found.0, &names) {
+        bail!(crate::exit::Diverged(format!("replay diverged ({scenario_name}, seed {seed})\n{report}")));
+    }
+    let fp = built.sim.fingerprint().to_string();
+    if let Some(recorded) = t.result.as_ref().and_then(|r| r.get("fingerprint"))
+        && *recorded != fp
+    {
+        bail!(crate::exit::Diverged(format!(
+            "replay diverged: every event matches but the final fingerprint is {fp}, the trace says {recorded}"
+        )));
+    }
+    Ok(format!("replay identical: events={} fingerprint={fp}", found.0.len()))
+}
+
+/// `idcfd diff`: the first divergent event of two traces.
+pub fn diff(a: &Path, b: &Path) -> Result<String> {
+    let (ta, tb) = (load_trace(a, false)?, load_trace(b, false)?);
+    for (p, t) in [(a, &ta), (b, &tb)] {
+        if let Some(d) = &t.damage {
+            bail!(BadInput(format!(
+                "{}: read {} events, then the trace is damaged: {d}",
+                p.display(),
+                t.events.len()
+            )));
+        }
+    }
+    let names = |id: u32| format!("model {id}");
+    match first_divergence(&ta.events, &tb.events, &names) {
+        Some(report) => {
+            bail!(crate::exit::Diverged(format!("{} and {} diverge\n{report}", a.display(), b.display())))
+        }
+        None => Ok(format!("diff identical: events={}", ta.events.len())),
+    }
+}
