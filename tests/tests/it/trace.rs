@@ -165,79 +165,6 @@ fn a_trace_of_another_engine_version_needs_force() {
     assert!(out.starts_with("replay identical"), "{out}");
 }
 
-/// A JSON-schema validator for the keywords the Foxglove schemas use: type, properties,
-/// required, items, minimum, maximum, const, oneOf.
-fn validate(schema: &Value, v: &Value, path: &str, errors: &mut Vec<String>) {
-    if let Some(t) = schema.get("type") {
-        let types: Vec<&str> = match t {
-            Value::String(s) => vec![s.as_str()],
-            Value::Array(a) => a.iter().filter_map(Value::as_str).collect(),
-            Value::Null | Value::Bool(_) | Value::Number(_) | Value::Object(_) => Vec::new(),
-        };
-        let ok = types.iter().any(|t| match *t {
-            "object" => v.is_object(),
-            "array" => v.is_array(),
-            "string" => v.is_string(),
-            "number" => v.is_number(),
-            "integer" => v.is_u64() || v.is_i64(),
-            "boolean" => v.is_boolean(),
-            "null" => v.is_null(),
-            _ => false,
-        });
-        if !ok {
-            errors.push(format!("{path}: {v} is not of type {t}"));
-            return;
-        }
-    }
-    if let Some(c) = schema.get("const")
-        && c != v
-    {
-        errors.push(format!("{path}: {v} is not {c}"));
-    }
-    if let Some(options) = schema.get("oneOf").and_then(Value::as_array) {
-        let matching = options
-            .iter()
-            .filter(|o| {
-                let mut e = Vec::new();
-                validate(o, v, path, &mut e);
-                e.is_empty()
-            })
-            .count();
-        if matching != 1 {
-            errors.push(format!("{path}: {v} matches {matching} of oneOf"));
-        }
-    }
-    if let (Some(min), Some(x)) = (schema.get("minimum").and_then(Value::as_f64), v.as_f64())
-        && x < min
-    {
-        errors.push(format!("{path}: {x} < {min}"));
-    }
-    if let (Some(max), Some(x)) = (schema.get("maximum").and_then(Value::as_f64), v.as_f64())
-        && x > max
-    {
-        errors.push(format!("{path}: {x} > {max}"));
-    }
-    if let Some(req) = schema.get("required").and_then(Value::as_array) {
-        for r in req.iter().filter_map(Value::as_str) {
-            if v.get(r).is_none() {
-                errors.push(format!("{path}: missing required {r}"));
-            }
-        }
-    }
-    if let (Some(props), Some(obj)) = (schema.get("properties").and_then(Value::as_object), v.as_object()) {
-        for (k, sub) in props {
-            if let Some(x) = obj.get(k) {
-                validate(sub, x, &format!("{path}.{k}"), errors);
-            }
-        }
-    }
-    if let (Some(items), Some(arr)) = (schema.get("items"), v.as_array()) {
-        for (i, x) in arr.iter().enumerate() {
-            validate(items, x, &format!("{path}[{i}]"), errors);
-        }
-    }
-}
-
 #[test]
 fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
     let p = case_b_trace();
@@ -247,6 +174,8 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
     let stats = summary.stats.expect("statistics");
     assert!(stats.message_count > 100_000);
     let mut by_schema: BTreeMap<String, (usize, Vec<String>)> = BTreeMap::new();
+    // One validator per schema (the `jsonschema` crate, draft 2020-12, no `$ref` fetched).
+    let mut validators: BTreeMap<String, jsonschema::Validator> = BTreeMap::new();
     let mut validator_caught = false;
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
@@ -254,19 +183,20 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
         assert_eq!(schema.encoding, "jsonschema");
         assert_eq!(m.channel.message_encoding, "json");
         let s: Value = serde_json::from_slice(&schema.data).unwrap();
-        assert_eq!(s["title"], schema.name.as_str(), "schema name = its title");
+        let validator = validators.entry(schema.name.clone()).or_insert_with(|| {
+            assert_eq!(s["title"], schema.name.as_str(), "schema name = its title");
+            jsonschema::validator_for(&s).unwrap_or_else(|e| panic!("{}: not a valid schema: {e}", schema.name))
+        });
         let v: Value = serde_json::from_slice(&m.data).unwrap();
         let entry = by_schema.entry(schema.name.clone()).or_default();
         entry.0 += 1;
-        validate(&s, &v, &m.channel.topic, &mut entry.1);
+        entry.1.extend(validator.iter_errors(&v).map(|e| format!("{}: {e}", m.channel.topic)));
         if !validator_caught {
             // The validator can fail: a message with a field removed does not pass.
             let mut broken = v.clone();
             let first_required = s["required"][0].as_str().unwrap();
             broken.as_object_mut().unwrap().remove(first_required);
-            let mut e = Vec::new();
-            validate(&s, &broken, "broken", &mut e);
-            validator_caught = !e.is_empty();
+            validator_caught = !validator.is_valid(&broken);
         }
     }
     assert!(validator_caught);
