@@ -1,4 +1,5 @@
-//! `idcfd bench phold`: the engine against a bare `BinaryHeap` loop, in one process.
+//! `idcfd bench phold`: the engine against a bare `BinaryHeap` loop, in one process; also
+//! `idcfd bench airship` (engine against a plain loop) and `idcfd bench check` (validation).
 //!
 //! Both sides run the same PHOLD: the same LP streams (`phold/lp/{i}` under the seed), the same
 //! sampler calls in the same order ([`models::phold::next_hop`]), the same tie order (time, then
@@ -36,6 +37,19 @@ pub enum BenchCommand {
     Phold(PholdArgs),
     /// An N-airship string on the engine and in a plain loop, side by side.
     Airship(AirshipArgs),
+    /// `idcfd check` of an N-airship string (parsing and validation, no run).
+    Check(CheckBenchArgs),
+}
+
+/// Arguments of `idcfd bench check`.
+#[derive(Debug, Args, Clone)]
+pub struct CheckBenchArgs {
+    /// Airships in the string (each follows the previous one).
+    #[arg(long, default_value_t = 2000)]
+    pub vehicles: u32,
+    /// Repetitions; the median is reported.
+    #[arg(long, default_value_t = 1)]
+    pub reps: u32,
 }
 
 /// Arguments of `idcfd bench airship`.
@@ -97,6 +111,7 @@ pub fn bench(cmd: &BenchCommand, out: &mut dyn Write, err: &mut dyn Write) -> Re
     match cmd {
         BenchCommand::Phold(a) => phold(a, out, err),
         BenchCommand::Airship(a) => airship(a, out, err),
+        BenchCommand::Check(a) => check(a, out, err),
     }
 }
 
@@ -368,6 +383,38 @@ fn airship(a: &AirshipArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<
         events as f64 / wall,
         a.seconds / wall,
         median(&ratio)
+    )?;
+    Ok(())
+}
+
+/// `idcfd bench check`: the scenario text of an N-airship string ([`string_scenario`], one
+/// formation, each vehicle following the previous one) is built in memory, then parsed and
+/// validated as `idcfd check` does, timed from text to typed `Scenario`.
+fn check(a: &CheckBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
+    if a.vehicles == 0 || a.reps == 0 {
+        bail!("--vehicles and --reps must be at least 1");
+    }
+    let text = string_scenario(a.vehicles, 10.0, 60.0);
+    let mut wall = Vec::new();
+    for rep in 0..a.reps {
+        let watch = Stopwatch::start();
+        let scenario = Scenario::parse(&text, "<bench check>")?;
+        let secs = watch.seconds();
+        let World::Airships(w) = &scenario.world else { bail!("the bench string is not an airship world") };
+        if w.vehicles.len() != a.vehicles as usize {
+            bail!("validated {} vehicles, expected {}", w.vehicles.len(), a.vehicles);
+        }
+        writeln!(err, "rep {rep}: {secs:.4} s")?;
+        wall.push(secs);
+    }
+    let secs = median(&wall);
+    writeln!(
+        out,
+        "check vehicles={} bytes={} reps={} seconds={secs:.4} us_per_vehicle={:.3}",
+        a.vehicles,
+        text.len(),
+        a.reps,
+        secs / f64::from(a.vehicles) * 1e6
     )?;
     Ok(())
 }
