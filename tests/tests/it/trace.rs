@@ -185,7 +185,8 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
         let s: Value = serde_json::from_slice(&schema.data).unwrap();
         let validator = validators.entry(schema.name.clone()).or_insert_with(|| {
             assert_eq!(s["title"], schema.name.as_str(), "schema name = its title");
-            jsonschema::validator_for(&s).unwrap_or_else(|e| panic!("{}: not a valid schema: {e}", schema.name))
+            jsonschema::validator_for(&s)
+                .unwrap_or_else(|e| panic!("{}: not a valid schema: {e}", schema.name))
         });
         let v: Value = serde_json::from_slice(&m.data).unwrap();
         let entry = by_schema.entry(schema.name.clone()).or_default();
