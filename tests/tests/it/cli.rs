@@ -268,6 +268,22 @@ fn campaigns_do_not_depend_on_jobs_and_shards_merge_to_the_same_bytes() {
     ]);
     assert_eq!(code, 3, "{err}");
     assert!(err.contains("shard 0 given twice"), "{err}");
+    // A run summary without a field the aggregate reads is refused, not counted as zero.
+    let mut part: serde_json::Value = serde_json::from_slice(&std::fs::read(&parts[2]).unwrap()).unwrap();
+    part["runs"][0]["formation"].as_object_mut().unwrap().remove("min_separation_m");
+    let edited = campaign_file("part2_edited.json");
+    std::fs::write(&edited, serde_json::to_string(&part).unwrap()).unwrap();
+    let (code, _, err) = idcfd(&[
+        "merge",
+        parts[0].to_str().unwrap(),
+        parts[1].to_str().unwrap(),
+        edited.to_str().unwrap(),
+        parts[3].to_str().unwrap(),
+        "--out",
+        merged.to_str().unwrap(),
+    ]);
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("seed 3") && err.contains("missing field `min_separation_m`"), "{err}");
 }
 
 #[test]
