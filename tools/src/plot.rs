@@ -23,6 +23,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde_json::Value;
 
+use crate::stats::upper_median;
 use crate::trace::{Trace, load_trace};
 
 /// Arguments of `idcfd plot`.
@@ -274,10 +275,10 @@ fn trajectories_3d<DB: DrawingBackend>(
     root.fill(&WHITE).map_err(e2s)?;
     let xs = span(healthy(d).flatten().map(|p| p.1));
     let ys = span(healthy(d).flatten().map(|p| p.2));
-    // Vehicles that fly away would flatten the rest: clip altitude at 3× the median final value.
-    let mut finals: Vec<f64> = d.tracks.values().filter_map(|tr| tr.last().map(|p| p.3)).collect();
-    finals.sort_by(f64::total_cmp);
-    let top = finals.get(finals.len() / 2).copied().unwrap_or(10.0).max(1.0) * 3.0;
+    // Vehicles that fly away would flatten the rest: clip altitude at 3× the (upper) median
+    // final value.
+    let finals: Vec<f64> = d.tracks.values().filter_map(|tr| tr.last().map(|p| p.3)).collect();
+    let top = upper_median(&finals).unwrap_or(10.0).max(1.0) * 3.0;
     let mut c = ChartBuilder::on(root)
         .caption("Trajectories in 3D (altitude clipped)", ("sans-serif", 22))
         .margin(12)
@@ -323,13 +324,10 @@ fn snapshots<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, d: &Data, at: &[
             .iter()
             .filter_map(|(id, tr)| tr.iter().find(|p| p.0 >= t).map(|p| (*id, p.1, p.2, p.3)))
             .collect();
-        // Centre on the healthy vehicles near the median, 50 m across.
-        let mut xs: Vec<f64> = pts.iter().map(|p| p.1).collect();
-        let mut ys: Vec<f64> = pts.iter().map(|p| p.2).collect();
-        xs.sort_by(f64::total_cmp);
-        ys.sort_by(f64::total_cmp);
-        let (cx, cy) =
-            (xs.get(xs.len() / 2).copied().unwrap_or(0.0), ys.get(ys.len() / 2).copied().unwrap_or(0.0));
+        // Centre on the healthy vehicles near the (upper) median, 50 m across.
+        let xs: Vec<f64> = pts.iter().map(|p| p.1).collect();
+        let ys: Vec<f64> = pts.iter().map(|p| p.2).collect();
+        let (cx, cy) = (upper_median(&xs).unwrap_or(0.0), upper_median(&ys).unwrap_or(0.0));
         let mut c = ChartBuilder::on(panel)
             .caption(format!("t = {t:.1} s"), ("sans-serif", 20))
             .margin(10)
