@@ -3,8 +3,10 @@
 
 use std::fmt;
 
-/// Largest scenario file accepted, in bytes.
-pub const FILE_BYTES_MAX: usize = 4 << 20;
+/// Largest scenario file accepted, in bytes: room for a string of
+/// [`VEHICLES_MAX`](super::airships::VEHICLES_MAX) airships (about 67 bytes a vehicle, so a
+/// 100 000-vehicle string is 6.7 MB), and still a bound on what one read may allocate.
+pub const FILE_BYTES_MAX: usize = 16 << 20;
 
 /// Deepest nesting the parser follows before it gives up with an error.
 pub const NESTING_MAX: usize = 64;

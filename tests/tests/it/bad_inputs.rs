@@ -62,11 +62,11 @@ fn a_huge_file_and_a_binary_file_are_refused_before_parsing() {
     std::fs::create_dir_all(&tmp).unwrap();
     let huge = tmp.join("huge.ron");
     let mut text = String::from("(name: \"huge\", seed: 1, duration_s: 1.0, world: Phold(lps: 1)) //");
-    text.push_str(&"x".repeat(5 << 20));
+    text.push_str(&"x".repeat(17 << 20));
     std::fs::write(&huge, text).unwrap();
     let (code, _, err) = idcfd(&["check", huge.to_str().unwrap()]);
     assert_eq!(code, 3);
-    assert!(err.contains("bytes, more than the 4194304 accepted"), "{err}");
+    assert!(err.contains("bytes, more than the 16777216 accepted"), "{err}");
     let binary = tmp.join("binary.ron");
     std::fs::write(&binary, [0x28u8, 0xff, 0xfe, 0x00, 0x81]).unwrap();
     let (code, _, err) = idcfd(&["check", binary.to_str().unwrap()]);
