@@ -1,0 +1,425 @@
+//! The players: blue's policies (the offline table, the rollout, greedy, the oracle), red's
+//! fixed answer, and episodes paired across policies.
+
+use std::collections::BTreeMap;
+
+use engine::Stream;
+
+use super::def::{Action, Game, State};
+use super::solver::{Solver, argmax};
+use crate::mission::bayes::{BayesError, Belief, Likelihood};
+
+/// A blue policy of `idcfd game`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Policy {
+    /// The offline table: optimal against the most dangerous configuration.
+    Table,
+    /// One-step lookahead over the belief, scoring next states with the table.
+    Rollout,
+    /// One-step lookahead over the belief, scoring next states by m_p · survivors.
+    Greedy,
+    /// The DP of the true configuration (an upper bound: it knows what blue cannot).
+    Oracle,
+}
+
+impl Policy {
+    /// Parses a policy name.
+    pub fn parse(s: &str) -> Option<Policy> {
+        match s {
+            "table" => Some(Policy::Table),
+            "rollout" => Some(Policy::Rollout),
+            "greedy" => Some(Policy::Greedy),
+            "oracle" => Some(Policy::Oracle),
+            _ => None,
+        }
+    }
+
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Policy::Table => "table",
+            Policy::Rollout => "rollout",
+            Policy::Greedy => "greedy",
+            Policy::Oracle => "oracle",
+        }
+    }
+}
+
+/// What blue knows of red.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Info {
+    /// The true configuration (the belief is a point mass on it: case A).
+    Perfect,
+    /// A uniform prior, updated by noisy reports and by engagements.
+    Noisy,
+}
+
+impl Info {
+    /// Its name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Info::Perfect => "perfect",
+            Info::Noisy => "noisy",
+        }
+    }
+}
+
+/// The outcome of one episode.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outcome {
+    /// −J: m_p · survivors − munitions fired.
+    pub delivered: f64,
+    /// Vehicles lost.
+    pub losses: u32,
+    /// Munitions fired at zones.
+    pub fired: u32,
+}
+
+/// How one move turned out.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Resolution {
+    /// Shots left in each zone after suppression (engagements not yet counted).
+    pub shots: Vec<u8>,
+    /// The zone that could engage each move.
+    pub threats: [Option<usize>; 2],
+    /// Whether it did.
+    pub engaged: [bool; 2],
+    /// Vehicles lost by each move.
+    pub lost: [u8; 2],
+}
+
+impl Resolution {
+    /// The zones that engaged.
+    pub fn engaged_zones(&self) -> Vec<usize> {
+        (0..2).filter(|&k| self.engaged[k]).filter_map(|k| self.threats[k]).collect()
+    }
+}
+
+/// The random streams of one episode: the same for every policy (paired seeds).
+struct EpisodeStreams {
+    reports: Stream,
+    suppress: Stream,
+    losses: Stream,
+}
+
+/// The offline table, the solvers of every unit mask and the evaluations of the table's
+/// policy, shared by every episode.
+///
+/// Red's behaviour is fixed: at every crossing it plays the best answer of its own
+/// configuration's DP ([`Solver`] of the true units), as if blue were the oracle. The rollout
+/// scores a move by what following the table's policy afterwards delivers under each unit
+/// placement against that red (`W_m(x')`), weighted by the belief: the one-step lookahead
+/// policy improvement of Bertsekas' rollout, with the table's policy as the base policy.
+#[derive(Debug)]
+pub struct Player {
+    /// The game.
+    pub game: Game,
+    /// V*_c(x₀) of every configuration.
+    pub config_values: Vec<f64>,
+    /// c*: the most dangerous configuration (lowest V*_c(x₀); ties to the lowest index).
+    pub worst: usize,
+    /// Distinct unit placements within 1e-9 of the worst value (1 = no tie: configurations
+    /// that differ only in where the decoy is have the same table).
+    pub worst_ties: usize,
+    solvers: BTreeMap<u8, Solver>,
+    table_actions: BTreeMap<u128, Option<Action>>,
+    base_values: BTreeMap<(u8, u128), f64>,
+}
+
+impl Player {
+    /// Solves every configuration from the start and picks c*.
+    pub fn new(game: Game) -> Player {
+        let mut solvers = BTreeMap::new();
+        let x0 = game.initial();
+        let mut config_values = Vec::with_capacity(game.configs.len());
+        for c in 0..game.configs.len() {
+            let m = game.unit_mask(c);
+            let s = solvers.entry(m).or_insert_with(|| Solver::new(m));
+            config_values.push(s.value(&game, &x0));
+        }
+        let (mut worst, mut low) = (0, f64::INFINITY);
+        for (c, &v) in config_values.iter().enumerate() {
+            if v < low - 1e-9 {
+                (worst, low) = (c, v);
+            }
+        }
+        let tied: std::collections::BTreeSet<u8> = (0..game.configs.len())
+            .filter(|&c| (config_values[c] - low).abs() <= 1e-9)
+            .map(|c| game.unit_mask(c))
+            .collect();
+        Player {
+            game,
+            config_values,
+            worst,
+            worst_ties: tied.len(),
+            solvers,
+            table_actions: BTreeMap::new(),
+            base_values: BTreeMap::new(),
+        }
+    }
+
+    /// States in the offline table (the solver of c*).
+    pub fn table_states(&self) -> usize {
+        self.solvers.get(&self.game.unit_mask(self.worst)).map_or(0, Solver::states)
+    }
+
+    fn best_of(&mut self, mask: u8, x: &State) -> Option<Action> {
+        let mut s = self.solvers.remove(&mask).unwrap_or_else(|| Solver::new(mask));
+        let a = s.best(&self.game, x);
+        self.solvers.insert(mask, s);
+        a
+    }
+
+    /// The table's action at x (optimal against c*), memoised.
+    pub fn table_action(&mut self, x: &State) -> Option<Action> {
+        let key = x.key();
+        if let Some(a) = self.table_actions.get(&key) {
+            return *a;
+        }
+        let a = self.best_of(self.game.unit_mask(self.worst), x);
+        self.table_actions.insert(key, a);
+        a
+    }
+
+    /// Red's answer under unit mask `mask`: the engagements of the best answer of its DP.
+    fn red_answer(
+        &mut self,
+        x: &State,
+        a: &Action,
+        shots: &[u8],
+        mask: u8,
+    ) -> ([Option<usize>; 2], [bool; 2]) {
+        let threats = self.game.threats(a, mask, shots);
+        if threats == [None, None] {
+            return (threats, [false, false]);
+        }
+        let mut red = self.solvers.remove(&mask).unwrap_or_else(|| Solver::new(mask));
+        let (_, e) = self.game.red_min(x, a, shots, threats, &mut |y| red.value(&self.game, y));
+        self.solvers.insert(mask, red);
+        (threats, e)
+    }
+
+    /// Expected delivery of action `a` at x under unit mask `mask` against red's fixed answer,
+    /// with the next states scored by W_m (`base`) or by m_p · survivors.
+    fn q_fixed(&mut self, x: &State, a: &Action, mask: u8, base: bool) -> f64 {
+        let mut total = -f64::from(a.fired());
+        for (ps, shots) in self.game.suppression(x, a) {
+            let (threats, e) = self.red_answer(x, a, &shots, mask);
+            for (p, y) in self.game.branches(x, a, &shots, threats, e) {
+                let v = if base { self.base_value(mask, &y) } else { self.game.terminal_value(&y) };
+                total += ps * p * v;
+            }
+        }
+        total
+    }
+
+    /// W_m(x): what following the table's policy from x delivers in expectation when the units
+    /// are `mask` (red answering with its DP).
+    pub fn base_value(&mut self, mask: u8, x: &State) -> f64 {
+        let key = (mask, x.key());
+        if let Some(v) = self.base_values.get(&key) {
+            return *v;
+        }
+        let v = match self.table_action(x) {
+            None => self.game.terminal_value(x),
+            Some(a) => self.q_fixed(x, &a, mask, true),
+        };
+        self.base_values.insert(key, v);
+        v
+    }
+
+    /// The action of `policy` at x with belief `b` (the truth `truth` only for the oracle).
+    pub fn choose(&mut self, policy: Policy, x: &State, b: &Belief, truth: usize) -> Option<Action> {
+        match policy {
+            Policy::Table => self.table_action(x),
+            Policy::Oracle => self.best_of(self.game.unit_mask(truth), x),
+            Policy::Rollout | Policy::Greedy => {
+                // The belief over unit placements (what the transitions depend on).
+                let mut masks: BTreeMap<u8, f64> = BTreeMap::new();
+                for (c, p) in b.probabilities().iter().enumerate() {
+                    if *p > 0.0 {
+                        *masks.entry(self.game.unit_mask(c)).or_insert(0.0) += p;
+                    }
+                }
+                let base = policy == Policy::Rollout;
+                let actions = self.game.actions(x);
+                argmax(actions, |a| masks.iter().map(|(&m, &p)| p * self.q_fixed(x, a, m, base)).sum())
+            }
+        }
+    }
+
+    /// Plays episode `k` of master seed `seed` under `policy`: the true configuration and every
+    /// random draw come from streams named by (seed, k), the same under every policy.
+    pub fn play(&mut self, policy: Policy, info: Info, seed: u64, k: u64) -> Result<Outcome, BayesError> {
+        let truth =
+            Stream::new(seed, &format!("game/{k}/config")).below(self.game.configs.len() as u64) as usize;
+        self.play_config(policy, info, seed, k, truth)
+    }
+
+    /// [`Player::play`] with the true configuration given.
+    pub fn play_config(
+        &mut self,
+        policy: Policy,
+        info: Info,
+        seed: u64,
+        k: u64,
+        truth: usize,
+    ) -> Result<Outcome, BayesError> {
+        let mut rng = EpisodeStreams {
+            reports: Stream::new(seed, &format!("game/{k}/reports")),
+            suppress: Stream::new(seed, &format!("game/{k}/suppress")),
+            losses: Stream::new(seed, &format!("game/{k}/losses")),
+        };
+        let n = self.game.configs.len();
+        let mut belief = match info {
+            Info::Perfect => {
+                let mut p = vec![0.0; n];
+                p[truth] = 1.0;
+                Belief::new(p)?
+            }
+            Info::Noisy => Belief::uniform(n),
+        };
+        let true_mask = self.game.unit_mask(truth);
+        let mut x = self.game.initial();
+        let (mut fired, start) = (0, x.survivors());
+        while let Some(i) = self.game.mover(&x) {
+            if info == Info::Noisy {
+                let node = usize::from(x.groups[i].node);
+                for z in self.game.def.reported[node].clone() {
+                    let p = self.game.def.report_unit[self.game.configs[truth][z] as usize];
+                    let r = usize::from(!rng.reports.bernoulli(p));
+                    belief.update(&self.game.report_likelihoods[z], r)?;
+                }
+            }
+            let Some(a) = self.choose(policy, &x, &belief, truth) else { break };
+            let (next, engaged) = self.step(&x, &a, true_mask, &mut rng);
+            fired += a.fired();
+            if info == Info::Noisy {
+                for z in engaged {
+                    belief.update(&self.game.engaged_likelihoods[z], 0)?;
+                }
+            }
+            x = next;
+        }
+        let survivors = x.survivors();
+        Ok(Outcome {
+            delivered: self.game.terminal_value(&x) - f64::from(fired),
+            losses: start - survivors,
+            fired,
+        })
+    }
+
+    /// One move played out: suppression draws, red's answer (its DP's, under `true_mask`),
+    /// loss draws.
+    pub fn resolve(
+        &mut self,
+        x: &State,
+        a: &Action,
+        true_mask: u8,
+        suppress: &mut Stream,
+        losses: &mut Stream,
+    ) -> Resolution {
+        let mut shots = x.shots.clone();
+        for m in [Some(a.head), a.tail].into_iter().flatten().filter(|m| m.fire) {
+            if let Some(z) = self.game.zone_of_edge[m.edge]
+                && suppress.bernoulli(self.game.def.p_suppress)
+            {
+                shots[z] = 0;
+            }
+        }
+        let (threats, engaged) = self.red_answer(x, a, &shots, true_mask);
+        let moves = [Some(a.head), a.tail];
+        let mut lost = [0u8; 2];
+        for k in 0..2 {
+            if let (true, Some(z), Some(m)) = (engaged[k], threats[k], moves[k]) {
+                lost[k] = losses.binomial(u64::from(m.n), self.game.def.zones[z].p_kill) as u8;
+            }
+        }
+        Resolution { shots, threats, engaged, lost }
+    }
+
+    /// The likelihood of a classification report on zone `z`.
+    pub fn report_likelihood(&self, z: usize) -> &Likelihood {
+        &self.game.report_likelihoods[z]
+    }
+
+    /// The likelihood of "zone `z` engaged" (a unit is there).
+    pub fn engaged_likelihood(&self, z: usize) -> &Likelihood {
+        &self.game.engaged_likelihoods[z]
+    }
+
+    fn step(
+        &mut self,
+        x: &State,
+        a: &Action,
+        true_mask: u8,
+        rng: &mut EpisodeStreams,
+    ) -> (State, Vec<usize>) {
+        let r = self.resolve(x, a, true_mask, &mut rng.suppress, &mut rng.losses);
+        (self.game.next(x, a, &r.shots, r.engaged, r.lost), r.engaged_zones())
+    }
+}
+
+/// Mean and normal-approximation 95 % interval of a sample.
+pub fn mean_ci95(xs: &[f64]) -> (f64, [f64; 2]) {
+    let n = xs.len() as f64;
+    if xs.is_empty() {
+        return (f64::NAN, [f64::NAN, f64::NAN]);
+    }
+    let mean = xs.iter().sum::<f64>() / n;
+    if xs.len() < 2 {
+        return (mean, [mean, mean]);
+    }
+    let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
+    let half = 1.959_963_984_540_054 * libm::sqrt(var / n);
+    (mean, [mean - half, mean + half])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::def::tests::def;
+    use super::*;
+
+    #[test]
+    fn episodes_are_paired_and_reproducible_and_the_oracle_bounds_the_table() {
+        let mut d = def(4, &[(0, 1), (0, 2), (1, 3), (2, 3)], &[(0, 0.5), (3, 0.3)], &[(2, 3), (1, 3)]);
+        d.reported = vec![vec![0, 1]; 4];
+        let mut p = Player::new(Game::new(d).unwrap());
+        let run = |p: &mut Player, pol| -> Vec<f64> {
+            (0..300).map(|k| p.play(pol, Info::Noisy, 7, k).unwrap().delivered).collect()
+        };
+        let t1 = run(&mut p, Policy::Table);
+        assert_eq!(t1, run(&mut p, Policy::Table));
+        let oracle = run(&mut p, Policy::Oracle);
+        let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+        assert!(mean(&oracle) >= mean(&t1) - 0.2, "{} vs {}", mean(&oracle), mean(&t1));
+        // The same episode under two policies has the same true configuration.
+        let k = 5;
+        let truth = Stream::new(7, &format!("game/{k}/config")).below(p.game.configs.len() as u64) as usize;
+        assert_eq!(
+            p.play(Policy::Table, Info::Noisy, 7, k),
+            p.play_config(Policy::Table, Info::Noisy, 7, k, truth)
+        );
+    }
+
+    #[test]
+    fn under_perfect_information_the_rollout_is_a_policy_improvement_over_the_table() {
+        // Rollout with the exact evaluation W_m of the table's policy: at every state, for the
+        // true units, max_a Q_m(x, a) ≥ W_m(x) (Bertsekas' rollout property).
+        let mut d = def(4, &[(0, 1), (0, 2), (1, 3), (2, 3)], &[(0, 0.5), (3, 0.3)], &[(2, 3), (1, 3)]);
+        d.reported = vec![vec![0, 1]; 4];
+        let mut p = Player::new(Game::new(d).unwrap());
+        for c in 0..p.game.configs.len() {
+            let m = p.game.unit_mask(c);
+            let x = p.game.initial();
+            let base = p.base_value(m, &x);
+            let best = p
+                .game
+                .actions(&x)
+                .iter()
+                .map(|a| p.q_fixed(&x, a, m, true))
+                .fold(f64::NEG_INFINITY, f64::max);
+            assert!(best >= base - 1e-12, "config {c}: {best} < {base}");
+        }
+    }
+}

@@ -1,0 +1,220 @@
+//! The exact dynamic programme of one red configuration, memoised over states.
+
+use std::collections::BTreeMap;
+
+use super::def::{Action, Game, State};
+
+/// The exact dynamic programme of one configuration (its unit mask), memoised over states:
+/// V(x) = max_a Q(x, a), V(terminal) = m_p · survivors.
+#[derive(Clone, Debug, Default)]
+pub struct Solver {
+    units: u8,
+    memo: BTreeMap<u128, f64>,
+}
+
+impl Solver {
+    /// A solver for the units `units`.
+    pub fn new(units: u8) -> Solver {
+        Solver { units, memo: BTreeMap::new() }
+    }
+
+    /// States solved so far (the size of the table).
+    pub fn states(&self) -> usize {
+        self.memo.len()
+    }
+
+    /// V(x): the munitions delivered in expectation from x under optimal play by both sides.
+    pub fn value(&mut self, game: &Game, x: &State) -> f64 {
+        let key = x.key();
+        if let Some(v) = self.memo.get(&key) {
+            return *v;
+        }
+        let v = if game.mover(x).is_none() {
+            game.terminal_value(x)
+        } else {
+            let units = self.units;
+            let mut best = f64::NEG_INFINITY;
+            for a in game.actions(x) {
+                let q = game.q(x, &a, units, &mut |y| self.value(game, y));
+                best = best.max(q);
+            }
+            best
+        };
+        self.memo.insert(key, v);
+        v
+    }
+
+    /// The table's action at x: the first action of [`Game::actions`] with the highest Q.
+    pub fn best(&mut self, game: &Game, x: &State) -> Option<Action> {
+        let units = self.units;
+        argmax(game.actions(x), |a| game.q(x, a, units, &mut |y| self.value(game, y)))
+    }
+}
+
+/// The first action with the highest score (ties within 1e-12 go to the earlier action).
+pub(super) fn argmax(actions: Vec<Action>, mut score: impl FnMut(&Action) -> f64) -> Option<Action> {
+    let mut best: Option<(f64, Action)> = None;
+    for a in actions {
+        let s = score(&a);
+        if best.as_ref().is_none_or(|(b, _)| s > *b + 1e-12) {
+            best = Some((s, a));
+        }
+    }
+    best.map(|(_, a)| a)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::def::tests::def;
+    use super::super::rules::red_options;
+    use super::*;
+
+    /// A red decision point: (state, action, shots after suppression).
+    type Point = (State, Action, Vec<u8>);
+
+    /// Every blue decision state and every red decision point reachable under any play.
+    fn reachable(g: &Game, units: u8) -> (Vec<State>, Vec<Point>) {
+        let (mut blue, mut red): (Vec<State>, Vec<Point>) = (Vec::new(), Vec::new());
+        let mut todo = vec![g.initial()];
+        while let Some(x) = todo.pop() {
+            if g.mover(&x).is_none() || blue.contains(&x) {
+                continue;
+            }
+            blue.push(x.clone());
+            for a in g.actions(&x) {
+                for (_, shots) in g.suppression(&x, &a) {
+                    let threats = g.threats(&a, units, &shots);
+                    if threats != [None, None] {
+                        red.push((x.clone(), a, shots.clone()));
+                    }
+                    for e in red_options(threats) {
+                        for (_, y) in g.branches(&x, &a, &shots, threats, e) {
+                            todo.push(y);
+                        }
+                    }
+                }
+            }
+        }
+        (blue, red)
+    }
+
+    /// E[delivered] from x when blue plays `pi` (action index per blue state) and red `rho`
+    /// (option index per red point): every path enumerated, no max or min anywhere.
+    fn evaluate(
+        g: &Game,
+        units: u8,
+        x: &State,
+        pi: &[usize],
+        blue: &[State],
+        rho: &[usize],
+        red: &[Point],
+    ) -> f64 {
+        if g.mover(x).is_none() {
+            return g.terminal_value(x);
+        }
+        let i = blue.iter().position(|b| b == x).expect("reachable");
+        let a = g.actions(x)[pi[i]];
+        let mut v = -f64::from(a.fired());
+        for (ps, shots) in g.suppression(x, &a) {
+            let threats = g.threats(&a, units, &shots);
+            let e = if threats == [None, None] {
+                [false, false]
+            } else {
+                let k =
+                    red.iter().position(|(rx, ra, rs)| rx == x && *ra == a && *rs == shots).expect("point");
+                red_options(threats)[rho[k]]
+            };
+            for (p, y) in g.branches(x, &a, &shots, threats, e) {
+                v += ps * p * evaluate(g, units, &y, pi, blue, rho, red);
+            }
+        }
+        v
+    }
+
+    /// Steps a mixed-radix counter; false when it wraps.
+    fn next_index(idx: &mut [usize], radix: &[usize]) -> bool {
+        for (i, r) in idx.iter_mut().zip(radix) {
+            *i += 1;
+            if *i < *r {
+                return true;
+            }
+            *i = 0;
+        }
+        false
+    }
+
+    /// max over every blue policy of min over every red policy of the expected delivery.
+    fn brute_force(g: &Game, units: u8) -> (f64, u64) {
+        let (blue, red) = reachable(g, units);
+        let blue_radix: Vec<usize> = blue.iter().map(|x| g.actions(x).len()).collect();
+        let red_radix: Vec<usize> =
+            red.iter().map(|(_, a, s)| red_options(g.threats(a, units, s)).len()).collect();
+        let (mut best, mut count) = (f64::NEG_INFINITY, 0u64);
+        let mut pi = vec![0; blue.len()];
+        loop {
+            let mut worst = f64::INFINITY;
+            let mut rho = vec![0; red.len()];
+            loop {
+                worst = worst.min(evaluate(g, units, &g.initial(), &pi, &blue, &rho, &red));
+                count += 1;
+                if !next_index(&mut rho, &red_radix) {
+                    break;
+                }
+            }
+            best = best.max(worst);
+            if !next_index(&mut pi, &blue_radix) {
+                break;
+            }
+        }
+        (best, count)
+    }
+
+    #[test]
+    fn the_table_value_equals_brute_force_over_every_blue_and_red_policy() {
+        // One formation of two, two routes, a zone on each; splits and suppression allowed.
+        let one =
+            Game::new(def(4, &[(0, 1), (0, 2), (1, 3), (2, 3)], &[(0, 0.5), (3, 0.3)], &[(2, 3)])).unwrap();
+        // Two formations (one and two vehicles) that must share a zone whose unit has one shot:
+        // red holds its shot for the bigger group when it can.
+        let mut d = def(4, &[(0, 1), (1, 3), (0, 2), (2, 3)], &[(1, 0.5), (3, 0.2)], &[(1, 3), (2, 3)]);
+        d.splits = false;
+        let two = Game::new(d).unwrap();
+        for (name, g) in [("one", &one), ("two", &two)] {
+            for c in 0..g.configs.len() {
+                let m = g.unit_mask(c);
+                let dp = Solver::new(m).value(g, &g.initial());
+                let (bf, pairs) = brute_force(g, m);
+                assert!((dp - bf).abs() < 1e-12, "{name}, units {m:#b}: DP {dp} vs brute force {bf}");
+                assert!(pairs > 100, "{name}: only {pairs} policy pairs enumerated");
+            }
+        }
+    }
+
+    #[test]
+    fn red_holds_its_one_shot_for_the_bigger_group() {
+        // One route through one zone; formation 0 (one vehicle) crosses before formation 1 (two).
+        let mut d = def(3, &[(0, 1), (1, 2)], &[(1, 0.5)], &[(1, 2), (2, 2)]);
+        d.splits = false;
+        d.p_suppress = 0.0;
+        let g = Game::new(d).unwrap();
+        let mut s = Solver::new(0b1);
+        // Both groups reach node 1 first; then the single vehicle crosses the zone.
+        let mut x = g.initial();
+        for _ in 0..2 {
+            let a = g.actions(&x)[0];
+            x = g.branches(&x, &a, &x.shots.clone(), [None, None], [false, false]).remove(0).1;
+        }
+        let a = g.actions(&x)[0];
+        assert_eq!(a.head.n, 1);
+        let threats = g.threats(&a, 0b1, &x.shots);
+        let (_, e) = g.red_min(&x, &a, &x.shots, threats, &mut |y| s.value(&g, y));
+        assert_eq!(e, [false, false], "red should hold for the pair");
+        // Red then engages the pair: 2 × (1 + 2 − 2 · 0.5) = 4 munitions delivered.
+        assert!((s.value(&g, &g.initial()) - 4.0).abs() < 1e-12, "{}", s.value(&g, &g.initial()));
+        // With a second shot red engages both: 2 × (3 − 0.5 − 1) = 3.
+        let mut d2 = g.def.clone();
+        d2.shots_per_unit = 2;
+        let g2 = Game::new(d2).unwrap();
+        assert!((Solver::new(0b1).value(&g2, &g2.initial()) - 3.0).abs() < 1e-12);
+    }
+}
