@@ -23,10 +23,10 @@ use engine::{Context, Model, ModelId, SimDuration, SimTime, Stream};
 
 use super::bayes::Belief;
 use super::game::{Action, Group, Info, Player, State};
+use super::world::{Losses, MissionWorld};
 use crate::event::Ev;
 use crate::ph::{C64, PhPath, PhReference, Pose, Tangents};
 use crate::reference::Reference;
-use crate::scenario::mission::{Losses, MissionWorld};
 
 /// A new reference for one vehicle.
 #[derive(Clone, Debug, PartialEq)]

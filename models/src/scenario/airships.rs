@@ -76,7 +76,7 @@ pub struct AirshipWorld {
     /// Detection and reconfiguration, with the DNFD monitors by vehicle index.
     pub detection: Option<(DetectionSpec, Vec<bool>)>,
     /// Mission decisions, if any.
-    pub mission: Option<super::mission::MissionWorld>,
+    pub mission: Option<crate::mission::world::MissionWorld>,
 }
 
 /// Checks a loss process's probabilities.
