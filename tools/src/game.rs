@@ -23,7 +23,7 @@ pub struct GameArgs {
     /// A scenario with a `mission` (default: the built-in case A).
     pub scenario: Option<PathBuf>,
     /// Blue's policy: table, rollout, greedy or oracle.
-    #[arg(long, default_value = "rollout", value_parser = parse_policy)]
+    #[arg(long, default_value = "rollout")]
     pub policy: Policy,
     /// Episodes to play.
     #[arg(long, default_value_t = 2000)]
@@ -32,7 +32,7 @@ pub struct GameArgs {
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
     /// What blue knows: perfect or noisy (default: the scenario's).
-    #[arg(long, value_parser = parse_info)]
+    #[arg(long)]
     pub info: Option<Info>,
     /// Compare two policies on paired episodes: "a,b" prints the mean of a − b.
     #[arg(long, value_parser = parse_pair)]
@@ -42,21 +42,11 @@ pub struct GameArgs {
     pub json: bool,
 }
 
-fn parse_policy(s: &str) -> Result<Policy, String> {
-    Policy::parse(s).ok_or_else(|| format!("unknown policy {s:?}: table, rollout, greedy or oracle"))
-}
-
-fn parse_info(s: &str) -> Result<Info, String> {
-    match s {
-        "perfect" => Ok(Info::Perfect),
-        "noisy" => Ok(Info::Noisy),
-        _ => Err(format!("unknown information {s:?}: perfect or noisy")),
-    }
-}
-
+/// Two policy names "a,b" (each by [`Policy`]'s own parser).
 fn parse_pair(s: &str) -> Result<(Policy, Policy), String> {
     let (a, b) = s.split_once(',').ok_or_else(|| format!("expected two policies \"a,b\", got {s:?}"))?;
-    Ok((parse_policy(a.trim())?, parse_policy(b.trim())?))
+    let policy = |x: &str| x.trim().parse::<Policy>().map_err(|e| e.to_string());
+    Ok((policy(a)?, policy(b)?))
 }
 
 /// The outcomes of `episodes` episodes under `policy`.

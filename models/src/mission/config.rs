@@ -52,13 +52,13 @@ pub struct MissionSpec {
     pub report_range_m: f64,
     /// What blue knows (default Perfect: case A).
     #[serde(default = "perfect")]
-    pub info: InfoSpec,
+    pub info: Info,
     /// Blue's policy (default Rollout).
     #[serde(default = "rollout")]
-    pub policy: PolicySpec,
+    pub policy: Policy,
     /// What each zone holds; left out: drawn from the seed.
     #[serde(default)]
-    pub truth: Option<Vec<ContentSpec>>,
+    pub truth: Option<Vec<Content>>,
     /// How vehicles are lost.
     pub losses: LossesSpec,
     /// Speed of the leaders along their routes, m/s (default 0.8).
@@ -121,72 +121,6 @@ impl Default for ReportSpec {
     }
 }
 
-/// [`Info`] as written.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-pub enum InfoSpec {
-    /// Perfect information.
-    Perfect,
-    /// Noisy reports.
-    Noisy,
-}
-
-impl InfoSpec {
-    /// The runtime value.
-    pub fn info(self) -> Info {
-        match self {
-            InfoSpec::Perfect => Info::Perfect,
-            InfoSpec::Noisy => Info::Noisy,
-        }
-    }
-}
-
-/// [`Policy`] as written.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-pub enum PolicySpec {
-    /// The offline table.
-    Table,
-    /// The rollout.
-    Rollout,
-    /// Greedy.
-    Greedy,
-    /// The oracle.
-    Oracle,
-}
-
-impl PolicySpec {
-    /// The runtime value.
-    pub fn policy(self) -> Policy {
-        match self {
-            PolicySpec::Table => Policy::Table,
-            PolicySpec::Rollout => Policy::Rollout,
-            PolicySpec::Greedy => Policy::Greedy,
-            PolicySpec::Oracle => Policy::Oracle,
-        }
-    }
-}
-
-/// [`Content`] as written.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
-pub enum ContentSpec {
-    /// Nothing.
-    Empty,
-    /// A decoy.
-    Decoy,
-    /// A ground unit.
-    Unit,
-}
-
-impl ContentSpec {
-    /// The runtime value.
-    pub fn content(self) -> Content {
-        match self {
-            ContentSpec::Empty => Content::Empty,
-            ContentSpec::Decoy => Content::Decoy,
-            ContentSpec::Unit => Content::Unit,
-        }
-    }
-}
-
 /// How vehicles are lost.
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 pub enum LossesSpec {
@@ -225,11 +159,11 @@ fn yes() -> bool {
 fn report_range() -> f64 {
     60.0
 }
-fn perfect() -> InfoSpec {
-    InfoSpec::Perfect
+fn perfect() -> Info {
+    Info::Perfect
 }
-fn rollout() -> PolicySpec {
-    PolicySpec::Rollout
+fn rollout() -> Policy {
+    Policy::Rollout
 }
 fn speed() -> f64 {
     0.8

@@ -55,8 +55,8 @@ pub(crate) fn mission(
         nodes: m.nodes.iter().map(|n| (n.name.clone(), [n.at_m.0, n.at_m.1])).collect(),
         zones: centres,
         formations: mission_formations,
-        info: m.info.info(),
-        policy: m.policy.policy(),
+        info: m.info,
+        policy: m.policy,
         truth,
         losses,
         speed_mps: m.speed_mps,
@@ -354,8 +354,8 @@ fn game(c: &mut Checker, m: &MissionSpec, def: GameDef, formations: &[MissionFor
 /// The configuration the file fixes (index into the game's; `None`: drawn from the seed); one
 /// that is not a configuration of the game fails.
 fn truth(c: &mut Checker, m: &MissionSpec, game: &Game) -> Option<usize> {
-    let t: Vec<_> = m.truth.as_ref()?.iter().map(|x| x.content()).collect();
-    let found = game.configs.iter().position(|x| *x == t);
+    let t = m.truth.as_ref()?;
+    let found = game.configs.iter().position(|x| x == t);
     if found.is_none() {
         c.fail(
             format!("{BASE}.truth"),

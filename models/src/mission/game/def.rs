@@ -1,6 +1,8 @@
 //! The game's definitions: its limits, a zone's contents, the definition a scenario builds, the
 //! validated [`Game`] with its red configurations, and the blue state and action types.
 
+use serde::Deserialize;
+
 use crate::mission::bayes::Likelihood;
 
 /// Most nodes of a route graph.
@@ -16,8 +18,9 @@ pub const MAX_ZONES: usize = 8;
 /// Most shots per ground unit.
 pub const MAX_SHOTS: u8 = 3;
 
-/// What a zone holds.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+/// What a zone holds (in scenarios by its variant name, `Decoy`; in summaries by
+/// [`Content::name`], `decoy`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
 pub enum Content {
     /// Nothing.
     Empty,

@@ -2,15 +2,19 @@
 //! fixed answer, and episodes paired across policies.
 
 use std::collections::BTreeMap;
+use std::fmt;
+use std::str::FromStr;
 
 use engine::Stream;
+use serde::Deserialize;
 
 use super::def::{Action, Game, State};
 use super::solver::{Solver, argmax};
 use crate::mission::bayes::{BayesError, Belief, Likelihood};
 
-/// A blue policy of `idcfd game`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+/// A blue policy of `idcfd game` (in scenarios by its variant name, `Rollout`; on the command
+/// line and in summaries by [`Policy::name`], `rollout`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 pub enum Policy {
     /// The offline table: optimal against the most dangerous configuration.
     Table,
@@ -23,18 +27,10 @@ pub enum Policy {
 }
 
 impl Policy {
-    /// Parses a policy name.
-    pub fn parse(s: &str) -> Option<Policy> {
-        match s {
-            "table" => Some(Policy::Table),
-            "rollout" => Some(Policy::Rollout),
-            "greedy" => Some(Policy::Greedy),
-            "oracle" => Some(Policy::Oracle),
-            _ => None,
-        }
-    }
+    /// Every policy, in the order messages list them.
+    pub const ALL: [Policy; 4] = [Policy::Table, Policy::Rollout, Policy::Greedy, Policy::Oracle];
 
-    /// Its name.
+    /// Its name: the one table of names, read both ways ([`FromStr`] searches it).
     pub fn name(self) -> &'static str {
         match self {
             Policy::Table => "table",
@@ -45,8 +41,23 @@ impl Policy {
     }
 }
 
-/// What blue knows of red.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+impl fmt::Display for Policy {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Policy {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Policy, UnknownName> {
+        UnknownName::find("policy", &Policy::ALL, Policy::name, s)
+    }
+}
+
+/// What blue knows of red (in scenarios by its variant name, `Noisy`; on the command line and
+/// in summaries by [`Info::name`], `noisy`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
 pub enum Info {
     /// The true configuration (the belief is a point mass on it: case A).
     Perfect,
@@ -55,7 +66,10 @@ pub enum Info {
 }
 
 impl Info {
-    /// Its name.
+    /// Every kind of information, in the order messages list them.
+    pub const ALL: [Info; 2] = [Info::Perfect, Info::Noisy];
+
+    /// Its name: the one table of names, read both ways ([`FromStr`] searches it).
     pub fn name(self) -> &'static str {
         match self {
             Info::Perfect => "perfect",
@@ -63,6 +77,66 @@ impl Info {
         }
     }
 }
+
+impl fmt::Display for Info {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl FromStr for Info {
+    type Err = UnknownName;
+
+    fn from_str(s: &str) -> Result<Info, UnknownName> {
+        UnknownName::find("information", &Info::ALL, Info::name, s)
+    }
+}
+
+/// A name that is none of an enum's names: what kind of value was meant, the name given, and
+/// every name allowed.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct UnknownName {
+    /// What the name should have named ("policy", "information").
+    pub what: &'static str,
+    /// The name given.
+    pub name: String,
+    /// The names allowed, in table order.
+    pub expected: Vec<&'static str>,
+}
+
+impl UnknownName {
+    /// The value of `all` whose name is `s`.
+    fn find<T: Copy>(
+        what: &'static str,
+        all: &[T],
+        name: fn(T) -> &'static str,
+        s: &str,
+    ) -> Result<T, UnknownName> {
+        all.iter().copied().find(|&x| name(x) == s).ok_or_else(|| UnknownName {
+            what,
+            name: s.to_owned(),
+            expected: all.iter().map(|&x| name(x)).collect(),
+        })
+    }
+}
+
+impl fmt::Display for UnknownName {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "unknown {} {:?}: ", self.what, self.name)?;
+        let n = self.expected.len();
+        for (i, e) in self.expected.iter().enumerate() {
+            let sep = match i {
+                0 => "",
+                i if i + 1 == n => " or ",
+                _ => ", ",
+            };
+            write!(f, "{sep}{e}")?;
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for UnknownName {}
 
 /// The outcome of one episode.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -421,5 +495,20 @@ mod tests {
                 .fold(f64::NEG_INFINITY, f64::max);
             assert!(best >= base - 1e-12, "config {c}: {best} < {base}");
         }
+    }
+
+    #[test]
+    fn every_name_reads_back_and_an_unknown_one_lists_the_names() {
+        for p in Policy::ALL {
+            assert_eq!(p.name().parse::<Policy>(), Ok(p));
+            assert_eq!(p.to_string(), p.name());
+        }
+        for i in Info::ALL {
+            assert_eq!(i.name().parse::<Info>(), Ok(i));
+        }
+        let e = "Rollout".parse::<Policy>().unwrap_err();
+        assert_eq!(e.to_string(), "unknown policy \"Rollout\": table, rollout, greedy or oracle");
+        let e = "partial".parse::<Info>().unwrap_err();
+        assert_eq!(e.to_string(), "unknown information \"partial\": perfect or noisy");
     }
 }
