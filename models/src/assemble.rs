@@ -331,11 +331,11 @@ impl Built {
             engagements: m
                 .engagements
                 .iter()
-                .map(|&(time_s, zone, f, hit)| EngagementSummary {
-                    time_s,
-                    zone,
-                    formation: m.world.formations[f].id,
-                    hit,
+                .map(|e| EngagementSummary {
+                    time_s: e.time_s,
+                    zone: e.zone,
+                    formation: m.world.formations[e.formation].id,
+                    hit: e.hit,
                 })
                 .collect(),
             decisions: m
@@ -348,7 +348,7 @@ impl Built {
                     next: d.next.iter().map(|&n| name(n)).collect(),
                     sizes: d.sizes.clone(),
                     fired: d.fired,
-                    reason: d.reason,
+                    reason: d.reason.name(),
                 })
                 .collect(),
             unflyable_legs: m.unflyable_legs,

@@ -86,8 +86,44 @@ pub struct Decision {
     pub sizes: Vec<u8>,
     /// Munitions fired.
     pub fired: u32,
-    /// "arrival" (a decision epoch) or "loss" (re-derived after a vehicle was hit).
-    pub reason: &'static str,
+    /// Why it was taken.
+    pub reason: DecisionReason,
+}
+
+/// Why a decision was taken.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DecisionReason {
+    /// A decision epoch: the group's leg ended at its node.
+    Arrival,
+    /// Re-derived after a vehicle of the group was hit (the group's next choice, applied on
+    /// arrival where it is computed again with what was learnt).
+    Loss,
+    /// An action imposed through [`MissionCore::overrides`].
+    Override,
+}
+
+impl DecisionReason {
+    /// Its name in summaries: `"arrival"`, `"loss"` or `"override"`.
+    pub fn name(self) -> &'static str {
+        match self {
+            DecisionReason::Arrival => "arrival",
+            DecisionReason::Loss => "loss",
+            DecisionReason::Override => "override",
+        }
+    }
+}
+
+/// One engagement by a ground unit (attrition MDP only).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Engagement {
+    /// When the group passes the zone, s.
+    pub time_s: f64,
+    /// The zone (index in the game).
+    pub zone: usize,
+    /// The formation engaged (index into the mission's).
+    pub formation: usize,
+    /// Vehicles hit.
+    pub hit: u8,
 }
 
 /// The mission's state and math.
@@ -113,12 +149,12 @@ pub struct MissionCore {
     pub decisions: Vec<Decision>,
     /// (time s, vehicle index) of every hit.
     pub hits: Vec<(f64, u32)>,
-    /// Every engagement: (time of the crossing s, zone, formation index, vehicles hit).
-    pub engagements: Vec<(f64, usize, usize, u8)>,
+    /// Every engagement, in the order the decisions drew them.
+    pub engagements: Vec<Engagement>,
     /// Legs for which no flyable PH path existed at κ_max (flown with k = 1.25 instead).
     pub unflyable_legs: u32,
     /// Actions imposed on a track's next epoch instead of the policy's (what-if studies and
-    /// tests; logged with reason "override").
+    /// tests; logged with [`DecisionReason::Override`]).
     pub overrides: std::collections::BTreeMap<usize, Action>,
     /// The current leg of each track.
     legs: std::collections::BTreeMap<usize, Reference>,
@@ -246,7 +282,7 @@ impl MissionCore {
         self.player.choose(self.world.policy, &x, &self.belief, self.truth)
     }
 
-    fn record(&mut self, t: usize, node: usize, a: &Action, now_s: f64, reason: &'static str) {
+    fn record(&mut self, t: usize, node: usize, a: &Action, now_s: f64, reason: DecisionReason) {
         let edges = &self.world.game.def.edges;
         let moves = [Some(a.head), a.tail];
         self.decisions.push(Decision {
@@ -306,10 +342,10 @@ impl MissionCore {
             }
         }
         let (a, reason) = match self.overrides.remove(&t) {
-            Some(a) => (a, "override"),
+            Some(a) => (a, DecisionReason::Override),
             None => {
                 let Some(a) = self.choose(t, track.node) else { return fx };
-                (a, "arrival")
+                (a, DecisionReason::Arrival)
             }
         };
         self.record(t, track.node, &a, now_s, reason);
@@ -354,7 +390,12 @@ impl MissionCore {
                 let c = self.world.zones[z].0;
                 let s = closest_arc(&leg.path, C64::new(c[0], c[1]));
                 let at = depart_s - now_s + s / self.world.speed_mps;
-                self.engagements.push((now_s + at, z, track.formation, r.lost[k]));
+                self.engagements.push(Engagement {
+                    time_s: now_s + at,
+                    zone: z,
+                    formation: track.formation,
+                    hit: r.lost[k],
+                });
                 if r.lost[k] > 0
                     && let Ok(d) = SimDuration::from_secs_f64(at)
                 {
@@ -427,7 +468,7 @@ impl MissionCore {
         }
         let node = tr.node;
         if let Some(a) = self.choose(t, node) {
-            self.record(t, node, &a, now_s, "loss");
+            self.record(t, node, &a, now_s, DecisionReason::Loss);
         }
     }
 
