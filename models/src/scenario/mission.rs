@@ -13,13 +13,13 @@ use std::collections::BTreeMap;
 use engine::SimDuration;
 
 use super::airships::AirshipWorld;
+use super::checker::Checker;
 use super::schema::FormationSpec;
-use super::validate::Checker;
+use crate::formation::Role;
 use crate::mission::bayes::Likelihood;
 use crate::mission::config::{LossesSpec, MissionSpec, TargetSpec};
 use crate::mission::game::{FormationDef, Game, GameDef, GameError, ZoneDef};
 use crate::mission::world::{Losses, MissionFormation, MissionWorld};
-use crate::onboard::Role;
 
 /// The field path of the mission.
 const BASE: &str = "world.Airships.mission";
@@ -130,7 +130,7 @@ fn mission_formations(
     nodes: &Nodes<'_>,
 ) -> Vec<MissionFormation> {
     let mut out = Vec::new();
-    let vehicle_index = |id: u32| w.vehicles.iter().position(|v| v.id == id).map(|i| i as u32);
+    let vehicle_index = |id: u32| w.vehicle_index(id).map(|i| i as u32);
     for (fi, f) in formations.iter().enumerate() {
         let targets: Vec<(usize, &TargetSpec)> =
             m.targets.iter().enumerate().filter(|(_, t)| t.formation == f.id).collect();
@@ -239,7 +239,7 @@ fn settings(c: &mut Checker, m: &MissionSpec) {
     c.positive(&format!("{BASE}.report_range_m"), m.report_range_m);
     c.positive(&format!("{BASE}.speed_mps"), m.speed_mps);
     if !(m.start_s.is_finite() && m.start_s >= 0.0) {
-        c.fail(format!("{BASE}.start_s"), format!("must be a finite time ≥ 0 s, got {}", m.start_s));
+        c.out_of_range(format!("{BASE}.start_s"), format!("must be a finite time ≥ 0 s, got {}", m.start_s));
     }
     for (f, v) in [("units", m.units), ("decoys", m.decoys)] {
         if v as usize > m.zones.len() {
@@ -247,7 +247,7 @@ fn settings(c: &mut Checker, m: &MissionSpec) {
         }
     }
     if m.shots_per_unit == 0 {
-        c.fail(format!("{BASE}.shots_per_unit"), "must be at least 1");
+        c.out_of_range(format!("{BASE}.shots_per_unit"), "must be at least 1");
     }
 }
 
