@@ -70,7 +70,7 @@ pub struct AirshipWorld {
     /// Detection and reconfiguration, with the DNFD monitors by vehicle index.
     pub detection: Option<(DetectionSpec, Vec<bool>)>,
     /// Mission decisions, if any.
-    pub mission: Option<crate::scenario::mission::MissionWorld>,
+    pub mission: Option<crate::mission::world::MissionWorld>,
     /// Index of each vehicle id in `vehicles` (the first, were an id repeated).
     pub(super) index_of_id: BTreeMap<u32, usize>,
 }
