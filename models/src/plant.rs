@@ -500,9 +500,10 @@ impl Model<Ev> for PlantModel {
         let me = cx.me();
         match event {
             Ev::Step => {
-                if let Err((vehicle, field)) = self.core.step(self.step.as_secs_f64(), cx.now().as_secs_f64())
+                if let Err((vehicle_id, field)) =
+                    self.core.step(self.step.as_secs_f64(), cx.now().as_secs_f64())
                 {
-                    cx.send(me, Ev::RunAborted(Box::new(AbortCause { vehicle, field })));
+                    cx.send(me, Ev::RunAborted(Box::new(AbortCause { vehicle_id, field })));
                     return;
                 }
                 cx.schedule_in(self.step, me, Ev::Step);
@@ -522,7 +523,7 @@ impl Model<Ev> for PlantModel {
             Ev::RunAborted(c) => {
                 cx.abort(format!(
                     "vehicle {}: non-finite {} at t = {} s",
-                    c.vehicle,
+                    c.vehicle_id,
                     c.field,
                     cx.now().as_secs_f64()
                 ));

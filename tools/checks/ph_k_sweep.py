@@ -13,7 +13,7 @@ Standard library only; run from anywhere (it finds ph_check.py beside itself). C
 tangent tuning of models/src/ph/path.rs (`TANGENT_SCALES`, `Tangents::Tuned`: the k of 0.5, 0.55,
 ..., 2.5 with the smallest max |kappa|) and `Tangents::Fixed(1.25)`, the default scale. No test
 pins these figures; compare by hand, for example the corner at k = 1.25:
-`idcfd path --waypoints "0,0,0;10,10,90" --tangent-scale 1.25 --json` (kappa_max_per_m 0.1112).
+`idcfd path --waypoints "0,0,0;10,10,90" --tangent-scale 1.25 --json` (kappa_peak_per_m 0.1112).
 """
 import cmath
 import math

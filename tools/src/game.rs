@@ -9,10 +9,11 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::Args;
 use models::World;
-use models::mission::game::{Info, Player, Policy, mean_ci95};
+use models::mission::game::{Info, Player, Policy};
 use serde_json::json;
 
 use crate::exit::BadInput;
+use crate::stats::mean_ci95_normal;
 
 /// The scenario `idcfd game` plays when none is given.
 pub const DEFAULT_GAME: (&str, &str) = ("<built-in case_a>", include_str!("../../scenarios/case_a.ron"));
@@ -93,13 +94,13 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
         let ra = play(&mut player, pa, info, a.seed, a.episodes)?;
         let rb = play(&mut player, pb, info, a.seed, a.episodes)?;
         let diffs: Vec<f64> = ra.iter().zip(&rb).map(|(x, y)| x.0 - y.0).collect();
-        let (mean, ci) = mean_ci95(&diffs);
+        let (mean, ci) = mean_ci95_normal(&diffs);
         if a.json {
             let v = json!({
                 "a": pa.name(), "b": pb.name(), "episodes": a.episodes, "info": info.name(),
                 "diff_mean": mean, "diff_ci95": ci,
-                "a_mean": mean_ci95(&ra.iter().map(|x| x.0).collect::<Vec<_>>()).0,
-                "b_mean": mean_ci95(&rb.iter().map(|x| x.0).collect::<Vec<_>>()).0,
+                "a_mean": mean_ci95_normal(&ra.iter().map(|x| x.0).collect::<Vec<_>>()).0,
+                "b_mean": mean_ci95_normal(&rb.iter().map(|x| x.0).collect::<Vec<_>>()).0,
                 "table": table,
             });
             writeln!(out, "{v}")?;
@@ -118,8 +119,8 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
         return Ok(());
     }
     let r = play(&mut player, a.policy, info, a.seed, a.episodes)?;
-    let (m_mean, m_ci) = mean_ci95(&r.iter().map(|x| x.0).collect::<Vec<_>>());
-    let (l_mean, l_ci) = mean_ci95(&r.iter().map(|x| x.1).collect::<Vec<_>>());
+    let (m_mean, m_ci) = mean_ci95_normal(&r.iter().map(|x| x.0).collect::<Vec<_>>());
+    let (l_mean, l_ci) = mean_ci95_normal(&r.iter().map(|x| x.1).collect::<Vec<_>>());
     if a.json {
         let v = json!({
             "policy": a.policy.name(), "episodes": a.episodes, "info": info.name(),

@@ -96,8 +96,9 @@ pub struct SegmentReport {
     pub to: [f64; 3],
     /// Arc length, m.
     pub length_m: f64,
-    /// max |κ|, 1/m.
-    pub kappa_max_per_m: f64,
+    /// The largest |κ| found along the segment, 1/m (a measured peak; `*_max_per_m` elsewhere
+    /// is a bound).
+    pub kappa_peak_per_m: f64,
     /// Absolute rotation index.
     pub abs_rotation_index: f64,
     /// |r'(0)| / chord.
@@ -109,8 +110,9 @@ pub struct SegmentReport {
 pub struct PathReport {
     /// Total length, m.
     pub length_m: f64,
-    /// max |κ| over the path, 1/m.
-    pub kappa_max_per_m: f64,
+    /// The largest |κ| found along the path, 1/m (a measured peak, against
+    /// `kappa_bound_per_m`).
+    pub kappa_peak_per_m: f64,
     /// The bound the path was planned against, 1/m.
     pub kappa_bound_per_m: f64,
     /// Σ of the segments' absolute rotation indices.
@@ -136,7 +138,7 @@ fn report(segments: &[PhQuintic], threats: &[Threat], bound: f64, replanned: boo
             from: pose_of(q, 0.0),
             to: pose_of(q, 1.0),
             length_m: q.length(),
-            kappa_max_per_m: q.curvature_max(),
+            kappa_peak_per_m: q.curvature_max(),
             abs_rotation_index: q.abs_rotation_index(),
             tangent_scale: q.speed(0.0) / (q.position(1.0) - q.position(0.0)).abs(),
         })
@@ -149,7 +151,7 @@ fn report(segments: &[PhQuintic], threats: &[Threat], bound: f64, replanned: boo
     });
     PathReport {
         length_m: segs.iter().map(|s| s.length_m).sum(),
-        kappa_max_per_m: segs.iter().map(|s| s.kappa_max_per_m).fold(0.0, f64::max),
+        kappa_peak_per_m: segs.iter().map(|s| s.kappa_peak_per_m).fold(0.0, f64::max),
         kappa_bound_per_m: bound,
         abs_rotation_index: segs.iter().map(|s| s.abs_rotation_index).sum(),
         segments: segs,
@@ -186,7 +188,7 @@ pub fn path(a: &PathArgs, out: &mut dyn Write) -> Result<()> {
             out,
             "length {:.4} m, max |κ| {:.4} 1/m (bound {:.4}), absolute rotation index {:.3}, {} segments{}",
             r.length_m,
-            r.kappa_max_per_m,
+            r.kappa_peak_per_m,
             bound,
             r.abs_rotation_index,
             r.segments.len(),
@@ -211,7 +213,7 @@ pub fn path(a: &PathArgs, out: &mut dyn Write) -> Result<()> {
                 s.to[1],
                 s.to[2],
                 s.length_m,
-                s.kappa_max_per_m,
+                s.kappa_peak_per_m,
                 s.tangent_scale
             )?;
         }

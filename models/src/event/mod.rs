@@ -201,7 +201,7 @@ impl engine::Event for Ev {
             Ev::Step => out.push(1),
             Ev::RunAborted(c) => {
                 out.push(14);
-                out.extend_from_slice(&c.vehicle.to_le_bytes());
+                out.extend_from_slice(&c.vehicle_id.to_le_bytes());
                 out.extend_from_slice(c.field.as_bytes());
             }
             Ev::Sample => out.push(2),

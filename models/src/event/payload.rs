@@ -12,8 +12,9 @@ use crate::reference::Reference;
 /// Why a run aborts: a vehicle's state component became NaN or infinite.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct AbortCause {
-    /// The vehicle's id.
-    pub vehicle: u32,
+    /// The vehicle's id (the paper's, as in the summary; every other payload names vehicles
+    /// by index).
+    pub vehicle_id: u32,
     /// The state component.
     pub field: &'static str,
 }

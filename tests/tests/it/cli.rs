@@ -168,7 +168,7 @@ fn path_reproduces_the_worked_example_of_paper_notes_4_2() {
         assert!((got - want).abs() <= 0.005 * want, "{key} = {got}, want {want} ± 0.5 %");
     };
     near("abs_rotation_index", 0.251);
-    near("kappa_max_per_m", 0.2416);
+    near("kappa_peak_per_m", 0.2416);
     near("length_m", 12.5624);
     assert_eq!(v["replanned"], false);
     assert!(v["min_clearance_m"].is_null());
@@ -192,7 +192,7 @@ fn path_around_a_threat_replans_keeps_clear_and_draws_svg() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     assert_eq!(v["replanned"], true);
     assert!(v["min_clearance_m"].as_f64().unwrap() >= 0.0);
-    assert!(v["kappa_max_per_m"].as_f64().unwrap() <= v["kappa_bound_per_m"].as_f64().unwrap());
+    assert!(v["kappa_peak_per_m"].as_f64().unwrap() <= v["kappa_bound_per_m"].as_f64().unwrap());
     let drawing = std::fs::read_to_string(&svg).unwrap();
     assert!(drawing.contains("stroke=\"blue\"") && drawing.contains("stroke=\"green\""), "{drawing}");
     assert!(drawing.contains("stroke-dasharray"), "safety circle missing");

@@ -46,7 +46,7 @@ fn every_event_is_named_in_the_row_of_its_lane() {
     let every = [
         Ev::Phold,
         Ev::Step,
-        Ev::RunAborted(Box::new(AbortCause { vehicle: 1, field: "vx" })),
+        Ev::RunAborted(Box::new(AbortCause { vehicle_id: 1, field: "vx" })),
         Ev::Sample,
         Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new() })),
         Ev::ControlTick,

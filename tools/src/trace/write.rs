@@ -286,7 +286,7 @@ impl<W: Write + Seek> TraceWriter<W> {
                 Some((Level::Info, "decision", msg))
             }
             Ev::RunAborted(c) => {
-                let msg = format!("run aborted: vehicle {}: non-finite {}", c.vehicle, c.field);
+                let msg = format!("run aborted: vehicle {}: non-finite {}", c.vehicle_id, c.field);
                 Some((Level::Error, "engine", msg))
             }
             Ev::Hit { vehicle } => {

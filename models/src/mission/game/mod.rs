@@ -37,5 +37,5 @@ pub use def::{
     Action, Content, FormationDef, Game, GameDef, GameError, Group, MAX_FORMATION_SIZE, MAX_FORMATIONS,
     MAX_NODES, MAX_SHOTS, MAX_VEHICLES, MAX_ZONES, Move, State, ZoneDef,
 };
-pub use players::{Info, Outcome, Player, Policy, Resolution, UnknownName, mean_ci95};
+pub use players::{Info, Outcome, Player, Policy, Resolution, UnknownName};
 pub use solver::Solver;

@@ -434,21 +434,6 @@ impl Player {
     }
 }
 
-/// Mean and normal-approximation 95 % interval of a sample.
-pub fn mean_ci95(xs: &[f64]) -> (f64, [f64; 2]) {
-    let n = xs.len() as f64;
-    if xs.is_empty() {
-        return (f64::NAN, [f64::NAN, f64::NAN]);
-    }
-    let mean = xs.iter().sum::<f64>() / n;
-    if xs.len() < 2 {
-        return (mean, [mean, mean]);
-    }
-    let var = xs.iter().map(|x| (x - mean) * (x - mean)).sum::<f64>() / (n - 1.0);
-    let half = 1.959_963_984_540_054 * libm::sqrt(var / n);
-    (mean, [mean - half, mean + half])
-}
-
 #[cfg(test)]
 mod tests {
     use super::super::def::tests::def;
