@@ -158,7 +158,7 @@ pub fn receivers(w: &AirshipWorld, k: u32) -> Vec<u32> {
 }
 
 /// The lateral acceleration mission legs are planned for, m/s² (the PH references' default:
-/// T̄ sin 0.25 / M, paper-notes §4.3).
+/// T̄ sin 0.25 / M, docs/model-reference.md §4.3).
 pub const MISSION_LATERAL_ACCEL_MPS2: f64 = 0.36;
 
 /// Which models a built simulation has, to read its results.

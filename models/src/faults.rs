@@ -1,4 +1,4 @@
-//! The fault library (paper-notes §6): actuator faults on one motor and buoyancy loss, as pure
+//! The fault library (docs/model-reference.md §6): actuator faults on one motor and buoyancy loss, as pure
 //! functions of time.
 //!
 //! Convention of eq. (3): `F_j(t) = F_jn(t) − δ_j(t)` with `δ_j = 0` before the onset t_f, where

@@ -1,5 +1,5 @@
 //! The network: packets between onboard computers every T_n = p·T_s, with loss, bursts,
-//! outages and delay (paper-notes §6, A20; DESIGN.md "Network").
+//! outages and delay (docs/model-reference.md §6, A20; DESIGN.md "Network").
 //!
 //! [`NetworkOptions`] holds every knob, units in the names. Each directed link has its own
 //! [`LinkChannel`] and random stream (`network/link/{from}/{to}`), so one link's draws never shift

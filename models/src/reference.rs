@@ -75,7 +75,7 @@ impl Polyline {
 pub enum Reference {
     /// Constant speed along straight segments.
     Polyline(Polyline),
-    /// Constant speed along a G1 path of PH quintics (paper-notes §4.4).
+    /// Constant speed along a G1 path of PH quintics (docs/model-reference.md §4.4).
     Ph(PhReference),
 }
 

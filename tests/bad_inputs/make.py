@@ -27,7 +27,10 @@ def case(name, text):
 case("syntax_missing_comma", sub(B, "seed: 1,", "seed: 1"))
 case("syntax_unclosed_paren", sub(B, "(start_s: 400.0, end_s: 410.0)", "(start_s: 400.0, end_s: 410.0"))
 case("syntax_stray_token", sub(B, "duration_s: 1150.0,", "duration_s: 1150.0 %,"))
-case("truncated_half", B[: len(B) // 2])
+# Cut inside the member list of the formation (line 23), a fixed place in the structure, so that
+# editing a comment of the scenario does not move the pinned error position.
+cut = B.index("members: [1, 2,") + len("members: [1, 2,")
+case("truncated_half", B[:cut])
 case("truncated_one_char", B[:-3])
 case("empty_file", "")
 # Unknown fields and wrong types.

@@ -15,7 +15,7 @@ choose.
 
 Standard library only. Cross-checks models/src/ph/quintic.rs (`hermite_solutions`, `hermite`,
 `length`, `curvature_max`, `abs_rotation_index`): the unit test
-`the_worked_example_of_paper_notes_4_2` there and `path_reproduces_the_worked_example_of_paper_notes_4_2`
+`the_worked_example_of_model_reference_4_2` there and `path_reproduces_the_worked_example_of_model_reference_4_2`
 (tests/tests/it/cli.rs, `idcfd path --waypoints "0,0,0;10,5,90" --tangent-scale 1.2 --json`)
 pin the same three figures. tools/checks/ph_k_sweep.py imports this file.
 """

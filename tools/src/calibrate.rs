@@ -1,4 +1,4 @@
-//! `idcfd calibrate`: the DAFD threshold from fault-free runs (paper-notes §1.4, A9).
+//! `idcfd calibrate`: the DAFD threshold from fault-free runs (docs/model-reference.md §1.4, A9).
 //!
 //! Runs the seeds of a fault-free scenario with DAFD recording only (its threshold ignored),
 //! takes the largest evaluation J_r over every monitor, suspect and run, and prints

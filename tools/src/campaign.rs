@@ -61,7 +61,12 @@ pub struct MergeArgs {
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum ShardArg {
     /// Shard `index` of `count`.
-    Fixed { index: u64, count: u64 },
+    Fixed {
+        /// 0-based shard number, below `count`.
+        index: u64,
+        /// Number of shards the seed range is cut into.
+        count: u64,
+    },
     /// From the SLURM array environment.
     Auto,
 }

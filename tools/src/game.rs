@@ -1,7 +1,7 @@
 //! `idcfd game`: the abstract blue–red game of a mission scenario (the built-in case A by
 //! default), played for many episodes under one policy, or two policies compared on paired
 //! episodes (episode k: the same red configuration and the same random streams under every
-//! policy; paper-notes §2.3, A18).
+//! policy; docs/model-reference.md §2.3, A18).
 
 use std::io::Write;
 use std::path::PathBuf;

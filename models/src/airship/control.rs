@@ -1,4 +1,4 @@
-//! Flight control and guidance laws (paper-notes §1.3 and §3), as small stateful filters.
+//! Flight control and guidance laws (docs/model-reference.md §1.3 and §3), as small stateful filters.
 //!
 //! All run at the sensor period T_s on measured quantities; commands are held (ZOH) until the
 //! next update. Integrals are forward-Euler sums, bounded (anti-windup, [DEFAULT]).
@@ -12,7 +12,7 @@
 //!   measured relative position `r'_ij = x'_j − x'_i` (proximity sensing) and the SPR operator
 //!   `h(s) = k_p + k_d s/(τ s + 1)`, discretised exactly under ZOH: with `w` the state of
 //!   `1/(τ s + 1)`, `s/(τ s + 1) e = (e − w)/τ` and `w_{k+1} = a w_k + (1 − a) e_k`,
-//!   `a = e^{−T_s/τ}`. No integrator: h stays strictly positive real (paper-notes A7).
+//!   `a = e^{−T_s/τ}`. No integrator: h stays strictly positive real (docs/model-reference.md A7).
 //!
 //! Each tilt command is clamped to ±`tilt_rad_max`.
 
@@ -162,7 +162,7 @@ impl AlphaBeta {
 }
 
 /// The heading ψ that rotates formation offsets: the estimated course, frozen below a minimum
-/// speed (atan2 is ill-conditioned at hover and take-off; paper-notes A5).
+/// speed (atan2 is ill-conditioned at hover and take-off; docs/model-reference.md A5).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HeadingHold {
     heading_rad: f64,

@@ -1,4 +1,4 @@
-//! The airship's equations of motion: corrected eq. (1) (paper-notes §1.1), and fixed-step RK4.
+//! The airship's equations of motion: corrected eq. (1) (docs/model-reference.md §1.1), and fixed-step RK4.
 //!
 //! State `[x, y, z, θ, γ, φ, ẋ, ẏ, ż, θ̇, γ̇, φ̇]` in the inertial frame, z down, SI units:
 //!

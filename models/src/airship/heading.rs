@@ -10,7 +10,7 @@
 //! It is the exact ZOH discretisation of `M ẍ = T sin γ − C_x ẋ` driven by the filtered measured
 //! attitude and the vehicle's own commanded (saturated) forces; it uses no GPS on purpose (the
 //! paper: GPS is too noisy), and its error decays with M/C_x, so it does not drift. `sin(γf)`
-//! replaces the paper's `γf`, for consistency with eq. (1) (paper-notes §5.2 allows it). The
+//! replaces the paper's `γf`, for consistency with eq. (1) (docs/model-reference.md §5.2 allows it). The
 //! velocity estimate also serves the leader's damping term `k_d ẋ'`, which needs a velocity
 //! the paper's sensor list does not provide.
 

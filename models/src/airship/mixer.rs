@@ -2,7 +2,7 @@
 //!
 //! Eq. (1) maps the four motor forces to `(T, τ_θ, τ_γ, τ_φ)`:
 //! `T = ΣF`, `τ_θ = (F₁l₁ − F₂l₂ + F₃l₃ − F₄l₄) sin ρ`, `τ_γ = F₁l₁ − F₃l₃`, `τ_φ = −F₂l₂ + F₄l₄`.
-//! [`mix`] inverts it for any positive arms (paper-notes §1.3 gives the equal-arm case:
+//! [`mix`] inverts it for any positive arms (docs/model-reference.md §1.3 gives the equal-arm case:
 //! `q = τ_θ/(l sin ρ)`, `S₁₃ = (T + q)/2`, `S₂₄ = (T − q)/2`, `F₁,₃ = (S₁₃ ± τ_γ/l)/2`,
 //! `F₄,₂ = (S₂₄ ± τ_φ/l)/2`, which this reduces to). Saturation to `[0, F_max]` is applied
 //! after, as the actuator would ("actuator nonlinearities").
@@ -72,7 +72,7 @@ mod tests {
     }
 
     #[test]
-    fn equal_arms_reduce_to_the_paper_notes_formulas() {
+    fn equal_arms_reduce_to_the_model_reference_formulas() {
         let p = PlantParams::default();
         let (t, ty, tg, tp) = (3.0, 0.05, 0.2, -0.1);
         let l = 0.6;

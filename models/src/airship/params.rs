@@ -1,14 +1,14 @@
 //! Physical parameters of one airship and the gains of its flight control.
 //!
-//! No public ALTAV data exist (paper-notes §0); every default below is the [DEFAULT] of
-//! paper-notes §1.2 (plant) and §1.3/§3 (control), verified stable by `altav_sanity.py`.
+//! No public ALTAV data exist (docs/model-reference.md §0); every default below is the [DEFAULT] of
+//! docs/model-reference.md §1.2 (plant) and §1.3/§3 (control), verified stable by `tools/checks/altav_sanity.py`.
 //! Units are in the names; angles are radians, z points down.
 
 use core::f64::consts::PI;
 
 use serde::Deserialize;
 
-/// Physical parameters of an airship (paper-notes §1.2).
+/// Physical parameters of an airship (docs/model-reference.md §1.2).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PlantParams {
     /// M, kg. Default 2.0.
@@ -63,7 +63,7 @@ impl PlantParams {
     }
 }
 
-/// Gains of the onboard flight control and guidance (paper-notes §1.3, §3). Also the schema of
+/// Gains of the onboard flight control and guidance (docs/model-reference.md §1.3, §3). Also the schema of
 /// a scenario's `control` section: any field left out takes its default.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -92,13 +92,13 @@ pub struct ControlGains {
     pub leader_kp_rad_per_m: f64,
     /// Leader outer loop k_d, rad·s/m. Default 0.3.
     pub leader_kd_rads_per_m: f64,
-    /// Leader velocity feed-forward k_d ẋ* (paper-notes A8; not in the paper). Default false.
+    /// Leader velocity feed-forward k_d ẋ* (docs/model-reference.md A8; not in the paper). Default false.
     pub leader_velocity_feedforward: bool,
-    /// Follower SPR operator h(s) = k_p + k_d s/(τ s + 1): k_p, rad/m. Default 0.3 (paper-notes
+    /// Follower SPR operator h(s) = k_p + k_d s/(τ s + 1): k_p, rad/m. Default 0.3 (docs/model-reference.md
     /// A7's alternative to 0.15: halves the drag bias γ_ss/k_p; docs/model.md).
     pub follower_kp_rad_per_m: f64,
     /// Follower k_d, rad·s/m. Default 0.6: a single follower's damping ratio ζ = 0.85 at
-    /// k_p = 0.3 (the paper-notes pair 0.15/0.3 has ζ = 0.74).
+    /// k_p = 0.3 (the reference pair 0.15/0.3 of docs/model-reference.md §3 has ζ = 0.74).
     pub follower_kd_rads_per_m: f64,
     /// Follower τ, s. Default 0.2.
     pub follower_tau_s: f64,
@@ -111,10 +111,10 @@ pub struct ControlGains {
     /// Bound on each tilt command |γ*|, |φ*|, rad. Default 0.25.
     pub tilt_rad_max: f64,
     /// Below this estimated speed the heading ψ that rotates formation offsets is frozen, m/s
-    /// (paper-notes A5). Default 0.2.
+    /// (docs/model-reference.md A5). Default 0.2.
     pub heading_speed_mps_min: f64,
     /// 1/a_γ = 1/a_φ, the attitude filter time constant of the heading estimator, eq. (9), s
-    /// (paper-notes A22). Default 0.3.
+    /// (docs/model-reference.md A22). Default 0.3.
     pub heading_filter_tau_s: f64,
 }
 
@@ -146,7 +146,7 @@ impl Default for ControlGains {
     }
 }
 
-/// Standard deviations of the onboard sensors (paper-notes §1.2 and A4). Also the schema of a
+/// Standard deviations of the onboard sensors (docs/model-reference.md §1.2 and A4). Also the schema of a
 /// scenario's `sensors` section: any field left out takes its default.
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -157,9 +157,9 @@ pub struct SensorNoise {
     pub altitude_m: f64,
     /// Attitude θ, γ, φ, rad. Default 0.01.
     pub attitude_rad: f64,
-    /// Gyro rates θ̇, γ̇, φ̇ for the PID D-terms, rad/s ([DEFAULT]: paper-notes §10). Default 0.01.
+    /// Gyro rates θ̇, γ̇, φ̇ for the PID D-terms, rad/s ([DEFAULT]: docs/model-reference.md §10). Default 0.01.
     pub gyro_radps: f64,
-    /// Vertical speed ż for the altitude D-term, m/s ([DEFAULT]: paper-notes §10). Default 0.05.
+    /// Vertical speed ż for the altitude D-term, m/s ([DEFAULT]: docs/model-reference.md §10). Default 0.05.
     pub vertical_speed_mps: f64,
     /// Relative position of a sensed neighbour (proximity: video/sonar), m, per axis. Default 0.1.
     pub proximity_m: f64,

@@ -1,4 +1,4 @@
-//! The change test of eqs. (10)–(13) on one heading sequence (paper-notes §5.3).
+//! The change test of eqs. (10)–(13) on one heading sequence (docs/model-reference.md §5.3).
 //!
 //! At evaluation time t, with samples time-stamped in integer ns:
 //! - reference window R: samples in (t − T_2, t − T_1], with T_2 = N_2 T_s and T_1 = N_1 T_s;
@@ -197,7 +197,7 @@ mod tests {
         assert_eq!(first, Some(100 + 10 - ns as u64), "n_s = {ns}");
     }
 
-    /// The point of the correction (paper-notes §10): on independent Gaussian samples with an
+    /// The point of the correction (docs/model-reference.md §10): on independent Gaussian samples with an
     /// estimated band, the paper's binomial threshold exceeds its design P_F many times over,
     /// and the beta-binomial one does not. 40 000 disjoint windows per threshold; the bounds
     /// are 99.9 % binomial limits.

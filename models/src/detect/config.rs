@@ -1,5 +1,5 @@
 //! The detection settings of a scenario (`world.Airships.detection`), with their defaults
-//! (paper-notes §1.4, §5.5, A9–A14; docs/detection.md says where they depart from the paper).
+//! (docs/model-reference.md §1.4, §5.5, A9–A14; docs/detection.md says where they depart from the paper).
 //! The RON schema and the runtime settings are the same structs.
 
 use serde::Deserialize;
@@ -34,7 +34,7 @@ impl Default for DetectionSpec {
     }
 }
 
-/// DAFD settings (paper-notes §1.4, A9).
+/// DAFD settings (docs/model-reference.md §1.4, A9).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DafdSettings {
@@ -77,7 +77,7 @@ impl Default for DafdSettings {
     }
 }
 
-/// DNFD settings (paper-notes §5.5, A10–A13).
+/// DNFD settings (docs/model-reference.md §5.5, A10–A13).
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DnfdSettings {
@@ -143,7 +143,7 @@ pub enum ThresholdLaw {
     BetaBinomial,
 }
 
-/// Loss detection by the proximity sensors (paper-notes §7.2).
+/// Loss detection by the proximity sensors (docs/model-reference.md §7.2).
 #[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProximitySettings {

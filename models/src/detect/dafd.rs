@@ -1,5 +1,5 @@
 //! DAFD, the abrupt-fault detector of eqs. (4)–(7), run by a follower on the vehicle it
-//! follows (paper-notes §1.4, A9).
+//! follows (docs/model-reference.md §1.4, A9).
 //!
 //! Reading used here, per horizontal axis (x and y alike; z stays out of the residual, as the
 //! paper's C_i selects x and y):
@@ -19,7 +19,7 @@
 //!   evaluated as the moving RMS over T_w: `J_r = sqrt((1/T_w) Σ ‖r_f‖² T_s)`; an abrupt fault is
 //!   declared when `J_r > J_th` for `confirm_s` (the onboard computer does that).
 //!
-//! The polytope of eq. (4) (T̄/M and C/M at ±20 %, paper-notes §1.4) enters the design check:
+//! The polytope of eq. (4) (T̄/M and C/M at ±20 %, docs/model-reference.md §1.4) enters the design check:
 //! the observer error dynamics must be stable at every vertex (`vertices_stable`), and the
 //! threshold J_th is 1.3 × the largest J_r over fault-free runs (`idcfd calibrate`), which holds
 //! the model errors the runs exhibit.

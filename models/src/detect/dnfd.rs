@@ -1,4 +1,4 @@
-//! DNFD's decision function, eqs. (15) and (8) (paper-notes §5.4, A12).
+//! DNFD's decision function, eqs. (15) and (8) (docs/model-reference.md §5.4, A12).
 //!
 //! Monitor i watches its leader j using two change tests: on its own heading ψ̂_i and on ψ̂_k,
 //! the heading of j's leader k (received every T_n; node 0, the reference, when j leads):

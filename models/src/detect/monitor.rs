@@ -117,7 +117,7 @@ pub enum Reattach {
     Lead,
 }
 
-/// Sum of two body-frame offsets (range, line-of-sight) (paper-notes A14).
+/// Sum of two body-frame offsets (range, line-of-sight) (docs/model-reference.md A14).
 fn add_offsets(a: &FollowEdge, b: &FollowEdge, vehicle: u32) -> FollowEdge {
     let x = a.range_m * libm::cos(a.los_rad) + b.range_m * libm::cos(b.los_rad);
     let y = a.range_m * libm::sin(a.los_rad) + b.range_m * libm::sin(b.los_rad);

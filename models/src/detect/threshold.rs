@@ -1,4 +1,4 @@
-//! Thresholds of the change test of eqs. (10)–(14) (paper-notes §5.3, A10).
+//! Thresholds of the change test of eqs. (10)–(14) (docs/model-reference.md §5.3, A10).
 //!
 //! The test counts the K of n test samples that fall inside the band [ψ̄ − ν, ψ̄ + ν] and
 //! declares "changed" (H'_0) iff K < n_s. Two ways to choose n_s:
@@ -129,8 +129,8 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_paper_notes_examples_hold() {
-        // paper-notes §5.3, table of item 6 (p_F = 1e-3).
+    fn the_model_reference_examples_hold() {
+        // docs/model-reference.md §5.3, table of item 6 (p_F = 1e-3).
         for (n1, ns, pf) in [(50, 42, 7.6e-4), (25, 19, 1.7e-4), (10, 6, 6.4e-5), (100, 87, 4.6e-4)] {
             assert_eq!(paper_ns(n1, 0.95, 1e-3), ns, "N_1 = {n1}");
             let got = paper_pf(n1, 0.95, ns);

@@ -187,7 +187,7 @@ pub struct RouteOrder {
     /// Whether this vehicle starts leading (a split's tail).
     pub lead: bool,
     /// The group holds at its target: a follower keeps its slot along the heading it has now
-    /// (its own course estimate is noise once the group is at rest, paper-notes A5).
+    /// (its own course estimate is noise once the group is at rest, docs/model-reference.md A5).
     pub hold: bool,
 }
 

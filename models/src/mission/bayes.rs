@@ -1,4 +1,4 @@
-//! The recursive Bayesian filter over red configurations (paper-notes §2.3, A18).
+//! The recursive Bayesian filter over red configurations (docs/model-reference.md §2.3, A18).
 //!
 //! Red hides its units in one of K configurations. Blue starts from a prior and, after every
 //! report r (a detection/classification of some zone), updates

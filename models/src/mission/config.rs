@@ -1,6 +1,6 @@
 //! The mission settings of a scenario (`world.Airships.mission`): the route graph, the threat
-//! zones and red's hidden units, the game's probabilities (paper-notes §2.3 defaults), blue's
-//! information and policy, and how losses happen (scripted, paper-notes A19, or drawn from the
+//! zones and red's hidden units, the game's probabilities (docs/model-reference.md §2.3 defaults), blue's
+//! information and policy, and how losses happen (scripted, docs/model-reference.md A19, or drawn from the
 //! attrition MDP).
 
 use serde::Deserialize;
@@ -43,7 +43,7 @@ pub struct MissionSpec {
     /// Whether formations may split (default true).
     #[serde(default = "yes")]
     pub splits: bool,
-    /// Classification likelihoods (default paper-notes §2.3).
+    /// Classification likelihoods (default docs/model-reference.md §2.3).
     #[serde(default)]
     pub reports: ReportSpec,
     /// A group reports on the zones whose centre is this close to the node it reaches, m
@@ -125,7 +125,7 @@ impl Default for ReportSpec {
 #[derive(Clone, Debug, PartialEq, Deserialize)]
 pub enum LossesSpec {
     /// Hits at fixed times on fixed formations, the victim drawn uniformly among its healthy
-    /// members (paper-notes A19); the game's own attrition is off.
+    /// members (docs/model-reference.md A19); the game's own attrition is off.
     Scripted(Vec<HitSpec>),
     /// Losses drawn from the attrition MDP when a group crosses a zone whose unit engages.
     Markov,

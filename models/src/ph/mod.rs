@@ -1,4 +1,4 @@
-//! Pythagorean-hodograph trajectories (paper-notes §4): the PH quintic, paths through poses,
+//! Pythagorean-hodograph trajectories (docs/model-reference.md §4): the PH quintic, paths through poses,
 //! flyability, and the constant-speed time law.
 
 pub mod complex;

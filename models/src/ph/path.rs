@@ -1,9 +1,9 @@
 //! Multi-segment PH paths through waypoint poses, flyability, and the time law x*(t), y*(t).
 //!
 //! Consecutive segments share a pose (position and heading), so a path is G1 (tangent direction
-//! continuous). The tangent magnitude of each segment, `k · |chord|` (paper-notes A15), is either
+//! continuous). The tangent magnitude of each segment, `k · |chord|` (docs/model-reference.md A15), is either
 //! given or tuned: over a grid of k in [0.5, 2.5], the interpolant with the smallest max |κ|,
-//! which must not exceed κ_max = a_lat,max / V² (paper-notes §4.3).
+//! which must not exceed κ_max = a_lat,max / V² (docs/model-reference.md §4.3).
 
 use core::fmt;
 
@@ -204,7 +204,7 @@ impl PhPath {
     }
 }
 
-/// Poses of a rounded square (paper-notes §7.3, A16): four straight legs of length `straight_m`
+/// Poses of a rounded square (docs/model-reference.md §7.3, A16): four straight legs of length `straight_m`
 /// joined by 90° PH corners whose chord runs between points `corner_m` before and after each
 /// corner, counter-clockwise from `origin` heading +x. Flying it: [`PhPath::through`] with
 /// `closed = true`.
@@ -240,7 +240,7 @@ pub struct PhReference {
 
 impl PhReference {
     /// Position, m, and feed-forward velocity, m/s, at `t_s`: s* = V (t − t₀), then
-    /// x* + i y* = r(t_u(s*)) and ẋ* + i ẏ* = V r'/|r'| (paper-notes §4.4). An open path ends
+    /// x* + i y* = r(t_u(s*)) and ẋ* + i ẏ* = V r'/|r'| (docs/model-reference.md §4.4). An open path ends
     /// at rest at its last point.
     pub fn sample(&self, t_s: f64) -> (C64, C64) {
         let s = (t_s - self.start_s).max(0.0) * self.speed_mps;

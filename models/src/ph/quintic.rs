@@ -1,5 +1,5 @@
 //! The planar PH quintic: Hermite interpolation between two poses (Farouki & Neff 1995), in the
-//! complex form of paper-notes §4.1–4.2.
+//! complex form of docs/model-reference.md §4.1–4.2.
 //!
 //! `r'(t) = w(t)²` with `w(t) = w₀(1−t)² + 2w₁(1−t)t + w₂t²`, so the parametric speed
 //! `σ(t) = |w(t)|²` is a polynomial and the arc length is exact. Of the four formal solutions
@@ -257,7 +257,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn the_worked_example_of_paper_notes_4_2() {
+    fn the_worked_example_of_model_reference_4_2() {
         let a = Pose { pos: C64::new(0.0, 0.0), heading_rad: 0.0 };
         let b = Pose { pos: C64::new(10.0, 5.0), heading_rad: core::f64::consts::FRAC_PI_2 };
         let q = hermite(a, b, 1.2, 1.2);

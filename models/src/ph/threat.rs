@@ -1,4 +1,4 @@
-//! Threat avoidance by an intermediate waypoint on the safety circle (Fig. 2; paper-notes §4.5,
+//! Threat avoidance by an intermediate waypoint on the safety circle (Fig. 2; docs/model-reference.md §4.5,
 //! A17), made algorithmic.
 //!
 //! For a segment from pose A to pose B whose nominal PH curve enters the threat disc (centre C,
@@ -137,7 +137,7 @@ pub fn crossing(q: &PhQuintic, threat: &Threat) -> Option<(f64, f64)> {
 /// Settings of the avoidance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Avoidance {
-    /// R_s − R_T, m (default 2: paper-notes A17).
+    /// R_s − R_T, m (default 2: docs/model-reference.md A17).
     pub margin_m: f64,
     /// κ_max of the detour, 1/m.
     pub kappa_max_per_m: f64,

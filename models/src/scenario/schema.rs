@@ -48,13 +48,13 @@ pub enum WorldSpec {
     Airships {
         /// Integration step, sensor period and network period.
         time: TimeSpec,
-        /// Physical parameters shared by every airship (defaults: paper-notes §1.2).
+        /// Physical parameters shared by every airship (defaults: docs/model-reference.md §1.2).
         #[serde(default)]
         plant: PlantSpec,
-        /// Flight-control and guidance gains (defaults: paper-notes §1.3, §3).
+        /// Flight-control and guidance gains (defaults: docs/model-reference.md §1.3, §3).
         #[serde(default)]
         control: ControlGains,
-        /// Sensor noise (defaults: paper-notes §1.2, A4).
+        /// Sensor noise (defaults: docs/model-reference.md §1.2, A4).
         #[serde(default)]
         sensors: SensorNoise,
         /// The formations; vehicle ids are unique across all of them.
@@ -66,7 +66,7 @@ pub enum WorldSpec {
         /// Threats that appear during the run; every leader re-plans around them (default none).
         #[serde(default)]
         threats: Vec<ThreatSpec>,
-        /// Safety margin R_s − R_T of the re-planned paths, m (default 2: paper-notes A17).
+        /// Safety margin R_s − R_T of the re-planned paths, m (default 2: docs/model-reference.md A17).
         #[serde(default = "default_threat_margin_m")]
         threat_margin_m: f64,
         /// Faults injected into the plant (default none).
@@ -85,7 +85,7 @@ pub enum WorldSpec {
     },
 }
 
-/// Every network knob (paper-notes §6, A20). Packets go out every T_n = p·T_s
+/// Every network knob (docs/model-reference.md §6, A20). Packets go out every T_n = p·T_s
 /// (`time.network_period_samples`).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
@@ -133,7 +133,7 @@ pub struct OutageSpec {
     pub links: Option<Vec<(u32, u32)>>,
 }
 
-/// A fault of one vehicle (paper-notes §6), delivered as an event in lane FAULT at its onset.
+/// A fault of one vehicle (docs/model-reference.md §6), delivered as an event in lane FAULT at its onset.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
@@ -260,7 +260,7 @@ fn default_network_period_samples() -> u32 {
     5
 }
 
-/// Physical parameters of the airships (paper-notes §1.2). Any field left out takes its default.
+/// Physical parameters of the airships (docs/model-reference.md §1.2). Any field left out takes its default.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlantSpec {
@@ -389,7 +389,7 @@ pub enum ReferenceSpec {
         #[serde(default = "default_lateral_accel")]
         lateral_accel_mps2_max: f64,
     },
-    /// A closed rounded square (paper-notes §7.3): four straight legs joined by PH corners,
+    /// A closed rounded square (docs/model-reference.md §7.3): four straight legs joined by PH corners,
     /// counter-clockwise from `origin_m` heading +x.
     RoundedSquare {
         /// Speed along the path, m/s (> 0).

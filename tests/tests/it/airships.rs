@@ -1,5 +1,5 @@
 //! The airship layer through the scenario boundary: formation figures of the shipped
-//! scenarios, the cross-check against `reference/checks/altav_sanity.py`, and bad input.
+//! scenarios, the cross-check against `tools/checks/altav_sanity.py`, and bad input.
 
 use engine::{NoRecorder, SimTime};
 use models::airship::dynamics::{PITCH, VX};

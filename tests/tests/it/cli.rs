@@ -158,7 +158,7 @@ fn an_invalid_airship_scenario_exits_3_naming_the_field() {
 }
 
 #[test]
-fn path_reproduces_the_worked_example_of_paper_notes_4_2() {
+fn path_reproduces_the_worked_example_of_model_reference_4_2() {
     let (code, out, err) =
         idcfd(&["path", "--waypoints", "0,0,0;10,5,90", "--tangent-scale", "1.2", "--json"]);
     assert_eq!(code, 0, "{err}");

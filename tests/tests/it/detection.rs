@@ -59,7 +59,7 @@ fn the_ns_table_matches_ns_table_py_and_is_pinned() {
             .unwrap();
     let python: Vec<&str> = python.lines().collect();
     assert_eq!(paper, python, "regenerate with python3 tools/checks/ns_table.py if the script changed");
-    assert_eq!(paper_ns(50, 0.95, 1e-3), 42, "paper-notes §5.3");
+    assert_eq!(paper_ns(50, 0.95, 1e-3), 42, "docs/model-reference.md §5.3");
     // The corrected thresholds for the same test sizes, against a reference window twice as long.
     let mut corrected = Vec::new();
     for n in [10u32, 25, 50, 100] {

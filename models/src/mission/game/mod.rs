@@ -1,4 +1,4 @@
-//! The blue–red stochastic game of paper Section II-C, eq. (16), in the reading of paper-notes
+//! The blue–red stochastic game of paper Section II-C, eq. (16), in the reading of docs/model-reference.md
 //! §2.2–2.3 (decision A18).
 //!
 //! - **Route graph**: a directed acyclic graph of waypoints from a base to one target per
@@ -19,7 +19,7 @@
 //!   engagement spends one shot (the cost that makes the choice matter: with free, unlimited
 //!   shots red would always engage and eq. (16) would collapse to one player) and kills
 //!   L ~ Binomial(N, p_kill) of the crossing group (Markov attrition).
-//! - **Cost**: J of eq. (16) with the count N_{k−1} − N_k of losses (paper-notes §2.2), so that
+//! - **Cost**: J of eq. (16) with the count N_{k−1} − N_k of losses (docs/model-reference.md §2.2), so that
 //!   the munitions delivered are `−J = m_p · Σ survivors − Σ U₂`. Blue maximises what is
 //!   delivered, red minimises it, red answering after seeing blue's move (the min–max order of
 //!   eq. (16)).
