@@ -152,6 +152,20 @@ fn bad_airship_inputs_are_field_path_errors() {
     }
 }
 
+/// The vehicle cap is the number of vehicles accepted, not one fewer; a string of that size
+/// checks (linearly: about 0.7 s in release), and one vehicle more is a field-path error.
+#[test]
+fn a_string_of_vehicles_max_airships_validates_and_one_more_is_refused() {
+    let max = models::scenario::airships::VEHICLES_MAX as u32;
+    let text = tools::bench::string_scenario(max, 10.0, 60.0);
+    assert!(text.len() <= models::scenario::FILE_BYTES_MAX, "{} bytes", text.len());
+    let s = Scenario::parse(&text, "max.ron").unwrap();
+    let models::World::Airships(w) = &s.world else { panic!("not airships") };
+    assert_eq!(w.vehicles.len(), max as usize);
+    let over = errors_of(&tools::bench::string_scenario(max + 1, 10.0, 60.0));
+    assert!(over.contains("world.Airships.formations: more than 100000 vehicles"), "{over}");
+}
+
 #[test]
 fn a_wrong_type_is_positioned() {
     let text = string9_with("network_period_samples: 5", "network_period_samples: 2.5");

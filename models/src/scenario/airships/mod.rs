@@ -56,6 +56,7 @@ pub(crate) fn validate(
     // Vehicle ids are unique across the whole scenario.
     // Declaration order gives the index: the set's position of an id is its vehicle index.
     let mut index_of: IdSet<u32> = IdSet::default();
+    let mut too_many = false;
     let mut formation_ids: Vec<u32> = Vec::new();
     for (fi, f) in formations.iter().enumerate() {
         let path = format!("world.Airships.formations[{fi}]");
@@ -71,11 +72,13 @@ pub(crate) fn validate(
                 c.fail(format!("{path}.members[{mi}]"), format!("duplicate vehicle id {m}"));
             } else if index_of.len() < VEHICLES_MAX {
                 index_of.insert(*m);
+            } else {
+                too_many = true;
             }
         }
         c.positive(&format!("{path}.altitude_m"), f.altitude_m);
     }
-    if index_of.len() >= VEHICLES_MAX {
+    if too_many {
         c.fail("world.Airships.formations", format!("more than {VEHICLES_MAX} vehicles"));
     }
     let mut vehicles: Vec<Option<VehicleSetup>> = vec![None; index_of.len()];
