@@ -152,6 +152,24 @@ fn bad_airship_inputs_are_field_path_errors() {
     }
 }
 
+/// Start positions far from the origin (an edge of 1e300 m) are binned without overflow: the
+/// start-clash check found by the fuzzer once subtracted 1 from a saturated cell index. Two
+/// vehicles 1e300 m out and 0.5 m apart still clash (at that scale their distance rounds to 0).
+#[test]
+fn start_positions_far_out_are_checked_without_overflow() {
+    let text = string9_with(
+        "(follower: 2, leader: 1, range_m: 3.0, los_deg: 0.0)",
+        "(follower: 2, leader: 1, range_m: 1e300, los_deg: 0.0)",
+    );
+    let text = text.replacen(
+        "(follower: 3, leader: 2, range_m: 3.0, los_deg: 0.0)",
+        "(follower: 3, leader: 2, range_m: 0.5, los_deg: 0.0)",
+        1,
+    );
+    let e = errors_of(&text);
+    assert!(e.contains("vehicles 2 and 3 start 0.000 m apart"), "{e}");
+}
+
 /// The vehicle cap is the number of vehicles accepted, not one fewer; a string of that size
 /// checks (linearly: about 0.7 s in release), and one vehicle more is a field-path error.
 #[test]

@@ -185,29 +185,58 @@ fn layout(
 /// Most start clashes reported.
 const CLASHES_MAX: usize = 5;
 
+/// A grid cell's coordinate, `floor(x / START_SEPARATION_M_MIN)` kept as a float, ordered by
+/// `total_cmp`: any finite start position has a cell, however far out (an integer cell index
+/// would overflow, and saturating it would pile distant vehicles into one cell).
+#[derive(Clone, Copy, Debug)]
+struct Cell(f64);
+
+impl PartialEq for Cell {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.total_cmp(&other.0).is_eq()
+    }
+}
+impl Eq for Cell {}
+impl PartialOrd for Cell {
+    fn partial_cmp(&self, other: &Self) -> Option<core::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+impl Ord for Cell {
+    fn cmp(&self, other: &Self) -> core::cmp::Ordering {
+        self.0.total_cmp(&other.0)
+    }
+}
+
 /// Nobody starts on top of anybody else: the first [`CLASHES_MAX`] pairs (i, j), i < j in
 /// vehicle order, that start closer than [`START_SEPARATION_M_MIN`]. Vehicles are binned in
-/// square cells of that side, so only the 3 × 3 cells around each are compared.
+/// square cells of that side, so only the 3 × 3 cells around each are compared (far from the
+/// origin, where k ± 1 rounds to k, the neighbours are the cell itself, and a pair of vehicles
+/// is seen once: `dedup`).
 fn start_clashes(c: &mut Checker, vehicles: &[VehicleSetup]) {
     let cell = |p: Vec2| {
-        let k = |x: f64| libm::floor(x / START_SEPARATION_M_MIN) as i64;
+        // + 0.0 turns −0.0 into +0.0, which total_cmp would tell apart.
+        let k = |x: f64| Cell(libm::floor(x / START_SEPARATION_M_MIN) + 0.0);
         (k(p[0]), k(p[1]))
     };
-    let mut bins: BTreeMap<(i64, i64), Vec<usize>> = BTreeMap::new();
+    let mut bins: BTreeMap<(Cell, Cell), Vec<usize>> = BTreeMap::new();
     for (i, v) in vehicles.iter().enumerate() {
         bins.entry(cell(v.start_m)).or_default().push(i);
     }
     let mut clashes = 0;
     for (i, a) in vehicles.iter().enumerate() {
         let (cx, cy) = cell(a.start_m);
-        let mut near: Vec<usize> = (cx - 1..=cx + 1)
-            .flat_map(|x| (cy - 1..=cy + 1).map(move |y| (x, y)))
+        let around = |k: Cell| [Cell(k.0 - 1.0), k, Cell(k.0 + 1.0)];
+        let mut near: Vec<usize> = around(cx)
+            .into_iter()
+            .flat_map(|x| around(cy).map(move |y| (x, y)))
             .filter_map(|k| bins.get(&k))
             .flatten()
             .copied()
             .filter(|&j| j > i)
             .collect();
         near.sort_unstable();
+        near.dedup();
         for j in near {
             let b = &vehicles[j];
             let d = libm::hypot(a.start_m[0] - b.start_m[0], a.start_m[1] - b.start_m[1]);
