@@ -17,10 +17,10 @@
 //! jitter reordered. A packet is never delivered before it was sent.
 
 use engine::Stream;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// The loss process of a link. Also the schema of a scenario's `loss` fields.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub enum LossModel {
     /// No random loss.
@@ -50,7 +50,7 @@ fn one() -> f64 {
 }
 
 /// Random part of the delay. Also the schema of a scenario's `jitter` field.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub enum Jitter {
     /// None.

@@ -6,7 +6,7 @@
 
 use core::f64::consts::PI;
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Physical parameters of an airship (docs/model-reference.md §1.2).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -65,7 +65,7 @@ impl PlantParams {
 
 /// Gains of the onboard flight control and guidance (docs/model-reference.md §1.3, §3). Also the schema of
 /// a scenario's `control` section: any field left out takes its default.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ControlGains {
     /// K_pz, N/m. Default 2.
@@ -148,7 +148,7 @@ impl Default for ControlGains {
 
 /// Standard deviations of the onboard sensors (docs/model-reference.md §1.2 and A4). Also the schema of a
 /// scenario's `sensors` section: any field left out takes its default.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct SensorNoise {
     /// GPS x and y, m. Default 0.3 (the paper: "poor standard deviation").

@@ -2,10 +2,10 @@
 //! (docs/model-reference.md §1.4, §5.5, A9–A14; docs/detection.md says where they depart from the paper).
 //! The RON schema and the runtime settings are the same structs.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 /// Everything about detection and reconfiguration. Absent: no detectors run.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DetectionSpec {
     /// Detectors start at this time, s (after take-off and the string has stretched out behind
@@ -35,7 +35,7 @@ impl Default for DetectionSpec {
 }
 
 /// DAFD settings (docs/model-reference.md §1.4, A9).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DafdSettings {
     /// τ_f of eq. (6), s. Default 1.
@@ -78,7 +78,7 @@ impl Default for DafdSettings {
 }
 
 /// DNFD settings (docs/model-reference.md §5.5, A10–A13).
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct DnfdSettings {
     /// Which vehicles monitor (ids); None: every follower.
@@ -134,7 +134,7 @@ impl Default for DnfdSettings {
 }
 
 /// How n_s is derived.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub enum ThresholdLaw {
     /// The paper's binomial bound (eq. (14), corrected reading).
@@ -144,7 +144,7 @@ pub enum ThresholdLaw {
 }
 
 /// Loss detection by the proximity sensors (docs/model-reference.md §7.2).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ProximitySettings {
     /// A followed vehicle farther than this × ρ* (for `missing_samples` samples) is lost. Default 3 (at PH corners the string stretches to 2ρ*).

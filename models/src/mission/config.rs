@@ -3,12 +3,12 @@
 //! information and policy, and how losses happen (scripted, docs/model-reference.md A19, or drawn from the
 //! attrition MDP).
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::game::{Content, Info, Policy};
 
 /// The mission of an airship world: decisions over a route graph.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct MissionSpec {
     /// Waypoints of the route graph.
@@ -70,7 +70,7 @@ pub struct MissionSpec {
 }
 
 /// A waypoint.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct NodeSpec {
     /// Its name (unique).
@@ -80,7 +80,7 @@ pub struct NodeSpec {
 }
 
 /// A formation's target.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct TargetSpec {
     /// Formation id.
@@ -90,7 +90,7 @@ pub struct TargetSpec {
 }
 
 /// A threat zone.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct ZoneSpec {
     /// The edge (from, to) it lies on; its centre is the edge's midpoint.
@@ -104,7 +104,7 @@ pub struct ZoneSpec {
 }
 
 /// Likelihood rows (P(report unit | content), P(report none | content)); each must sum to 1.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct ReportSpec {
     /// Given an empty zone (default (0.05, 0.95)).
@@ -122,7 +122,7 @@ impl Default for ReportSpec {
 }
 
 /// How vehicles are lost.
-#[derive(Clone, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
 pub enum LossesSpec {
     /// Hits at fixed times on fixed formations, the victim drawn uniformly among its healthy
     /// members (docs/model-reference.md A19); the game's own attrition is off.
@@ -132,7 +132,7 @@ pub enum LossesSpec {
 }
 
 /// A scripted hit.
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
 #[serde(deny_unknown_fields)]
 pub struct HitSpec {
     /// When, s.

@@ -21,9 +21,10 @@ pub use schema::{
 };
 pub use validated::{Scenario, World};
 
-impl Scenario {
-    /// Parses and validates scenario text; `file` names it in error messages.
-    pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioErrors> {
+impl ScenarioFile {
+    /// Parses scenario text into the raw schema, without validating it; `file` names it in
+    /// error messages (syntax and schema errors carry `file:line:col`).
+    pub fn parse(text: &str, file: &str) -> Result<ScenarioFile, ScenarioErrors> {
         let fail = |errors| ScenarioErrors { file: file.to_owned(), errors };
         if text.len() > FILE_BYTES_MAX {
             return Err(fail(vec![ScenarioError {
@@ -34,7 +35,7 @@ impl Scenario {
             }]));
         }
         // Implicit `Some`: an optional field is written as its value (`motor: 1`, `force_n: 3.5`).
-        let raw: ScenarioFile = ron::Options::default()
+        ron::Options::default()
             .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
             .with_recursion_limit(NESTING_MAX)
             .from_str(text)
@@ -45,8 +46,20 @@ impl Scenario {
                     line_col: Some((e.span.start.line, e.span.start.col)),
                     message: e.code.to_string(),
                 }])
-            })?;
-        validate::validate(&raw).map_err(fail)
+            })
+    }
+}
+
+impl Scenario {
+    /// Parses and validates scenario text; `file` names it in error messages.
+    pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioErrors> {
+        Scenario::from_file(&ScenarioFile::parse(text, file)?, file)
+    }
+
+    /// Validates a raw scenario (parsed, or built by a program such as `idcfd sweep`); `file`
+    /// names it in error messages, which carry field paths.
+    pub fn from_file(raw: &ScenarioFile, file: &str) -> Result<Scenario, ScenarioErrors> {
+        validate::validate(raw).map_err(|errors| ScenarioErrors { file: file.to_owned(), errors })
     }
 }
 

@@ -3,13 +3,13 @@
 //! Every struct and enum has `deny_unknown_fields`; enums are externally tagged. Field names
 //! carry units. Defaults, where a field may be omitted, are named on the field.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::airship::params::{ControlGains, SensorNoise};
 use crate::network::{Jitter, LossModel};
 
 /// The top level of a scenario file.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ScenarioFile {
     /// Name shown in summaries and traces.
@@ -30,7 +30,7 @@ fn default_seed() -> u64 {
 /// What a scenario simulates.
 // Parsed once per file: the size of the airship variant does not matter.
 #[allow(clippy::large_enum_variant)]
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum WorldSpec {
     /// The PHOLD benchmark: `lps` logical processes exchanging hold events.
@@ -87,7 +87,7 @@ pub enum WorldSpec {
 
 /// Every network knob (docs/model-reference.md §6, A20). Packets go out every T_n = p·T_s
 /// (`time.network_period_samples`).
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct NetworkSpec {
     /// Whether the onboard computers talk at all (default true).
@@ -121,7 +121,7 @@ impl Default for NetworkSpec {
 }
 
 /// An interval with links down.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct OutageSpec {
     /// Start, s.
@@ -134,7 +134,7 @@ pub struct OutageSpec {
 }
 
 /// A fault of one vehicle (docs/model-reference.md §6), delivered as an event in lane FAULT at its onset.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
     /// The faulty vehicle's id.
@@ -149,7 +149,7 @@ pub struct FaultSpec {
 }
 
 /// Fault kinds as written in a scenario.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum FaultKindSpec {
     /// The motor output freezes at its value at the onset.
@@ -218,7 +218,7 @@ fn default_threat_margin_m() -> f64 {
 }
 
 /// A threat disc that appears at a given time.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ThreatSpec {
     /// When it appears, s (≥ 0, before the end).
@@ -234,7 +234,7 @@ fn default_metrics_from_s() -> f64 {
 }
 
 /// Time settings: every period a whole number of nanoseconds, h dividing T_s.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct TimeSpec {
     /// Integration step h, ms (default 10).
@@ -261,7 +261,7 @@ fn default_network_period_samples() -> u32 {
 }
 
 /// Physical parameters of the airships (docs/model-reference.md §1.2). Any field left out takes its default.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlantSpec {
     /// M, kg (2.0).
@@ -323,7 +323,7 @@ impl Default for PlantSpec {
 
 /// One formation: its members, leader, edges of the formation graph G_FFC, and the leader's
 /// reference.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FormationSpec {
     /// Formation id.
@@ -341,7 +341,7 @@ pub struct FormationSpec {
 }
 
 /// An edge of the formation graph: `follower` keeps range and line of sight to `leader`.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct EdgeSpec {
     /// The following vehicle.
@@ -355,7 +355,7 @@ pub struct EdgeSpec {
 }
 
 /// A leader reference.
-#[derive(Clone, Debug, Deserialize, PartialEq)]
+#[derive(Clone, Debug, Deserialize, Serialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum ReferenceSpec {
     /// Constant speed along straight segments through waypoints.

@@ -1,7 +1,7 @@
 //! The game's definitions: its limits, a zone's contents, the definition a scenario builds, the
 //! validated [`Game`] with its red configurations, and the blue state and action types.
 
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use crate::mission::bayes::Likelihood;
 
@@ -20,7 +20,7 @@ pub const MAX_SHOTS: u8 = 3;
 
 /// What a zone holds (in scenarios by its variant name, `Decoy`; in summaries by
 /// [`Content::name`], `decoy`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Deserialize, Serialize)]
 pub enum Content {
     /// Nothing.
     Empty,

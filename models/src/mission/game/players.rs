@@ -6,7 +6,7 @@ use std::fmt;
 use std::str::FromStr;
 
 use engine::Stream;
-use serde::Deserialize;
+use serde::{Deserialize, Serialize};
 
 use super::def::{Action, Game, State};
 use super::solver::{Solver, argmax};
@@ -14,7 +14,7 @@ use crate::mission::bayes::{BayesError, Belief, Likelihood};
 
 /// A blue policy of `idcfd game` (in scenarios by its variant name, `Rollout`; on the command
 /// line and in summaries by [`Policy::name`], `rollout`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 pub enum Policy {
     /// The offline table: optimal against the most dangerous configuration.
     Table,
@@ -57,7 +57,7 @@ impl FromStr for Policy {
 
 /// What blue knows of red (in scenarios by its variant name, `Noisy`; on the command line and
 /// in summaries by [`Info::name`], `noisy`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Deserialize, Serialize)]
 pub enum Info {
     /// The true configuration (the belief is a point mass on it: case A).
     Perfect,
