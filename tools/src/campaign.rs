@@ -21,7 +21,7 @@ use serde_json::{Value, json};
 use crate::exit::BadInput;
 use record::RunRecord;
 
-mod aggregate;
+pub(crate) mod aggregate;
 pub mod record;
 
 /// Arguments of `idcfd campaign`.
@@ -81,7 +81,7 @@ pub(crate) fn parse_range(s: &str) -> Result<(u64, u64), String> {
     Ok((a, b))
 }
 
-fn parse_shard(s: &str) -> Result<ShardArg, String> {
+pub(crate) fn parse_shard(s: &str) -> Result<ShardArg, String> {
     if s == "auto" {
         return Ok(ShardArg::Auto);
     }
@@ -94,7 +94,7 @@ fn parse_shard(s: &str) -> Result<ShardArg, String> {
     Ok(ShardArg::Fixed { index, count })
 }
 
-fn resolve_shard(s: Option<ShardArg>) -> Result<(u64, u64)> {
+pub(crate) fn resolve_shard(s: Option<ShardArg>) -> Result<(u64, u64)> {
     match s {
         None => Ok((0, 1)),
         Some(ShardArg::Fixed { index, count }) => Ok((index, count)),
@@ -136,7 +136,7 @@ fn document(
 }
 
 /// Writes a campaign file: pretty JSON and a final newline.
-fn write_json(path: &Path, v: &Value) -> Result<()> {
+pub(crate) fn write_json(path: &Path, v: &Value) -> Result<()> {
     let mut text = serde_json::to_string_pretty(v).context("serialising the campaign")?;
     text.push('\n');
     std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))
@@ -169,7 +169,7 @@ fn cell(x: Option<f64>) -> String {
 }
 
 /// The per-seed CSV: a header line, then one line per run.
-fn csv(runs: &[RunRecord]) -> String {
+pub(crate) fn csv(runs: &[RunRecord]) -> String {
     let line = |cells: Vec<String>| cells.join(",") + "\n";
     let mut text = line(CSV_COLUMNS.iter().map(|(name, _)| (*name).to_owned()).collect());
     for r in runs {

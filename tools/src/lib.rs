@@ -2,7 +2,7 @@
 //! clock and the terminal. Main entry: [`main_with`], which runs one command line and returns
 //! its exit code, so tests can drive the binary's logic in-process.
 //!
-//! Commands: `run`, `check`, `path`, `campaign`, `merge`, `calibrate`, `replay`, `diff`, `plot`,
+//! Commands: `run`, `check`, `path`, `campaign`, `sweep`, `merge`, `calibrate`, `replay`, `diff`, `plot`,
 //! `game`, `bench phold`, `bench airship`, `bench check`. Errors are `anyhow` values here; [`exit::code_of`]
 //! maps them to the exit codes of DESIGN.md.
 
@@ -16,6 +16,7 @@ pub mod path;
 pub mod plot;
 pub mod run;
 pub mod stats;
+pub mod sweep;
 pub mod trace;
 
 use std::ffi::OsString;
@@ -65,7 +66,9 @@ enum Command {
     Path(path::PathArgs),
     /// Run many seeds of a scenario (threads, shards), per-seed summaries and an aggregate.
     Campaign(campaign::CampaignArgs),
-    /// Merge the shard files of one campaign, checking that they are complete.
+    /// Run a campaign in every cell of a grid of scenario values.
+    Sweep(sweep::SweepArgs),
+    /// Merge the shard files of one campaign or sweep, checking that they are complete.
     Merge(campaign::MergeArgs),
     /// The DAFD threshold from fault-free runs of a scenario.
     Calibrate(calibrate::CalibrateArgs),
@@ -106,7 +109,8 @@ where
         Command::Check(a) => run::check(&a, out),
         Command::Path(a) => path::path(&a, out),
         Command::Campaign(a) => campaign::campaign(&a, err),
-        Command::Merge(a) => campaign::merge(&a),
+        Command::Sweep(a) => sweep::sweep(&a, err),
+        Command::Merge(a) => sweep::merge(&a),
         Command::Calibrate(a) => calibrate::calibrate(&a, out),
         Command::Replay(a) => trace::replay(&a.trace, a.force).and_then(|r| Ok(writeln!(out, "{r}")?)),
         Command::Diff(a) => trace::diff(&a.a, &a.b).and_then(|r| Ok(writeln!(out, "{r}")?)),

@@ -11,6 +11,7 @@ mod mission;
 mod reliability;
 mod samplers;
 mod structure;
+mod sweep;
 mod trace;
 
 /// `idcfd ARGS…` through its entry point: (exit code, stdout, stderr).
