@@ -114,8 +114,22 @@ fn csv(varies: &[Vary], cells: &[Cell], runs: &[Vec<Value>]) -> Result<String> {
     Ok(text)
 }
 
-/// The base scenario as a JSON value, the parsed grid and every cell's validated scenario.
-fn prepare(a: &SweepArgs) -> Result<(String, String, Vec<Vary>, Vec<Cell>, Vec<Scenario>)> {
+/// A sweep ready to run: every cell validated.
+struct Prepared {
+    /// The base scenario's name.
+    name: String,
+    /// The hash of the base scenario's text.
+    hash: String,
+    /// The `--vary` arguments, in order.
+    varies: Vec<Vary>,
+    /// The cells, in cell order.
+    cells: Vec<Cell>,
+    /// Each cell's validated scenario.
+    scenarios: Vec<Scenario>,
+}
+
+/// Reads the base scenario and the grid, and builds and validates every cell's scenario.
+fn prepare(a: &SweepArgs) -> Result<Prepared> {
     let (name, text, base) = crate::run::load_with_text(Some(&a.scenario))?;
     let raw = ScenarioFile::parse(&text, &name)?;
     let json = serde_json::to_value(&raw).context("the scenario as JSON")?;
@@ -132,12 +146,12 @@ fn prepare(a: &SweepArgs) -> Result<(String, String, Vec<Vary>, Vec<Cell>, Vec<S
     let scenarios =
         cells.iter().map(|c| grid::build(&json, &varies, c, &name)).collect::<Result<Vec<_>>>()?;
     let hash = Fingerprint::initial().chain(text.as_bytes()).to_string();
-    Ok((base.name, hash, varies, cells, scenarios))
+    Ok(Prepared { name: base.name, hash, varies, cells, scenarios })
 }
 
 /// `idcfd sweep`.
 pub fn sweep(a: &SweepArgs, err: &mut dyn Write) -> Result<()> {
-    let (name, hash, varies, cells, scenarios) = prepare(a)?;
+    let Prepared { name, hash, varies, cells, scenarios } = prepare(a)?;
     let shard = campaign::resolve_shard(a.shard)?;
     let mut runs = Vec::with_capacity(cells.len());
     for (cell, scenario) in cells.iter().zip(&scenarios) {
