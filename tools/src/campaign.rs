@@ -5,12 +5,13 @@
 //! written in seed order; so the output does not depend on `--jobs`, and the shards of a range,
 //! merged, are byte-identical to the range run in one piece. Seed s of the range A..B goes to
 //! shard (s − A) mod N. Every file records the scenario's hash, the engine version (with its
-//! commit) and the full seed range, which `merge` checks.
+//! commit) and the full seed range, which `merge` checks. Each run is also appended to a journal
+//! beside the output as it ends (`journal`), so a killed campaign resumes where it stopped.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use anyhow::{Context as _, Result, bail};
 use clap::Args;
@@ -18,11 +19,16 @@ use engine::{Fingerprint, NoRecorder};
 use models::{Built, Scenario};
 use serde_json::{Value, json};
 
+use crate::clock::Stopwatch;
 use crate::exit::BadInput;
+use journal::{Identity, Journal};
 use record::RunRecord;
+pub use shard::ShardArg;
 
 mod aggregate;
+pub mod journal;
 pub mod record;
+pub mod shard;
 
 /// Arguments of `idcfd campaign`.
 #[derive(Debug, Args)]
@@ -35,15 +41,22 @@ pub struct CampaignArgs {
     /// Worker threads (each run is single-threaded; the output does not depend on this).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
-    /// "I/N": run shard I of N (0-based); "auto": from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT.
-    #[arg(long, value_parser = parse_shard)]
+    /// "I/N": run shard I of N (0-based); "auto": shard SLURM_ARRAY_TASK_ID of --shards (or of
+    /// SLURM_ARRAY_TASK_COUNT when the array is numbered 0..N-1).
+    #[arg(long, value_parser = shard::parse_shard)]
     pub shard: Option<ShardArg>,
+    /// With --shard auto: the campaign's number of shards (needed to re-run one shard alone).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub shards: Option<u64>,
     /// JSON output (per-seed summaries and an aggregate).
     #[arg(long)]
     pub out: PathBuf,
     /// Also write one CSV line per seed.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Finish an interrupted campaign: keep the runs in OUT.runs.jsonl and run only the others.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// Arguments of `idcfd merge`.
@@ -55,20 +68,9 @@ pub struct MergeArgs {
     /// The merged JSON output.
     #[arg(long)]
     pub out: PathBuf,
-}
-
-/// A shard request.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ShardArg {
-    /// Shard `index` of `count`.
-    Fixed {
-        /// 0-based shard number, below `count`.
-        index: u64,
-        /// Number of shards the seed range is cut into.
-        count: u64,
-    },
-    /// From the SLURM array environment.
-    Auto,
+    /// Also write the merged CSV (one line per seed, as `campaign --csv` writes it).
+    #[arg(long)]
+    pub csv: Option<PathBuf>,
 }
 
 pub(crate) fn parse_range(s: &str) -> Result<(u64, u64), String> {
@@ -79,39 +81,6 @@ pub(crate) fn parse_range(s: &str) -> Result<(u64, u64), String> {
         return Err(format!("`{s}`: the range is empty"));
     }
     Ok((a, b))
-}
-
-fn parse_shard(s: &str) -> Result<ShardArg, String> {
-    if s == "auto" {
-        return Ok(ShardArg::Auto);
-    }
-    let (i, n) = s.split_once('/').ok_or_else(|| format!("`{s}`: expected I/N or auto"))?;
-    let index: u64 = i.parse().map_err(|e| format!("`{i}`: {e}"))?;
-    let count: u64 = n.parse().map_err(|e| format!("`{n}`: {e}"))?;
-    if count == 0 || index >= count {
-        return Err(format!("`{s}`: need 0 ≤ I < N"));
-    }
-    Ok(ShardArg::Fixed { index, count })
-}
-
-fn resolve_shard(s: Option<ShardArg>) -> Result<(u64, u64)> {
-    match s {
-        None => Ok((0, 1)),
-        Some(ShardArg::Fixed { index, count }) => Ok((index, count)),
-        Some(ShardArg::Auto) => {
-            let var = |k: &str| -> Result<u64> {
-                std::env::var(k)
-                    .with_context(|| format!("--shard auto needs {k}"))?
-                    .parse()
-                    .with_context(|| format!("{k} is not a whole number"))
-            };
-            let (index, count) = (var("SLURM_ARRAY_TASK_ID")?, var("SLURM_ARRAY_TASK_COUNT")?);
-            if count == 0 || index >= count {
-                bail!("SLURM_ARRAY_TASK_ID = {index} is not below SLURM_ARRAY_TASK_COUNT = {count}");
-            }
-            Ok((index, count))
-        }
-    }
 }
 
 /// A campaign file: what was run, the aggregate over `runs` (read through [`RunRecord`], so a
@@ -180,34 +149,74 @@ fn csv(runs: &[RunRecord]) -> String {
 
 /// `idcfd campaign`.
 pub fn campaign(a: &CampaignArgs, err: &mut dyn Write) -> Result<()> {
+    let clock = Stopwatch::start();
     let (name, scenario) = crate::run::load(Some(&a.scenario))?;
     let text = std::fs::read(&a.scenario).with_context(|| format!("reading {name}"))?;
     let hash = Fingerprint::initial().chain(&text).to_string();
-    let (index, count) = resolve_shard(a.shard)?;
+    let (index, count) = shard::resolve(a.shard, a.shards, &|k| std::env::var(k).ok())?;
     let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).filter(|s| (s - a.seeds.0) % count == index).collect();
-    let runs = run_seeds(&scenario, &seeds, a.jobs)?;
+    let identity = Identity {
+        scenario: scenario.name.clone(),
+        scenario_hash: hash.clone(),
+        engine_version: crate::VERSION.to_owned(),
+    };
+    let journal_path = journal::path_for(&a.out);
+    let (journal, mut done) = if a.resume {
+        Journal::resume(&journal_path, identity, &seeds)?
+    } else {
+        if std::fs::metadata(&journal_path).is_ok_and(|m| m.len() > 0) {
+            return Err(BadInput(format!(
+                "{} holds the runs of an interrupted campaign: pass --resume to finish it, or delete it to start again",
+                journal_path.display()
+            ))
+            .into());
+        }
+        (Journal::create(&journal_path, identity)?, Default::default())
+    };
+    let resumed = done.len();
+    let missing: Vec<u64> = seeds.iter().copied().filter(|s| !done.contains_key(s)).collect();
+    let new = run_seeds_each(&scenario, &missing, a.jobs, &|seed, run| journal.append(seed, run))?;
+    done.extend(missing.into_iter().zip(new));
+    let runs: Vec<Value> = done.into_values().collect();
     if let Some(path) = &a.csv {
         let text = csv(&record::records(&runs)?);
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
     let doc = document(&scenario.name, &hash, a.seeds, (index, count), runs)?;
+    write_json(&a.out, &doc)?;
+    // The journal goes only once the document is written: a kill before this point loses nothing.
+    journal.remove()?;
     writeln!(
         err,
-        "campaign {}: {} seeds of {}..{} (shard {index}/{count})",
+        "campaign {}: {} seeds of {}..{} (shard {index}/{count}), {resumed} of them from the journal, wall {:.1} s",
         scenario.name,
         seeds.len(),
         a.seeds.0,
-        a.seeds.1
+        a.seeds.1,
+        clock.seconds()
     )?;
-    write_json(&a.out, &doc)
+    Ok(())
 }
 
 /// Runs `seeds` of `scenario` on `jobs` threads, with a progress bar on stderr: the summaries in
 /// seed order.
 pub fn run_seeds(scenario: &Scenario, seeds: &[u64], jobs: usize) -> Result<Vec<Value>> {
+    run_seeds_each(scenario, seeds, jobs, &|_, _| Ok(()))
+}
+
+/// [`run_seeds`], calling `each(seed, summary)` on the worker thread as soon as a run ends (in the
+/// order runs end). An error from `each` stops the workers taking new seeds and is returned; a
+/// failed run is returned after the others have run, the first in seed order.
+pub fn run_seeds_each(
+    scenario: &Scenario,
+    seeds: &[u64],
+    jobs: usize,
+    each: &(dyn Fn(u64, &Value) -> Result<()> + Sync),
+) -> Result<Vec<Value>> {
     let jobs = jobs.clamp(1, 256);
     let results: Vec<Mutex<Option<Result<Value>>>> = seeds.iter().map(|_| Mutex::new(None)).collect();
     let next = AtomicUsize::new(0);
+    let stop = AtomicBool::new(false);
     let bar = indicatif::ProgressBar::with_draw_target(
         Some(seeds.len() as u64),
         indicatif::ProgressDrawTarget::stderr(),
@@ -219,10 +228,16 @@ pub fn run_seeds(scenario: &Scenario, seeds: &[u64], jobs: usize) -> Result<Vec<
     std::thread::scope(|scope| {
         for _ in 0..jobs {
             scope.spawn(|| {
-                loop {
+                while !stop.load(Ordering::Relaxed) {
                     let i = next.fetch_add(1, Ordering::Relaxed);
                     let Some(&seed) = seeds.get(i) else { break };
-                    let r = run_one(scenario, seed);
+                    let r = run_one(scenario, seed).and_then(|v| match each(seed, &v) {
+                        Ok(()) => Ok(v),
+                        Err(e) => {
+                            stop.store(true, Ordering::Relaxed);
+                            Err(e)
+                        }
+                    });
                     if let Ok(mut slot) = results[i].lock() {
                         *slot = Some(r);
                     }
@@ -233,14 +248,19 @@ pub fn run_seeds(scenario: &Scenario, seeds: &[u64], jobs: usize) -> Result<Vec<
     });
     bar.finish_and_clear();
     let mut runs = Vec::with_capacity(seeds.len());
+    let mut unrun = None;
     for (seed, slot) in seeds.iter().zip(results) {
         match slot.into_inner().ok().flatten() {
             Some(Ok(v)) => runs.push(v),
             Some(Err(e)) => return Err(e.context(format!("campaign seed {seed}"))),
-            None => bail!("seed {seed} produced no result"),
+            // Seeds left when an error stopped the workers; that error is reported above.
+            None => _ = unrun.get_or_insert(*seed),
         }
     }
-    Ok(runs)
+    match unrun {
+        Some(seed) => bail!("seed {seed} produced no result"),
+        None => Ok(runs),
+    }
 }
 
 /// `idcfd merge`.
@@ -270,27 +290,44 @@ pub fn merge(a: &MergeArgs) -> Result<()> {
     for key in ["scenario", "scenario_hash", "engine_version", "seeds"] {
         same(key)?;
     }
-    let count =
-        first["shard"]["count"].as_u64().ok_or_else(|| BadInput(format!("{first_name}: no shard count")))?;
+    let shard_of = |name: &str, v: &Value| -> Result<(u64, u64)> {
+        match (v["shard"]["index"].as_u64(), v["shard"]["count"].as_u64()) {
+            (Some(i), Some(n)) if i < n => Ok((i, n)),
+            (Some(i), Some(n)) => {
+                Err(BadInput(format!("{name}: shard {i} of {n} is not below its count")).into())
+            }
+            _ => Err(BadInput(format!("{name}: no shard index and count (not a campaign file?)")).into()),
+        }
+    };
+    let (_, count) = shard_of(first_name, first)?;
     let mut seen = vec![Vec::new(); count as usize];
     for (name, v) in &parts {
-        let (i, n) = (v["shard"]["index"].as_u64(), v["shard"]["count"].as_u64());
-        match (i, n) {
-            (Some(i), Some(n)) if n == count && i < count => seen[i as usize].push(name.clone()),
-            _ => {
-                return Err(
-                    BadInput(format!("{name}: shard {:?} of {:?}, expected one of {count}", i, n)).into()
-                );
-            }
+        let (i, n) = shard_of(name, v)?;
+        if n != count {
+            return Err(
+                BadInput(format!("{name}: shard {i} of {n}, but {first_name} is one of {count}")).into()
+            );
         }
+        seen[i as usize].push(name.clone());
     }
     let missing: Vec<String> =
         (0..count).filter(|i| seen[*i as usize].is_empty()).map(|i| i.to_string()).collect();
+    // A duplicate is named first: a part copied over another, or run with the wrong --shard, both
+    // duplicates one shard and leaves another missing, and the duplicate is the cause.
+    if let Some((i, names)) = seen.iter().enumerate().find(|(_, n)| n.len() > 1) {
+        let also = match missing.is_empty() {
+            true => String::new(),
+            false => format!("; missing shard(s) {} of {count}", missing.join(", ")),
+        };
+        return Err(BadInput(format!(
+            "shard {i} given twice: {} is a duplicate of {}{also}",
+            names[1..].join(", "),
+            names[0]
+        ))
+        .into());
+    }
     if !missing.is_empty() {
         return Err(BadInput(format!("missing shard(s) {} of {count}", missing.join(", "))).into());
-    }
-    if let Some((i, names)) = seen.iter().enumerate().find(|(_, n)| n.len() > 1) {
-        return Err(BadInput(format!("shard {i} given twice: {}", names.join(", "))).into());
     }
     let mut runs: Vec<Value> =
         parts.iter().flat_map(|(_, v)| v["runs"].as_array().cloned().unwrap_or_default()).collect();
@@ -315,5 +352,9 @@ pub fn merge(a: &MergeArgs) -> Result<()> {
         runs,
     )
     .map_err(|e| BadInput(format!("{e:#}")))?;
+    if let Some(path) = &a.csv {
+        let text = csv(&record::records(doc["runs"].as_array().map_or(&[][..], Vec::as_slice))?);
+        std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
+    }
     write_json(&a.out, &doc)
 }
