@@ -2,6 +2,7 @@
 
 mod airships;
 mod bad_inputs;
+mod campaign;
 mod cli;
 mod detection;
 mod determinism;
