@@ -163,7 +163,7 @@ fn slurm_arrays_select_shards_and_one_shard_re_run_alone_merges_with_the_others(
         run(&mut child(&["campaign", &s, "--seeds", "1..8", "--shard", "auto", "--out", &part(2)], &alone));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(3), "{err}");
-    assert!(err.contains("the job array is 2-2 with 1 task(s), not 0-0: pass --shards N"), "{err}");
+    assert!(err.contains("the job array is 2-2, not 0-0") && err.contains("pass --shards N"), "{err}");
     let args = ["campaign", &s, "--seeds", "1..8", "--shard", "auto", "--shards", "4", "--out", &part(2)];
     let o = run(&mut child(&args, &alone));
     assert_eq!(o.status.code(), Some(0), "{}", String::from_utf8_lossy(&o.stderr));
@@ -199,4 +199,44 @@ fn slurm_arrays_select_shards_and_one_shard_re_run_alone_merges_with_the_others(
     let want =
         format!("shard 0 given twice: {} is a duplicate of {}; missing shard(s) 2 of 4", part(2), part(0));
     assert!(err.contains(&want), "{err}");
+}
+
+#[test]
+fn the_job_script_finds_the_binary_from_the_submit_dir_or_its_own_checkout_not_the_working_dir() {
+    let d = dir("sbatch");
+    // The script copied to d/tools/slurm/, so that "its own checkout" is d.
+    std::fs::create_dir_all(d.join("tools/slurm")).unwrap();
+    let script = d.join("tools/slurm/campaign.sbatch");
+    std::fs::copy(concat!(env!("CARGO_MANIFEST_DIR"), "/../tools/slurm/campaign.sbatch"), &script).unwrap();
+    let stub = |root: &Path| {
+        std::fs::create_dir_all(root.join("target/release")).unwrap();
+        let p = root.join("target/release/idcfd");
+        std::fs::write(&p, format!("#!/bin/sh\necho \"{}\" \"$@\"\n", root.display())).unwrap();
+        Command::new("chmod").arg("+x").arg(&p).status().unwrap();
+    };
+    let (submit, elsewhere) = (d.join("submit"), d.join("elsewhere"));
+    std::fs::create_dir_all(&elsewhere).unwrap();
+    stub(&elsewhere); // a binary in the working directory must not be the one used
+    let job = |submit_dir: Option<&Path>| {
+        let mut c = Command::new("bash");
+        c.arg(&script).args(["s.ron", "1", "8", "out/p", "4"]).current_dir(&elsewhere);
+        c.env_remove("IDCFD")
+            .env_remove("SLURM_SUBMIT_DIR")
+            .env("SLURM_ARRAY_TASK_ID", "3")
+            .env("SLURM_CPUS_PER_TASK", "2");
+        if let Some(s) = submit_dir {
+            c.env("SLURM_SUBMIT_DIR", s);
+        }
+        c.output().unwrap()
+    };
+    let o = job(Some(&submit));
+    assert_eq!(o.status.code(), Some(1), "no binary anywhere but the working directory must fail");
+    assert!(String::from_utf8_lossy(&o.stderr).contains("no idcfd binary"), "{o:?}");
+    stub(&d);
+    let o = job(None);
+    assert_eq!(String::from_utf8_lossy(&o.stdout).split(' ').next(), Some(d.to_str().unwrap()), "{o:?}");
+    stub(&submit);
+    let o = job(Some(&submit));
+    let args = "campaign s.ron --seeds 1..8 --jobs 2 --shard auto --shards 4 --resume --out out/p.part3.json --csv out/p.part3.csv";
+    assert_eq!(String::from_utf8_lossy(&o.stdout).trim(), format!("{} {args}", submit.display()), "{o:?}");
 }

@@ -85,8 +85,9 @@ pub fn resolve(
                     _ => format!("task {index}"),
                 };
                 return Err(bad(format!(
-                    "the job array is {span} with {count} task(s), not 0-{}: pass --shards N, the campaign's \
-                     shard count (to re-run shard 3 of 4 alone: sbatch --array=3 with --shards 4)",
+                    "the job array is {span}, not 0-{} (its {count} task(s) numbered from 0), so its task count is not \
+                     the campaign's shard count: pass --shards N (to re-run shard 3 of 4 alone: sbatch --array=3 and \
+                     --shards 4)",
                     count.saturating_sub(1)
                 )));
             }
@@ -134,7 +135,8 @@ mod tests {
     #[test]
     fn one_shard_re_run_alone_needs_shards_and_then_is_that_shard() {
         let e = auto(None, &ARRAY_2_ALONE).unwrap_err();
-        assert!(e.starts_with("the job array is 2-2 with 1 task(s), not 0-0: pass --shards N"), "{e}");
+        assert!(e.starts_with("the job array is 2-2, not 0-0 (its 1 task(s) numbered from 0)"), "{e}");
+        assert!(e.contains("pass --shards N"), "{e}");
         assert_eq!(auto(Some(4), &ARRAY_2_ALONE), Ok((2, 4)));
     }
 
@@ -147,7 +149,7 @@ mod tests {
             ("SLURM_ARRAY_TASK_MAX", "4"),
         ];
         let e = auto(None, &one_to_four).unwrap_err();
-        assert!(e.starts_with("the job array is 1-4 with 4 task(s), not 0-3"), "{e}");
+        assert!(e.starts_with("the job array is 1-4, not 0-3"), "{e}");
         let e = auto(Some(4), &one_to_four).unwrap_err();
         assert_eq!(
             e,
@@ -160,7 +162,7 @@ mod tests {
             ("SLURM_ARRAY_TASK_MIN", "0"),
             ("SLURM_ARRAY_TASK_MAX", "6"),
         ];
-        assert!(auto(None, &stepped).unwrap_err().starts_with("the job array is 0-6 with 4 task(s)"));
+        assert!(auto(None, &stepped).unwrap_err().starts_with("the job array is 0-6, not 0-3"));
     }
 
     #[test]
