@@ -126,7 +126,10 @@ fn read_lines(path: &Path, text: &[u8], id: &Identity, seeds: &[u64]) -> Result<
             )));
         }
         if seeds.binary_search(&seed).is_err() {
-            return Err(bad(format!("seed {seed} is not one of this campaign's seeds ({first}..{last})")));
+            return Err(bad(format!(
+                "seed {seed} is not one of this campaign's {} seeds ({first} to {last})",
+                seeds.len()
+            )));
         }
         if let Some(before) = line_of.insert(seed, i + 1) {
             return Err(bad(format!("seed {seed} again (first on line {before})")));
@@ -186,7 +189,11 @@ mod tests {
         for (writer, seeds, want) in [
             (other, vec![1, 2], "journal.jsonl:2: seed 2 was run from scenario s (hash h2), not s (hash h1)"),
             (newer, vec![1, 2], "journal.jsonl:2: seed 2 was run by idcfd v2, this is idcfd v1"),
-            (identity(), vec![1, 9], "journal.jsonl:2: seed 9 is not one of this campaign's seeds (1..2)"),
+            (
+                identity(),
+                vec![1, 9],
+                "journal.jsonl:2: seed 9 is not one of this campaign's 2 seeds (1 to 2)",
+            ),
             (identity(), vec![1, 1], "journal.jsonl:2: seed 1 again (first on line 1)"),
         ] {
             let second = temp("second.jsonl");
