@@ -42,8 +42,11 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
     /// "I/N": run shard I of N (0-based); "auto": from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT.
-    #[arg(long, value_parser = campaign::parse_shard)]
+    #[arg(long, value_parser = campaign::shard::parse_shard)]
     pub shard: Option<ShardArg>,
+    /// With --shard auto: the sweep's number of shards (needed to re-run one shard alone).
+    #[arg(long)]
+    pub shards: Option<u64>,
     /// JSON output (per cell: its values, the aggregate, the per-seed summaries).
     #[arg(long)]
     pub out: PathBuf,
@@ -152,7 +155,7 @@ fn prepare(a: &SweepArgs) -> Result<Prepared> {
 /// `idcfd sweep`.
 pub fn sweep(a: &SweepArgs, err: &mut dyn Write) -> Result<()> {
     let Prepared { name, hash, varies, cells, scenarios } = prepare(a)?;
-    let shard = campaign::resolve_shard(a.shard)?;
+    let shard = campaign::shard::resolve(a.shard, a.shards, &|k| std::env::var(k).ok())?;
     let mut runs = Vec::with_capacity(cells.len());
     for (cell, scenario) in cells.iter().zip(&scenarios) {
         let seeds = shard_seeds(cell.index, a.seeds, shard);
