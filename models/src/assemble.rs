@@ -39,6 +39,7 @@ use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
 use crate::detect::monitor::{DetectionRuntime, Detectors, FormationView};
 use crate::event::Ev;
+use crate::faults::Fault;
 use crate::formation::Role;
 use crate::mission::model::{MissionCore, MissionModel};
 use crate::network::NetworkModel;
@@ -48,7 +49,7 @@ use crate::phold::{PholdLp, lp_name};
 use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
 use crate::summary::{
-    DecisionSummary, DetectionSummary, EngagementSummary, FaultSummary, FormationSummary,
+    DecisionSummary, DetectionSummary, DrawnSummary, EngagementSummary, FaultSummary, FormationSummary,
     MissionFormationSummary, MissionSummary, MonitorStats, NetworkSummary, ReconfigurationSummary,
     ReplanSummary, RunSummary, SuspectStats, VehicleSummary,
 };
@@ -68,7 +69,7 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
         })
         .collect();
     let plant = PlantCore::new(w.plant, w.noise, seed, &inits, w.pairs.clone(), w.metrics_from_s)
-        .with_faults(&w.faults);
+        .with_faults(&draw_faults(w, seed).0);
     let period_s = w.sample.as_secs_f64();
     let detection = w.detection.as_ref().map(|(spec, monitors)| {
         let leader_ref = |f: u32| {
@@ -134,6 +135,26 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
     (plant, onboards)
 }
 
+/// The faults of the run with master seed `seed`, each drawn from its plan (nothing is drawn,
+/// and no stream created, for a fault given by plain values), and every drawn value with its
+/// field path, a vehicle as its id.
+pub fn draw_faults(w: &AirshipWorld, seed: u64) -> (Vec<Fault>, Vec<DrawnSummary>) {
+    let mut faults = Vec::with_capacity(w.faults.len());
+    let mut drawn = Vec::new();
+    for (k, plan) in w.faults.iter().enumerate() {
+        let (fault, values) = plan.draw(k, seed);
+        faults.push(fault);
+        drawn.extend(values.into_iter().map(|d| DrawnSummary {
+            value: match d.field.as_str() {
+                "vehicle" => f64::from(w.vehicles[fault.vehicle as usize].id),
+                _ => d.value,
+            },
+            path: format!("world.Airships.faults[{k}].{}", d.field),
+        }));
+    }
+    (faults, drawn)
+}
+
 /// The information graph: vehicle `k` sends to the vehicles that follow it and to the ones that
 /// follow those (what the nonabrupt detector of a vehicle two places behind needs: its leader's
 /// leader's heading), in index order.
@@ -178,6 +199,8 @@ pub struct Built {
     /// The master seed used.
     pub seed: u64,
     wiring: Wiring,
+    /// The values drawn for this seed (scenarios with distributions).
+    drawn: Vec<DrawnSummary>,
 }
 
 impl Built {
@@ -193,6 +216,7 @@ impl Built {
         if reverse_ties {
             init = init.reverse_same_instant_order();
         }
+        let mut drawn = Vec::new();
         let wiring = match &scenario.world {
             World::Phold(p) => {
                 let lps = (0..p.lps).map(|i| init.declare(lp_name(i))).collect::<Result<Vec<_>, _>>()?;
@@ -210,6 +234,7 @@ impl Built {
                     .collect::<Result<Vec<_>, _>>()?;
                 let network = w.network.as_ref().map(|_| init.declare("network")).transpose()?;
                 let mission = w.mission.as_ref().map(|_| init.declare("mission")).transpose()?;
+                drawn = draw_faults(w, seed).1;
                 let (plant_core, onboard_cores) = airship_cores(w, seed);
                 init.install(plant, PlantModel::new(plant_core, onboards.clone(), w.step, w.sample))?;
                 for (id, core) in onboards.iter().zip(onboard_cores) {
@@ -238,7 +263,7 @@ impl Built {
             }
         };
         let sim = init.init(SimTime::ZERO)?;
-        Ok(Built { sim, scenario: scenario.clone(), seed, wiring })
+        Ok(Built { sim, scenario: scenario.clone(), seed, wiring, drawn })
     }
 
     /// The end time of the scenario.
@@ -497,6 +522,7 @@ impl Built {
                 }
             }),
             mission: self.mission_summary(),
+            drawn: self.drawn.clone(),
         }
     }
 }
@@ -535,6 +561,7 @@ pub fn fault_summaries(p: &PlantCore) -> Vec<FaultSummary> {
             motor: f.fault.motor.map(|m| m + 1),
             kind: f.fault.kind.name(),
             onset_s: f.fault.onset_s,
+            magnitude: f.fault.kind.magnitude(),
         })
         .collect()
 }

@@ -15,6 +15,13 @@
 //!
 //! Buoyancy: sudden `F_B(t) = F_B0 (1 − β)` from t_f; gradual
 //! `F_B(t) = F_B0 · max(0, 1 − β (t − t_f)/T_LOB)`.
+//!
+//! A [`FaultPlan`] is a fault whose vehicle, onset or numbers may be drawn per seed: each drawn
+//! value has a stream of its own, `scenario/faults/{k}/{field}` (`{field}` as in the scenario:
+//! `vehicle`, `onset_s`, `kind.force_n`), so adding a draw shifts no other draw and no model's
+//! stream, and a plan with nothing to draw creates no stream at all.
+
+use engine::Stream;
 
 /// What goes wrong.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,6 +80,48 @@ impl FaultKind {
             FaultKind::LossOfEffectiveness { .. } => "loss_of_effectiveness",
             FaultKind::BuoyancyLossSudden { .. } => "buoyancy_loss_sudden",
             FaultKind::BuoyancyLossGradual { .. } => "buoyancy_loss_gradual",
+        }
+    }
+
+    /// The number that says how large the fault is: F_HOF of a hard-over, κ_e of a loss of
+    /// effectiveness, β of a buoyancy loss; none for lock-in-place and float.
+    pub fn magnitude(&self) -> Option<f64> {
+        match *self {
+            FaultKind::HardOver { force_n }
+            | FaultKind::HardOverRamp { force_n, .. }
+            | FaultKind::HardOverFirstOrder { force_n, .. } => Some(force_n),
+            FaultKind::LossOfEffectiveness { factor } => Some(factor),
+            FaultKind::BuoyancyLossSudden { fraction } | FaultKind::BuoyancyLossGradual { fraction, .. } => {
+                Some(fraction)
+            }
+            FaultKind::LockInPlace | FaultKind::Float => None,
+        }
+    }
+
+    /// The kind's number named `name` as in the scenario (`force_n`, `ramp_s`, ...), to set a
+    /// drawn value; none if the kind has no such number.
+    pub fn param_mut(&mut self, name: &str) -> Option<&mut f64> {
+        match (self, name) {
+            (FaultKind::HardOver { force_n }, "force_n")
+            | (FaultKind::HardOverRamp { force_n, .. }, "force_n")
+            | (FaultKind::HardOverFirstOrder { force_n, .. }, "force_n") => Some(force_n),
+            (FaultKind::HardOverRamp { ramp_s, .. }, "ramp_s") => Some(ramp_s),
+            (FaultKind::HardOverFirstOrder { tau_s, .. }, "tau_s") => Some(tau_s),
+            (FaultKind::LossOfEffectiveness { factor }, "factor") => Some(factor),
+            (FaultKind::BuoyancyLossSudden { fraction }, "fraction")
+            | (FaultKind::BuoyancyLossGradual { fraction, .. }, "fraction") => Some(fraction),
+            (FaultKind::BuoyancyLossGradual { duration_s, .. }, "duration_s") => Some(duration_s),
+            (
+                FaultKind::LockInPlace
+                | FaultKind::HardOver { .. }
+                | FaultKind::HardOverRamp { .. }
+                | FaultKind::HardOverFirstOrder { .. }
+                | FaultKind::Float
+                | FaultKind::LossOfEffectiveness { .. }
+                | FaultKind::BuoyancyLossSudden { .. }
+                | FaultKind::BuoyancyLossGradual { .. },
+                _,
+            ) => None,
         }
     }
 
@@ -144,6 +193,86 @@ pub struct Fault {
     pub onset_s: f64,
 }
 
+/// A distribution a fault's real number is drawn from, validated (finite, ordered, in range).
+#[derive(Clone, Debug, PartialEq)]
+pub enum Distribution {
+    /// Uniform on [lo, hi).
+    Uniform {
+        /// Lower bound, included.
+        lo: f64,
+        /// Upper bound, excluded.
+        hi: f64,
+    },
+    /// One of these values, each equally likely (not empty).
+    OneOf(Vec<f64>),
+}
+
+impl Distribution {
+    /// One draw from `s`.
+    pub fn draw(&self, s: &mut Stream) -> f64 {
+        match self {
+            Distribution::Uniform { lo, hi } => s.uniform_range(*lo, *hi),
+            Distribution::OneOf(xs) => xs[s.below(xs.len() as u64) as usize],
+        }
+    }
+}
+
+/// A value of a fault drawn per seed, and what it was.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Drawn {
+    /// The field as written in the scenario under the fault: `vehicle`, `onset_s`, `kind.force_n`.
+    pub field: String,
+    /// The value: a vehicle index for `vehicle`, else the number in the scenario's unit.
+    pub value: f64,
+}
+
+/// A fault as the scenario gives it: its fixed values, and the ones drawn per seed instead.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FaultPlan {
+    /// The fault; a drawn field holds a placeholder that [`FaultPlan::draw`] replaces.
+    pub fault: Fault,
+    /// Vehicle indices one of which is drawn (`vehicle: OneOf([...])`); empty: the vehicle is fixed.
+    pub vehicles: Vec<u32>,
+    /// The onset's distribution, if it is drawn.
+    pub onset_s: Option<Distribution>,
+    /// The kind's drawn numbers by name (`force_n`, `ramp_s`, ...), in the kind's field order.
+    pub params: Vec<(&'static str, Distribution)>,
+}
+
+impl FaultPlan {
+    /// A plan that draws nothing.
+    pub fn fixed(fault: Fault) -> FaultPlan {
+        FaultPlan { fault, vehicles: Vec::new(), onset_s: None, params: Vec::new() }
+    }
+
+    /// The fault of the run with master seed `seed`, this plan being fault `k` of the scenario,
+    /// and the values drawn (vehicle, onset, then the kind's numbers).
+    pub fn draw(&self, k: usize, seed: u64) -> (Fault, Vec<Drawn>) {
+        let mut fault = self.fault;
+        let mut drawn = Vec::new();
+        let stream = |field: &str| Stream::new(seed, &format!("scenario/faults/{k}/{field}"));
+        if !self.vehicles.is_empty() {
+            let n = self.vehicles.len() as u64;
+            fault.vehicle = self.vehicles[stream("vehicle").below(n) as usize];
+            drawn.push(Drawn { field: "vehicle".to_owned(), value: f64::from(fault.vehicle) });
+        }
+        if let Some(d) = &self.onset_s {
+            fault.onset_s = d.draw(&mut stream("onset_s"));
+            drawn.push(Drawn { field: "onset_s".to_owned(), value: fault.onset_s });
+        }
+        for (name, d) in &self.params {
+            let field = format!("kind.{name}");
+            let value = d.draw(&mut stream(&field));
+            match fault.kind.param_mut(name) {
+                Some(x) => *x = value,
+                None => panic!("validation let fault {k} draw `{name}`, a number its kind does not have"),
+            }
+            drawn.push(Drawn { field, value });
+        }
+        (fault, drawn)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -193,5 +322,32 @@ mod tests {
         // Actuator faults leave buoyancy alone, and buoyancy faults leave the motors alone.
         assert_eq!(buoyancy(&FaultKind::Float, fb, 20.0, 10.0), fb);
         assert_eq!(actuator_output(&sudden, 1.1, 0.8, 20.0, 10.0), 1.1);
+    }
+
+    #[test]
+    fn a_plan_draws_each_value_from_its_own_stream_and_a_fixed_plan_draws_nothing() {
+        let fault =
+            Fault { vehicle: 1, motor: Some(0), kind: FaultKind::HardOver { force_n: 0.0 }, onset_s: 0.0 };
+        assert_eq!(FaultPlan::fixed(fault).draw(0, 7), (fault, Vec::new()));
+        let plan = FaultPlan {
+            fault,
+            vehicles: vec![2, 3, 4],
+            onset_s: Some(Distribution::Uniform { lo: 120.0, hi: 560.0 }),
+            params: vec![("force_n", Distribution::Uniform { lo: 1.0, hi: 3.5 })],
+        };
+        let (f, drawn) = plan.draw(0, 7);
+        assert!([2, 3, 4].contains(&f.vehicle));
+        assert!((120.0..560.0).contains(&f.onset_s));
+        assert_eq!(f.kind.magnitude().map(|m| (1.0..3.5).contains(&m)), Some(true));
+        let fields: Vec<&str> = drawn.iter().map(|d| d.field.as_str()).collect();
+        assert_eq!(fields, ["vehicle", "onset_s", "kind.force_n"]);
+        assert_eq!(drawn[1].value, f.onset_s);
+        // The onset's draw is the first uniform of its named stream, whatever else is drawn.
+        let alone = FaultPlan { vehicles: Vec::new(), params: Vec::new(), ..plan.clone() };
+        assert_eq!(alone.draw(0, 7).0.onset_s, f.onset_s);
+        let mut s = Stream::new(7, "scenario/faults/0/onset_s");
+        assert_eq!(f.onset_s, s.uniform_range(120.0, 560.0));
+        // Another fault index is another stream.
+        assert_ne!(plan.draw(1, 7).0.onset_s, f.onset_s);
     }
 }

@@ -40,6 +40,18 @@ pub struct RunSummary {
     /// Mission decisions and their outcome (scenarios with a mission).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub mission: Option<MissionSummary>,
+    /// The values this seed drew for the scenario's distributions, in scenario order (empty
+    /// without distributions).
+    pub drawn: Vec<DrawnSummary>,
+}
+
+/// One value drawn for this seed.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DrawnSummary {
+    /// The field path as `idcfd check` prints it, such as `world.Airships.faults[0].onset_s`.
+    pub path: String,
+    /// The value drawn, in the field's unit (a vehicle as its id).
+    pub value: f64,
 }
 
 /// The mission's outcome.
@@ -172,6 +184,9 @@ pub struct FaultSummary {
     pub kind: &'static str,
     /// Onset, s.
     pub onset_s: f64,
+    /// How large the fault is: F_HOF of a hard-over (N), κ_e of a loss of effectiveness, β of a
+    /// buoyancy loss; null for lock-in-place and float.
+    pub magnitude: Option<f64>,
 }
 
 /// One detection.

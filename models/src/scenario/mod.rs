@@ -8,6 +8,7 @@
 
 pub mod airships;
 mod checker;
+pub mod distribution;
 mod error;
 pub mod mission;
 mod schema;

@@ -5,6 +5,7 @@
 
 use serde::Deserialize;
 
+use super::distribution::{IdSpec, RealSpec};
 use crate::airship::params::{ControlGains, SensorNoise};
 use crate::network::{Jitter, LossModel};
 
@@ -134,21 +135,24 @@ pub struct OutageSpec {
 }
 
 /// A fault of one vehicle (docs/model-reference.md §6), delivered as an event in lane FAULT at its onset.
+///
+/// The vehicle, the onset and every number of the kind may be a distribution, drawn per seed at
+/// assembly (`scenario::distribution`).
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct FaultSpec {
-    /// The faulty vehicle's id.
-    pub vehicle: u32,
+    /// The faulty vehicle's id, or `OneOf([ids])`.
+    pub vehicle: IdSpec,
     /// Motor 1..4 for actuator faults; left out for buoyancy losses.
     #[serde(default)]
     pub motor: Option<u8>,
     /// What goes wrong.
     pub kind: FaultKindSpec,
-    /// Onset t_f, s (≥ 0, not after the end).
-    pub onset_s: f64,
+    /// Onset t_f, s (≥ 0, not after the end), or a distribution inside the run.
+    pub onset_s: RealSpec,
 }
 
-/// Fault kinds as written in a scenario.
+/// Fault kinds as written in a scenario; every number may be a distribution.
 #[derive(Clone, Debug, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub enum FaultKindSpec {
@@ -158,23 +162,23 @@ pub enum FaultKindSpec {
     HardOver {
         /// F_HOF, N.
         #[serde(default)]
-        force_n: Option<f64>,
+        force_n: Option<RealSpec>,
     },
     /// The motor ramps to `force_n` (default F_max) over `ramp_s`.
     HardOverRamp {
         /// F_HOF, N.
         #[serde(default)]
-        force_n: Option<f64>,
+        force_n: Option<RealSpec>,
         /// T_r, s (> 0).
-        ramp_s: f64,
+        ramp_s: RealSpec,
     },
     /// The motor approaches `force_n` (default F_max) with time constant `tau_s`.
     HardOverFirstOrder {
         /// F_HOF, N.
         #[serde(default)]
-        force_n: Option<f64>,
+        force_n: Option<RealSpec>,
         /// τ_r, s (> 0).
-        tau_s: f64,
+        tau_s: RealSpec,
     },
     /// The motor free-wheels: no thrust.
     Float,
@@ -182,35 +186,35 @@ pub enum FaultKindSpec {
     LossOfEffectiveness {
         /// κ_e.
         #[serde(default = "default_effectiveness")]
-        factor: f64,
+        factor: RealSpec,
     },
     /// A step loss of `fraction` of the buoyancy (default 1: body damage).
     BuoyancyLossSudden {
         /// β ∈ [0, 1].
         #[serde(default = "default_one")]
-        fraction: f64,
+        fraction: RealSpec,
     },
     /// A linear loss of `fraction` (default 1) of the buoyancy over `duration_s` (default 60).
     BuoyancyLossGradual {
         /// β ∈ [0, 1].
         #[serde(default = "default_one")]
-        fraction: f64,
+        fraction: RealSpec,
         /// T_LOB, s (> 0).
         #[serde(default = "default_lob_duration_s")]
-        duration_s: f64,
+        duration_s: RealSpec,
     },
 }
 
-fn default_effectiveness() -> f64 {
-    0.5
+fn default_effectiveness() -> RealSpec {
+    RealSpec::Value(0.5)
 }
 
-fn default_one() -> f64 {
-    1.0
+fn default_one() -> RealSpec {
+    RealSpec::Value(1.0)
 }
 
-fn default_lob_duration_s() -> f64 {
-    60.0
+fn default_lob_duration_s() -> RealSpec {
+    RealSpec::Value(60.0)
 }
 
 fn default_threat_margin_m() -> f64 {

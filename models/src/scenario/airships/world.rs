@@ -6,7 +6,7 @@ use engine::SimDuration;
 
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
 use crate::detect::config::DetectionSpec;
-use crate::faults::Fault;
+use crate::faults::FaultPlan;
 use crate::formation::Role;
 use crate::geom::Vec2;
 use crate::network::NetworkOptions;
@@ -63,8 +63,8 @@ pub struct AirshipWorld {
     pub threats: Vec<ThreatEvent>,
     /// Safety margin of re-planned paths, m.
     pub threat_margin_m: f64,
-    /// Faults to inject, in file order.
-    pub faults: Vec<Fault>,
+    /// Faults to inject, in file order, with what each draws per seed.
+    pub faults: Vec<FaultPlan>,
     /// The network, if the onboard computers talk.
     pub network: Option<NetworkOptions>,
     /// Detection and reconfiguration, with the DNFD monitors by vehicle index.

@@ -1,0 +1,174 @@
+//! Values a scenario may give as a distribution, drawn per seed at assembly: `RealSpec` (a
+//! number, `Uniform(lo, hi)` or `OneOf([a, b, ...])`) and `IdSpec` (an id or `OneOf([ids])`).
+//!
+//! Syntax: a plain number stays a plain number (`onset_s: 240.0`); a distribution is an
+//! externally tagged enum variant (`onset_s: Uniform(120.0, 560.0)`, `vehicle: OneOf([2, 3])`).
+//! serde's `untagged` is not used (house rule): the value is read as RON text
+//! ([`ron::value::RawValue`]), which is a number if it parses as one and otherwise must parse as
+//! the tagged enum, so an unknown variant or a wrong shape is still a positioned error naming the
+//! variants. Serializing writes the same syntax back: a number, or the tagged variant. This
+//! makes the two types RON-only, as scenario files are.
+
+use serde::{Deserialize, Deserializer, Serialize, Serializer, de::Error as _};
+
+/// A real number, or a distribution it is drawn from per seed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum RealSpec {
+    /// A fixed value (written as a plain number).
+    Value(f64),
+    /// Uniform on [lo, hi) (written `Uniform(lo, hi)`).
+    Uniform(f64, f64),
+    /// One of the listed values, each equally likely (written `OneOf([a, b, ...])`).
+    OneOf(Vec<f64>),
+}
+
+/// An id, or a list of ids one of which is drawn per seed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum IdSpec {
+    /// A fixed id (written as a plain number).
+    Value(u32),
+    /// One of the listed ids, each equally likely (written `OneOf([2, 3, ...])`).
+    OneOf(Vec<u32>),
+}
+
+/// The tagged part of [`RealSpec`], as written.
+#[derive(Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+enum RealDistribution {
+    Uniform(f64, f64),
+    OneOf(Vec<f64>),
+}
+
+/// The tagged part of [`IdSpec`], as written.
+#[derive(Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+enum IdDistribution {
+    OneOf(Vec<u32>),
+}
+
+/// The value's RON text, then the number or the distribution it holds.
+fn read<'de, D, N, T>(d: D, what: &str) -> Result<Result<N, T>, D::Error>
+where
+    D: Deserializer<'de>,
+    N: serde::de::DeserializeOwned,
+    T: serde::de::DeserializeOwned,
+{
+    let raw = Box::<ron::value::RawValue>::deserialize(d)?;
+    if let Ok(n) = raw.into_rust::<N>() {
+        return Ok(Ok(n));
+    }
+    raw.into_rust::<T>()
+        .map(Err)
+        .map_err(|e| D::Error::custom(format!("expected {what}, got `{}`: {}", raw.get_ron(), e.code)))
+}
+
+impl<'de> Deserialize<'de> for RealSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<RealSpec, D::Error> {
+        Ok(match read::<D, f64, RealDistribution>(d, "a number, Uniform(lo, hi) or OneOf([...])")? {
+            Ok(x) => RealSpec::Value(x),
+            Err(RealDistribution::Uniform(lo, hi)) => RealSpec::Uniform(lo, hi),
+            Err(RealDistribution::OneOf(xs)) => RealSpec::OneOf(xs),
+        })
+    }
+}
+
+impl Serialize for RealSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            RealSpec::Value(x) => s.serialize_f64(*x),
+            RealSpec::Uniform(lo, hi) => RealDistribution::Uniform(*lo, *hi).serialize(s),
+            RealSpec::OneOf(xs) => RealDistribution::OneOf(xs.clone()).serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for IdSpec {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<IdSpec, D::Error> {
+        Ok(match read::<D, u32, IdDistribution>(d, "an id or OneOf([ids])")? {
+            Ok(id) => IdSpec::Value(id),
+            Err(IdDistribution::OneOf(ids)) => IdSpec::OneOf(ids),
+        })
+    }
+}
+
+impl Serialize for IdSpec {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self {
+            IdSpec::Value(id) => s.serialize_u32(*id),
+            IdSpec::OneOf(ids) => IdDistribution::OneOf(ids.clone()).serialize(s),
+        }
+    }
+}
+
+impl RealSpec {
+    /// Whether this is a distribution (something drawn per seed).
+    pub fn is_drawn(&self) -> bool {
+        match self {
+            RealSpec::Value(_) => false,
+            RealSpec::Uniform(..) | RealSpec::OneOf(_) => true,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Debug, Deserialize, Serialize, PartialEq)]
+    #[serde(deny_unknown_fields)]
+    struct Probe {
+        x: RealSpec,
+        id: IdSpec,
+        #[serde(default)]
+        opt: Option<RealSpec>,
+    }
+
+    fn parse(text: &str) -> Result<Probe, String> {
+        ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+            .from_str(text)
+            .map_err(|e| e.to_string())
+    }
+
+    #[test]
+    fn a_plain_number_and_each_distribution_parse() {
+        let p = parse("(x: 240.0, id: 2)").unwrap();
+        assert_eq!((p.x, p.id, p.opt), (RealSpec::Value(240.0), IdSpec::Value(2), None));
+        let p = parse("(x: Uniform(120.0, 560.0), id: OneOf([2, 3]), opt: OneOf([1.5, 2]))").unwrap();
+        assert_eq!(p.x, RealSpec::Uniform(120.0, 560.0));
+        assert_eq!(p.id, IdSpec::OneOf(vec![2, 3]));
+        assert_eq!(p.opt, Some(RealSpec::OneOf(vec![1.5, 2.0])));
+        // Integers, signs, NaN and inf stay numbers (validation rejects what is out of range).
+        assert_eq!(parse("(x: 3, id: 1, opt: -1)").unwrap().opt, Some(RealSpec::Value(-1.0)));
+        assert!(matches!(parse("(x: NaN, id: 1)").unwrap().x, RealSpec::Value(v) if v.is_nan()));
+        assert!(
+            matches!(parse("(x: Uniform(NaN, 1.0), id: 1)").unwrap().x, RealSpec::Uniform(a, _) if a.is_nan())
+        );
+    }
+
+    #[test]
+    fn an_unknown_or_misshapen_distribution_is_a_positioned_error_naming_the_forms() {
+        let e = parse("(x: Normal(1.0, 2.0), id: 1)").unwrap_err();
+        assert!(e.starts_with("1:") && e.contains("Normal") && e.contains("Uniform"), "{e}");
+        let e = parse("(x: Uniform(1.0), id: 1)").unwrap_err();
+        assert!(e.contains("expected a number, Uniform(lo, hi) or OneOf([...])"), "{e}");
+        let e = parse("(x: 1.0, id: Uniform(2, 5))").unwrap_err();
+        assert!(e.contains("expected an id or OneOf([ids])") && e.contains("Uniform(2, 5)"), "{e}");
+        let e = parse("(x: 1.0, id: 2.5)").unwrap_err();
+        assert!(e.contains("expected an id"), "{e}");
+    }
+
+    #[test]
+    fn serializing_writes_the_same_syntax_back() {
+        let p = Probe {
+            x: RealSpec::Uniform(120.0, 560.0),
+            id: IdSpec::OneOf(vec![2, 3]),
+            opt: Some(RealSpec::Value(3.5)),
+        };
+        let text = ron::to_string(&p).unwrap();
+        assert_eq!(text, "(x:Uniform(120.0,560.0),id:OneOf([2,3]),opt:Some(3.5))");
+        assert_eq!(parse(&text).unwrap(), p);
+        let q = Probe { x: RealSpec::OneOf(vec![1.0]), id: IdSpec::Value(7), opt: None };
+        assert_eq!(parse(&ron::to_string(&q).unwrap()).unwrap(), q);
+    }
+}
