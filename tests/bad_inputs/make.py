@@ -73,6 +73,18 @@ case("fault_unknown_motor", sub(B, "        network: (", "        faults: [(vehi
 case("fault_before_zero", sub(B, "        network: (", "        faults: [(vehicle: 2, motor: 1, kind: Float, onset_s: -1.0)],\n        network: ("))
 case("fault_after_end", sub(B, "        network: (", "        faults: [(vehicle: 2, motor: 1, kind: Float, onset_s: 5000.0)],\n        network: ("))
 case("fault_buoyancy_fraction", sub(B, "        network: (", "        faults: [(vehicle: 2, kind: BuoyancyLossSudden(fraction: 1.5), onset_s: 100.0)],\n        network: ("))
+# Faults drawn per seed: every point of a distribution's support is checked.
+def fault(vehicle="2", kind="HardOver(force_n: 2.0)", onset="100.0"):
+    return sub(B, "        network: (", f"        faults: [(vehicle: {vehicle}, motor: 1, kind: {kind}, onset_s: {onset})],\n        network: (")
+case("draw_uniform_reversed", fault(onset="Uniform(500.0, 100.0)"))
+case("draw_uniform_nan_bound", fault(onset="Uniform(NaN, 500.0)"))
+case("draw_uniform_after_end", fault(onset="Uniform(100.0, 5000.0)"))
+case("draw_oneof_empty", fault(vehicle="OneOf([])"))
+case("draw_oneof_unknown_vehicle", fault(vehicle="OneOf([2, 3, 12])"))
+case("draw_force_above_motor_range", fault(kind="HardOver(force_n: Uniform(1.0, 5.0))"))
+case("draw_unknown_distribution", fault(onset="Normal(300.0, 50.0)"))
+case("draw_vehicle_uniform", fault(vehicle="Uniform(2, 8)"))
+case("draw_not_allowed_here", sub(B, "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: Uniform(0.2, 0.4)),"))
 # Network.
 case("loss_probability_above_one", sub(B, "loss: Bernoulli(prob: 0.2),", "loss: Bernoulli(prob: 1.2),"))
 case("outage_ends_before_start", sub(B, "(start_s: 400.0, end_s: 410.0)", "(start_s: 400.0, end_s: 390.0)"))

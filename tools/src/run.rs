@@ -126,7 +126,8 @@ pub fn run(a: &RunArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
     Ok(())
 }
 
-/// The airship part of the human summary: vehicles, formation figures, faults, network, re-plans.
+/// The airship part of the human summary: vehicles, formation figures, faults and the values
+/// drawn for them, network, re-plans.
 fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
     if s.vehicles.is_empty() {
         return Ok(());
@@ -154,7 +155,11 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
     }
     for f in &s.faults {
         let motor = f.motor.map_or(String::new(), |m| format!(" motor {m}"));
-        writeln!(out, "fault: vehicle {}{motor} {} at {:.2} s", f.vehicle, f.kind, f.onset_s)?;
+        let size = f.magnitude.map_or(String::new(), |m| format!(", magnitude {m}"));
+        writeln!(out, "fault: vehicle {}{motor} {} at {:.2} s{size}", f.vehicle, f.kind, f.onset_s)?;
+    }
+    for d in &s.drawn {
+        writeln!(out, "drawn: {} = {}", d.path, d.value)?;
     }
     for d in &s.detections {
         let onset = s.faults.iter().filter(|f| f.vehicle == d.suspect).map(|f| f.onset_s).reduce(f64::min);

@@ -33,7 +33,7 @@ pub enum IdSpec {
 
 /// The tagged part of [`RealSpec`], as written.
 #[derive(Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "Distribution")]
 enum RealDistribution {
     Uniform(f64, f64),
     OneOf(Vec<f64>),
@@ -41,7 +41,7 @@ enum RealDistribution {
 
 /// The tagged part of [`IdSpec`], as written.
 #[derive(Deserialize, Serialize)]
-#[serde(deny_unknown_fields)]
+#[serde(deny_unknown_fields, rename = "IdDistribution")]
 enum IdDistribution {
     OneOf(Vec<u32>),
 }
@@ -100,14 +100,13 @@ impl Serialize for IdSpec {
     }
 }
 
-impl RealSpec {
-    /// Whether this is a distribution (something drawn per seed).
-    pub fn is_drawn(&self) -> bool {
-        match self {
-            RealSpec::Value(_) => false,
-            RealSpec::Uniform(..) | RealSpec::OneOf(_) => true,
-        }
-    }
+/// The hint added to a syntax error where the text holds a distribution on a field that takes
+/// none, if it does.
+pub(crate) fn misplaced_hint(text: &str, line: usize, col: usize) -> Option<&'static str> {
+    let at = text.lines().nth(line.checked_sub(1)?)?;
+    let rest = at.get(col.saturating_sub(1)..)?.trim_start_matches(|c: char| c.is_whitespace() || c == ':');
+    (rest.starts_with("Uniform(") || rest.starts_with("OneOf("))
+        .then_some("a distribution is allowed only on a fault's vehicle, onset_s and the numbers of its kind")
 }
 
 #[cfg(test)]
@@ -156,6 +155,15 @@ mod tests {
         assert!(e.contains("expected an id or OneOf([ids])") && e.contains("Uniform(2, 5)"), "{e}");
         let e = parse("(x: 1.0, id: 2.5)").unwrap_err();
         assert!(e.contains("expected an id"), "{e}");
+    }
+
+    #[test]
+    fn a_distribution_where_none_is_allowed_gets_a_hint() {
+        let text = "(\n  a: Uniform(1.0, 2.0),\n  b: 1.0)";
+        assert!(misplaced_hint(text, 2, 5).is_some());
+        assert!(misplaced_hint(text, 2, 1).is_none());
+        assert!(misplaced_hint(text, 3, 5).is_none());
+        assert!(misplaced_hint(text, 9, 5).is_none());
     }
 
     #[test]

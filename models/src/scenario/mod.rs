@@ -40,11 +40,16 @@ impl Scenario {
             .with_recursion_limit(NESTING_MAX)
             .from_str(text)
             .map_err(|e| {
+                let (line, col) = (e.span.start.line, e.span.start.col);
+                let message = match distribution::misplaced_hint(text, line, col) {
+                    Some(hint) => format!("{}: {hint}", e.code),
+                    None => e.code.to_string(),
+                };
                 fail(vec![ScenarioError {
                     kind: ErrorKind::Syntax,
                     path: String::new(),
-                    line_col: Some((e.span.start.line, e.span.start.col)),
-                    message: e.code.to_string(),
+                    line_col: Some((line, col)),
+                    message,
                 }])
             })?;
         validate::validate(&raw).map_err(fail)

@@ -5,6 +5,7 @@ mod bad_inputs;
 mod cli;
 mod detection;
 mod determinism;
+mod draws;
 mod kernel;
 mod lanes;
 mod mission;
