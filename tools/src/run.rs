@@ -155,7 +155,7 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
     }
     for f in &s.faults {
         let motor = f.motor.map_or(String::new(), |m| format!(" motor {m}"));
-        let size = f.magnitude.map_or(String::new(), |m| format!(", magnitude {m}"));
+        let size = f.magnitude.map_or(String::new(), |m| format!(", magnitude {m:.3}"));
         writeln!(out, "fault: vehicle {}{motor} {} at {:.2} s{size}", f.vehicle, f.kind, f.onset_s)?;
     }
     for d in &s.drawn {
