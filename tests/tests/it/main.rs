@@ -6,6 +6,7 @@ mod campaign;
 mod cli;
 mod detection;
 mod determinism;
+mod draws;
 mod kernel;
 mod lanes;
 mod mission;
