@@ -21,7 +21,7 @@ use serde_json::{Value, json};
 use crate::exit::BadInput;
 use record::RunRecord;
 
-mod aggregate;
+pub(crate) mod aggregate;
 pub mod record;
 
 /// Arguments of `idcfd campaign`.

@@ -25,18 +25,6 @@ pub fn upper_median(xs: &[f64]) -> Option<f64> {
     v.get(v.len() / 2).copied()
 }
 
-/// The nearest-rank quantile: the value of rank ⌈q n⌉ (at least 1) of the sorted sample, so
-/// always a value of the sample; q = 0.5 gives the lower median, q = 1 the maximum. `None`
-/// when empty.
-pub fn nearest_rank_quantile(xs: &[f64], q: f64) -> Option<f64> {
-    let v = sorted(xs);
-    if v.is_empty() {
-        return None;
-    }
-    let rank = ((q * v.len() as f64).ceil() as usize).clamp(1, v.len());
-    Some(v[rank - 1])
-}
-
 /// The arithmetic mean; `None` when empty.
 pub fn mean(xs: &[f64]) -> Option<f64> {
     if xs.is_empty() { None } else { Some(xs.iter().sum::<f64>() / xs.len() as f64) }
@@ -138,16 +126,6 @@ mod tests {
         assert_eq!(upper_median(&[4.0, 1.0, 3.0, 2.0]), Some(3.0));
         assert_eq!(upper_median(&[3.0, 1.0, 2.0]), Some(2.0));
         assert_eq!(upper_median(&[]), None);
-    }
-
-    #[test]
-    fn nearest_rank_quantiles_are_values_of_the_sample() {
-        let xs = [5.0, 1.0, 4.0, 2.0, 3.0, 6.0, 7.0, 8.0, 9.0, 10.0];
-        assert_eq!(nearest_rank_quantile(&xs, 0.5), Some(5.0), "the lower median");
-        assert_eq!(nearest_rank_quantile(&xs, 0.9), Some(9.0));
-        assert_eq!(nearest_rank_quantile(&xs, 1.0), Some(10.0));
-        assert_eq!(nearest_rank_quantile(&xs, 0.0), Some(1.0));
-        assert_eq!(nearest_rank_quantile(&[], 0.5), None);
     }
 
     #[test]

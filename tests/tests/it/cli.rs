@@ -364,8 +364,27 @@ fn a_campaign_aggregates_detections_per_pair() {
         .unwrap_or_else(|| panic!("{d}"));
     assert_eq!(dafd["runs_detected"], 3);
     assert!(dafd["delay_s_max"].as_f64().unwrap() <= 5.0);
+    assert_eq!(dafd["detected"]["of"], 3);
+    let [lo, hi] = [0, 1].map(|i| dafd["detected"]["ci95"][i].as_f64().unwrap());
+    assert!(lo > 0.29 && lo < 0.3 && hi == 1.0, "3 of 3: [0.292, 1]");
     assert_eq!(d["runs_with_false_detection"], 0, "{d}");
+    assert_eq!(d["runs_naming_healthy"]["count"], 0, "{d}");
+    assert_eq!(d["healthy_expelled_runs"], serde_json::json!([3]), "{d}");
+    // Two faulty vehicles in each of three runs: every one detected or listed as missed.
+    let f = &d["faults"];
+    assert_eq!(f["faulty"], 6, "{f}");
+    let listed = f["misses"].as_array().unwrap().len() as u64;
+    assert_eq!(f["missed"]["count"].as_u64().unwrap(), listed, "{f}");
+    let counted = ["detected_first", "detected_after_healthy_expelled", "missed"]
+        .map(|k| f[k]["count"].as_u64().unwrap())
+        .iter()
+        .sum::<u64>();
+    assert_eq!(counted, 6, "{f}");
     let c = &d["change_test"];
     assert!(c["windows"].as_u64().unwrap() > 0);
-    assert!(c["upper_95"].as_f64().unwrap() >= c["false_alarm_rate"].as_f64().unwrap());
+    assert!(c.get("false_alarm_rate").is_none(), "renamed: it counts corners");
+    assert!(c["upper_95"].as_f64().unwrap() >= c["changed_per_window"].as_f64().unwrap());
+    let monitors = c["by_monitor"].as_array().unwrap();
+    let pooled: u64 = monitors.iter().map(|m| m["windows"].as_u64().unwrap()).sum();
+    assert_eq!(pooled, c["windows"].as_u64().unwrap(), "the monitors' windows add up to the pool");
 }

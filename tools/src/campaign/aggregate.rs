@@ -2,14 +2,18 @@
 //! and a merge, so the merged file is byte-identical to the range run in one piece.
 //!
 //! Runs are summed and sorted in seed order; maps are `BTreeMap`s; the output is a JSON value
-//! whose keys serde_json sorts. Units are those of the summary fields (s, m, counts).
+//! whose keys serde_json sorts. Units are those of the summary fields (s, m, counts). Every
+//! rate is a count of events over a count of trials with its exact two-sided 95 % interval
+//! (`stats::clopper_pearson_95`); every field is documented in docs/aggregate.md.
 
 use std::collections::BTreeMap;
 
-use serde_json::{Value, json};
+use serde_json::{Map, Value, json};
 
-use super::record::{MissionRecord, RunRecord};
-use crate::stats::{clopper_pearson_upper_95, mean, mean_ci95_normal, median, nearest_rank_quantile};
+use super::record::{DetectionRecord, MissionRecord, RunRecord};
+use crate::stats::{
+    clopper_pearson_95, clopper_pearson_upper_95, mean, mean_ci95_normal, median, quantile_linear,
+};
 
 /// Figures over a set of runs: vehicles lost, spacing and separation, the network's loss, and
 /// the detection and mission figures.
@@ -35,6 +39,88 @@ pub fn aggregate(runs: &[RunRecord]) -> Value {
     })
 }
 
+/// A rate as the aggregate writes it: `count` events in `of` trials, the fraction (null for no
+/// trials) and its exact two-sided 95 % interval (null for no trials).
+pub fn rate(count: u64, of: u64) -> Value {
+    json!({
+        "count": count,
+        "of": of,
+        "rate": if of > 0 { Some(count as f64 / of as f64) } else { None },
+        "ci95": clopper_pearson_95(count, of),
+    })
+}
+
+/// The delay figures of a sample, s: the true median, the linear (type 7) quantiles p10 and
+/// p90, and the maximum, under `delay_s_*` keys (all null for an empty sample).
+fn delay_fields(d: &[f64]) -> Map<String, Value> {
+    let mut m = Map::new();
+    m.insert("delay_s_median".into(), json!(median(d)));
+    m.insert("delay_s_p10".into(), json!(quantile_linear(d, 0.1)));
+    m.insert("delay_s_p90".into(), json!(quantile_linear(d, 0.9)));
+    m.insert("delay_s_max".into(), json!(quantile_linear(d, 1.0)));
+    m
+}
+
+/// What a detection named, read against the run's faults and losses at its time.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Named {
+    /// A vehicle whose (first) fault had begun: the delay from that onset, s.
+    Faulty {
+        /// Time from the suspect's first fault onset to the detection, s.
+        delay_s: f64,
+    },
+    /// A vehicle with no fault begun that was already lost (a proximity sensor saw it fall).
+    Lost,
+    /// A healthy vehicle: no fault of it had begun and it was not lost.
+    Healthy,
+}
+
+/// One detection of a run, judged.
+#[derive(Clone, Copy, Debug)]
+pub struct Judged<'a> {
+    /// The detection as the summary lists it.
+    pub detection: &'a DetectionRecord,
+    /// What it named.
+    pub named: Named,
+    /// Whether it expelled its suspect: neither the suspect nor the monitor had been expelled
+    /// by an earlier detection of the list (the rule of `Detectors::alarm`, which ignores
+    /// alarms from or about excluded vehicles), in the summary's order (time, then monitor).
+    pub expelled: bool,
+}
+
+/// The first fault onset of each faulty vehicle of a run, s, by vehicle id.
+pub fn fault_onsets(r: &RunRecord) -> BTreeMap<u32, f64> {
+    let mut onset = BTreeMap::<u32, f64>::new();
+    for f in &r.faults {
+        let e = onset.entry(f.vehicle).or_insert(f.onset_s);
+        *e = f64::min(*e, f.onset_s);
+    }
+    onset
+}
+
+/// Every detection of a run, in the summary's order, with what it named and whether it
+/// expelled its suspect.
+pub fn judge(r: &RunRecord) -> Vec<Judged<'_>> {
+    let onset = fault_onsets(r);
+    let lost: BTreeMap<u32, f64> = r.vehicles.iter().filter_map(|v| Some((v.id, v.lost_at_s?))).collect();
+    let mut expelled = std::collections::BTreeSet::<u32>::new();
+    r.detections
+        .iter()
+        .map(|d| {
+            let named = match (onset.get(&d.suspect), lost.get(&d.suspect)) {
+                (Some(&t0), _) if d.time_s >= t0 => Named::Faulty { delay_s: d.time_s - t0 },
+                (_, Some(&tl)) if d.time_s >= tl => Named::Lost,
+                (Some(_) | None, Some(_) | None) => Named::Healthy,
+            };
+            let expels = !expelled.contains(&d.suspect) && !expelled.contains(&d.monitor);
+            if expels {
+                expelled.insert(d.suspect);
+            }
+            Judged { detection: d, named, expelled: expels }
+        })
+        .collect()
+}
+
 /// Mission figures over the runs that have a mission: munitions delivered (mean and its normal
 /// 95 % interval), vehicles lost, munitions fired, and the runs in which every formation reached
 /// its target. Null without a mission.
@@ -57,17 +143,82 @@ fn mission_aggregate(runs: &[RunRecord]) -> Value {
     })
 }
 
-/// Detection figures over runs: per (detector, monitor, suspect) pair the runs that detected and
-/// the delay's nearest-rank quantiles from the suspect's first fault onset; the runs with a
-/// detection naming a vehicle that was not faulty at that time; the rate of F = 1 episodes per
-/// monitor-hour on never-faulty suspects; and the change test's false-alarm rate over disjoint
-/// windows of never-faulty vehicles, with exact 95 % upper bounds, for the scenario's threshold
-/// and the paper's.
+/// Per faulty vehicle (pooled over runs, and by vehicle id): its first detection after onset,
+/// split by whether a healthy vehicle had already been expelled, or its miss.
+#[derive(Default)]
+struct FaultTally {
+    faulty: u64,
+    clean: u64,
+    after_healthy: u64,
+    delays_s: Vec<f64>,
+    by_detector: BTreeMap<String, u64>,
+}
+
+impl FaultTally {
+    fn json(&self) -> Map<String, Value> {
+        let mut m = delay_fields(&self.delays_s);
+        let missed = self.faulty - self.clean - self.after_healthy;
+        m.insert("faulty".into(), json!(self.faulty));
+        m.insert("detected_first".into(), rate(self.clean, self.faulty));
+        m.insert("detected_after_healthy_expelled".into(), rate(self.after_healthy, self.faulty));
+        m.insert("detected".into(), rate(self.clean + self.after_healthy, self.faulty));
+        m.insert("missed".into(), rate(missed, self.faulty));
+        m.insert("first_detector".into(), json!(self.by_detector));
+        m
+    }
+}
+
+/// Change-test windows of never-faulty vehicles: the scenario's test and the paper's.
+#[derive(Default)]
+struct Windows {
+    windows: u64,
+    changed: u64,
+    paper_windows: u64,
+    paper_changed: u64,
+}
+
+impl Windows {
+    fn json(&self) -> Map<String, Value> {
+        let frac = |x: u64, n: u64| if n > 0 { Some(x as f64 / n as f64) } else { None };
+        let mut m = Map::new();
+        m.insert("windows".into(), json!(self.windows));
+        m.insert("changed".into(), json!(self.changed));
+        m.insert("changed_per_window".into(), json!(frac(self.changed, self.windows)));
+        m.insert("changed_per_window_ci95".into(), json!(clopper_pearson_95(self.changed, self.windows)));
+        m.insert("upper_95".into(), json!(clopper_pearson_upper_95(self.changed, self.windows)));
+        m.insert("paper_windows".into(), json!(self.paper_windows));
+        m.insert("paper_changed".into(), json!(self.paper_changed));
+        m.insert("paper_changed_per_window".into(), json!(frac(self.paper_changed, self.paper_windows)));
+        m.insert(
+            "paper_changed_per_window_ci95".into(),
+            json!(clopper_pearson_95(self.paper_changed, self.paper_windows)),
+        );
+        m.insert(
+            "paper_upper_95".into(),
+            json!(clopper_pearson_upper_95(self.paper_changed, self.paper_windows)),
+        );
+        m
+    }
+}
+
+/// Detection figures over runs (docs/aggregate.md names every field): per (detector, monitor,
+/// suspect) pair the runs that detected, of the runs whose suspect was faulty, and the delay
+/// from the suspect's first fault onset; per faulty vehicle its first detection, split into
+/// those before and after a healthy vehicle was expelled, and its misses, listed with their
+/// seeds; the runs naming and expelling a healthy vehicle, and how many healthy vehicles each
+/// run expelled; F = 1 episodes per monitor-hour on never-faulty suspects; and the change
+/// test's "changed" windows of never-faulty vehicles (corners included: a corner is a real
+/// heading change, so this is a false-alarm rate only on straights), pooled and per monitor.
 fn detection_aggregate(runs: &[RunRecord]) -> Value {
     let mut pairs: BTreeMap<(&str, u32, u32), Vec<f64>> = BTreeMap::new();
-    let (mut false_runs, mut false_pairs) = (0u64, BTreeMap::<String, u64>::new());
+    let mut suspect_faulty_runs = BTreeMap::<u32, u64>::new();
+    let (mut false_runs, mut expelling_runs, mut false_pairs) = (0u64, 0u64, BTreeMap::<String, u64>::new());
+    let mut expelled_per_run = Vec::<u64>::new();
+    let mut lost_detections = 0u64;
+    let (mut pooled, mut by_vehicle) = (FaultTally::default(), BTreeMap::<u32, FaultTally>::new());
+    let mut misses = Vec::new();
     let (mut f1, mut monitored_s) = (0u64, 0.0f64);
-    let (mut windows, mut changed, mut paper_windows, mut paper_changed) = (0u64, 0u64, 0u64, 0u64);
+    let (mut windows, mut windows_by_monitor) = (Windows::default(), BTreeMap::<u32, Windows>::new());
     let mut dafd_max = BTreeMap::<String, f64>::new();
     let (mut reattached, mut never_settled, mut settle_max) = (0u64, 0u64, None::<f64>);
     let (mut sep_after_min, mut sep_after_low) = (None::<f64>, 0u64);
@@ -83,34 +234,68 @@ fn detection_aggregate(runs: &[RunRecord]) -> Value {
             sep_after_min = Some(sep_after_min.map_or(m, |a: f64| a.min(m)));
             sep_after_low += u64::from(m < 1.5);
         }
-        // The first onset of each faulty vehicle.
-        let mut onset = BTreeMap::<u32, f64>::new();
-        for f in &r.faults {
-            let e = onset.entry(f.vehicle).or_insert(f.onset_s);
-            *e = f64::min(*e, f.onset_s);
-        }
-        let mut any_false = false;
-        for d in &r.detections {
-            match onset.get(&d.suspect) {
-                Some(&t0) if d.time_s >= t0 => {
-                    pairs.entry((&d.detector, d.monitor, d.suspect)).or_default().push(d.time_s - t0);
+        let onset = fault_onsets(r);
+        let judged = judge(r);
+        let mut run_pairs = BTreeMap::<(&str, u32, u32), f64>::new();
+        let (mut any_false, mut healthy_expelled, mut first_healthy_expelled_s) = (false, 0u64, None::<f64>);
+        for j in &judged {
+            let d = j.detection;
+            match j.named {
+                Named::Faulty { delay_s } => {
+                    run_pairs.entry((&d.detector, d.monitor, d.suspect)).or_insert(delay_s);
                 }
-                Some(_) | None => {
+                Named::Lost => lost_detections += 1,
+                Named::Healthy => {
                     any_false = true;
                     *false_pairs
                         .entry(format!("{} {}->{}", d.detector, d.monitor, d.suspect))
                         .or_default() += 1;
+                    if j.expelled {
+                        healthy_expelled += 1;
+                        first_healthy_expelled_s.get_or_insert(d.time_s);
+                    }
                 }
             }
         }
+        for (k, delay_s) in run_pairs {
+            pairs.entry(k).or_default().push(delay_s);
+        }
         false_runs += u64::from(any_false);
-        for m in &r.detectors {
-            if !onset.contains_key(&m.vehicle) {
-                windows += m.windows;
-                changed += m.windows_changed;
-                paper_windows += m.paper_windows;
-                paper_changed += m.paper_windows_changed;
+        expelling_runs += u64::from(healthy_expelled > 0);
+        let slot = healthy_expelled as usize;
+        if expelled_per_run.len() <= slot {
+            expelled_per_run.resize(slot + 1, 0);
+        }
+        expelled_per_run[slot] += 1;
+        for (&v, &t0) in &onset {
+            *suspect_faulty_runs.entry(v).or_default() += 1;
+            let first =
+                judged.iter().find(|j| j.detection.suspect == v && matches!(j.named, Named::Faulty { .. }));
+            for tally in [&mut pooled, by_vehicle.entry(v).or_default()] {
+                tally.faulty += 1;
+                let Some(j) = first else { continue };
+                let d = j.detection;
+                if first_healthy_expelled_s.is_some_and(|t| t < d.time_s) {
+                    tally.after_healthy += 1;
+                } else {
+                    tally.clean += 1;
+                }
+                tally.delays_s.push(d.time_s - t0);
+                *tally.by_detector.entry(d.detector.clone()).or_default() += 1;
             }
+            if first.is_none() {
+                misses.push(json!({ "seed": r.seed, "vehicle": v, "onset_s": t0 }));
+            }
+        }
+        for m in r.detectors.iter().filter(|m| !onset.contains_key(&m.vehicle)) {
+            for w in [&mut windows, windows_by_monitor.entry(m.vehicle).or_default()] {
+                w.windows += m.windows;
+                w.changed += m.windows_changed;
+                w.paper_windows += m.paper_windows;
+                w.paper_changed += m.paper_windows_changed;
+            }
+        }
+        for m in &r.detectors {
             for s in m.suspects.iter().filter(|s| !onset.contains_key(&s.suspect)) {
                 f1 += s.dnfd_f1_episodes;
                 monitored_s += s.dnfd_monitored_s;
@@ -119,25 +304,58 @@ fn detection_aggregate(runs: &[RunRecord]) -> Value {
             }
         }
     }
-    // The JSON field `delay_s_median` has always been the nearest-rank quantile at 0.5 (the lower
-    // median of an even number of runs); the figure is kept, its computation named here.
+    let n_runs = runs.len() as u64;
     let pair_rows: Vec<Value> = pairs
         .iter()
-        .map(|((det, mon, sus), d)| {
-            json!({
-                "detector": det, "monitor": mon, "suspect": sus,
-                "runs_detected": d.len(),
-                "delay_s_median": nearest_rank_quantile(d, 0.5),
-                "delay_s_p90": nearest_rank_quantile(d, 0.9),
-                "delay_s_max": nearest_rank_quantile(d, 1.0),
-            })
+        .map(|(&(det, mon, sus), d)| {
+            let of = suspect_faulty_runs.get(&sus).copied().unwrap_or(0);
+            let mut row = delay_fields(d);
+            row.insert("detector".into(), json!(det));
+            row.insert("monitor".into(), json!(mon));
+            row.insert("suspect".into(), json!(sus));
+            row.insert("runs_detected".into(), json!(d.len()));
+            row.insert("detected".into(), rate(d.len() as u64, of));
+            Value::Object(row)
         })
         .collect();
-    let rate = |x: u64, n: u64| if n > 0 { Some(x as f64 / n as f64) } else { None };
+    let mut faults = pooled.json();
+    faults.insert("misses".into(), Value::Array(misses));
+    faults.insert(
+        "by_vehicle".into(),
+        Value::Array(
+            by_vehicle
+                .iter()
+                .map(|(v, t)| {
+                    let mut row = t.json();
+                    row.insert("vehicle".into(), json!(v));
+                    Value::Object(row)
+                })
+                .collect(),
+        ),
+    );
+    let mut change_test = windows.json();
+    change_test.insert(
+        "by_monitor".into(),
+        Value::Array(
+            windows_by_monitor
+                .iter()
+                .map(|(v, w)| {
+                    let mut row = w.json();
+                    row.insert("vehicle".into(), json!(v));
+                    Value::Object(row)
+                })
+                .collect(),
+        ),
+    );
     json!({
         "true_detections": pair_rows,
+        "faults": faults,
         "runs_with_false_detection": false_runs,
+        "runs_naming_healthy": rate(false_runs, n_runs),
+        "runs_expelling_healthy": rate(expelling_runs, n_runs),
+        "healthy_expelled_runs": expelled_per_run,
         "false_detections": false_pairs,
+        "detections_of_lost_vehicles": lost_detections,
         "dnfd_f1_per_monitor_hour_healthy": if monitored_s > 0.0 { Some(f1 as f64 / (monitored_s / 3600.0)) } else { None },
         "dnfd_monitor_hours_healthy": monitored_s / 3600.0,
         "dafd_max_residual_m_healthy": dafd_max.values().copied().reduce(f64::max),
@@ -148,11 +366,113 @@ fn detection_aggregate(runs: &[RunRecord]) -> Value {
             "min_separation_after_m_min": sep_after_min,
             "runs_min_separation_after_below_1_5_m": sep_after_low,
         },
-        "change_test": {
-            "windows": windows, "changed": changed,
-            "false_alarm_rate": rate(changed, windows), "upper_95": clopper_pearson_upper_95(changed, windows),
-            "paper_windows": paper_windows, "paper_changed": paper_changed,
-            "paper_false_alarm_rate": rate(paper_changed, paper_windows), "paper_upper_95": clopper_pearson_upper_95(paper_changed, paper_windows),
-        },
+        "change_test": change_test,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A run of vehicles 1–4: `faults` as (vehicle, onset s), `detections` as (detector,
+    /// monitor, suspect, time s), vehicle 4 lost at `lost_4_s`; the change test of vehicles 3
+    /// and 4 saw 100 windows each, 3 changed on vehicle 3.
+    fn run(
+        seed: u64,
+        faults: &[(u32, f64)],
+        detections: &[(&str, u32, u32, f64)],
+        lost_4_s: Option<f64>,
+    ) -> RunRecord {
+        let vehicles: Vec<Value> = (1..=4u32)
+            .map(|id| {
+                let lost = if id == 4 { lost_4_s } else { None };
+                json!({ "id": id, "status": if lost.is_some() { "lost" } else { "healthy" }, "lost_at_s": lost })
+            })
+            .collect();
+        let stats = |v: u32, changed: u64| {
+            json!({ "vehicle": v, "windows": 100, "windows_changed": changed, "paper_windows": 10,
+                    "paper_windows_changed": 1, "suspects": [] })
+        };
+        RunRecord::from_json(&json!({
+            "seed": seed, "events": 1, "fingerprint": "00", "vehicles": vehicles,
+            "faults": faults.iter().map(|(v, t)| json!({ "vehicle": v, "onset_s": t })).collect::<Vec<_>>(),
+            "detections": detections.iter()
+                .map(|(d, m, s, t)| json!({ "detector": d, "monitor": m, "suspect": s, "time_s": t }))
+                .collect::<Vec<_>>(),
+            "reconfigurations": [],
+            "detectors": [stats(2, 0), stats(3, 3), stats(4, 0)],
+        }))
+        .unwrap()
+    }
+
+    #[test]
+    fn each_faulty_vehicle_is_detected_first_after_a_healthy_expulsion_or_listed_as_missed() {
+        let runs = [
+            // 2 faulty at 100 s, flagged by 3 at 102 s: a clean first detection.
+            run(1, &[(2, 100.0)], &[("DAFD", 3, 2, 102.0)], None),
+            // 3 flags its healthy leader 2 first; 4 then flags the faulty 3.
+            run(2, &[(3, 100.0)], &[("DNFD", 3, 2, 101.0), ("DAFD", 4, 3, 104.0)], None),
+            // 2 faulty, never flagged; 4 lost at 50 s and flagged by proximity.
+            run(3, &[(2, 100.0)], &[("PROXIMITY", 3, 4, 51.0)], Some(50.0)),
+            // A flag of 2 before its fault is a false one, and two healthy vehicles expelled.
+            run(4, &[(2, 100.0)], &[("DNFD", 3, 2, 90.0), ("DNFD", 4, 3, 95.0)], None),
+        ];
+        let d = &aggregate(&runs)["detection"];
+        let f = &d["faults"];
+        assert_eq!(f["faulty"], 4);
+        assert_eq!(f["detected_first"]["count"], 1);
+        assert_eq!(f["detected_after_healthy_expelled"]["count"], 1);
+        assert_eq!(f["missed"]["count"], 2);
+        assert_eq!(f["missed"]["of"], 4);
+        assert_eq!(
+            f["misses"],
+            json!([
+                { "seed": 3, "vehicle": 2, "onset_s": 100.0 },
+                { "seed": 4, "vehicle": 2, "onset_s": 100.0 },
+            ])
+        );
+        assert_eq!(f["delay_s_median"], 3.0, "the true median of 2 s and 4 s");
+        assert_eq!(f["first_detector"], json!({ "DAFD": 2 }));
+        let by_2 = &f["by_vehicle"][0];
+        assert_eq!((by_2["vehicle"].clone(), by_2["faulty"].clone()), (json!(2), json!(3)));
+        assert_eq!(by_2["missed"]["count"], 2);
+        assert_eq!(d["runs_with_false_detection"], 2);
+        assert_eq!(d["runs_naming_healthy"]["count"], 2);
+        assert_eq!(d["runs_expelling_healthy"]["count"], 2);
+        assert_eq!(d["healthy_expelled_runs"], json!([2, 1, 1]), "runs with 0, 1 and 2 expelled");
+        assert_eq!(d["detections_of_lost_vehicles"], 1);
+        let pair = &d["true_detections"][0];
+        assert_eq!((pair["detector"].clone(), pair["suspect"].clone()), (json!("DAFD"), json!(2)));
+        assert_eq!(pair["runs_detected"], 1);
+        assert_eq!(pair["detected"]["of"], 3, "of the runs in which 2 was faulty");
+    }
+
+    #[test]
+    fn a_detection_from_or_about_an_expelled_vehicle_expels_nobody() {
+        let r = run(1, &[], &[("DNFD", 3, 2, 10.0), ("DNFD", 2, 1, 11.0), ("DAFD", 4, 2, 12.0)], None);
+        let expelled: Vec<bool> = judge(&r).iter().map(|j| j.expelled).collect();
+        assert_eq!(expelled, [true, false, false]);
+        assert_eq!(aggregate(&[r])["detection"]["healthy_expelled_runs"], json!([0, 1]));
+    }
+
+    #[test]
+    fn every_rate_has_its_exact_interval_and_the_change_test_counts_windows_per_monitor() {
+        let runs = [run(1, &[(2, 100.0)], &[], None), run(2, &[], &[], None)];
+        let c = &aggregate(&runs)["detection"]["change_test"];
+        // Vehicle 2 was faulty in run 1: its windows count only in run 2.
+        assert_eq!((c["windows"].clone(), c["changed"].clone()), (json!(500), json!(6)));
+        assert_eq!(c["changed_per_window"], 6.0 / 500.0);
+        let [lo, hi] = clopper_pearson_95(6, 500).unwrap();
+        assert_eq!(c["changed_per_window_ci95"], json!([lo, hi]));
+        let by: Vec<(u64, u64)> = c["by_monitor"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|m| (m["vehicle"].as_u64().unwrap(), m["windows"].as_u64().unwrap()))
+            .collect();
+        assert_eq!(by, [(2, 100), (3, 200), (4, 200)]);
+        assert_eq!(c["by_monitor"][1]["changed"], 6);
+        assert_eq!(rate(0, 0), json!({ "count": 0, "of": 0, "rate": null, "ci95": null }));
+        assert_eq!(rate(1, 10)["ci95"], json!(clopper_pearson_95(1, 10)));
+    }
 }

@@ -48,8 +48,13 @@ pub struct RunRecord {
 /// One vehicle at the end of a run.
 #[derive(Clone, Debug, Deserialize)]
 pub struct VehicleRecord {
+    /// The paper's id (as faults and detections name it).
+    pub id: u32,
     /// `"healthy"`, `"faulty"` or `"lost"`.
     pub status: String,
+    /// When it was lost, s; null if it was not.
+    #[serde(deserialize_with = "Option::deserialize")]
+    pub lost_at_s: Option<f64>,
 }
 
 impl VehicleRecord {
@@ -150,7 +155,8 @@ mod tests {
 
     fn run() -> Value {
         serde_json::json!({
-            "seed": 4, "events": 10, "fingerprint": "00", "vehicles": [{ "status": "lost" }],
+            "seed": 4, "events": 10, "fingerprint": "00",
+            "vehicles": [{ "id": 1, "status": "lost", "lost_at_s": 3.0 }],
             "faults": [], "detections": [], "reconfigurations": [{ "settled_after_s": null }],
             "detectors": [],
             "formation": { "spacing_error_rms_m": 0.5, "min_separation_m": null },
@@ -170,11 +176,13 @@ mod tests {
     fn a_missing_field_is_an_error_naming_it_never_a_zero_or_a_null() {
         for (section, field) in [
             (None, "events"),
+            (Some("vehicles"), "lost_at_s"),
             (Some("formation"), "spacing_error_rms_m"),
             (Some("formation"), "min_separation_m"),
         ] {
             let mut v = run();
             let obj = match section {
+                Some("vehicles") => v["vehicles"][0].as_object_mut().unwrap(),
                 Some(s) => v[s].as_object_mut().unwrap(),
                 None => v.as_object_mut().unwrap(),
             };
