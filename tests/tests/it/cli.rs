@@ -388,3 +388,74 @@ fn a_campaign_aggregates_detections_per_pair() {
     let pooled: u64 = monitors.iter().map(|m| m["windows"].as_u64().unwrap()).sum();
     assert_eq!(pooled, c["windows"].as_u64().unwrap(), "the monitors' windows add up to the pool");
 }
+
+#[test]
+fn calibrate_tabulates_false_alarms_and_detections_per_threshold() {
+    let (nf, f) = (short_case_b(false), short_case_b(true));
+    let (nf, f) = (nf.to_str().unwrap(), f.to_str().unwrap());
+    let args = ["calibrate", nf, "--seeds", "1..2", "--thresholds", "0.1..0.2:0.05", "--faulty", f];
+    let (code, out, err) = idcfd(&[&args[..], &["--faulty-seeds", "3..4", "--jobs", "2", "--json"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let t = &v["thresholds"];
+    assert_eq!(t["faulty"]["seeds"], serde_json::json!([3, 4]), "its own seeds");
+    let rows = t["rows"].as_array().unwrap();
+    let th: Vec<f64> = rows.iter().map(|r| r["threshold_m"].as_f64().unwrap()).collect();
+    assert_eq!(th, [0.1, 0.15, 0.2], "one row per threshold, in order");
+    let count = |r: &serde_json::Value, side: &str, what: &str| r[side][what]["count"].as_u64().unwrap();
+    for w in rows.windows(2) {
+        // Until DAFD's first alarm a run does not depend on its threshold, and a higher one
+        // alarms no earlier: fault-free false alarms never rise with the threshold.
+        assert!(
+            count(&w[1], "fault_free", "false_alarm") <= count(&w[0], "fault_free", "false_alarm"),
+            "{t}"
+        );
+        // A faulty run detected at the higher threshold is, at the lower one, detected or
+        // falsely alarmed first (after which it reconfigures and may miss): the only way a
+        // lower threshold detects less.
+        let (lo, hi) = (&w[0], &w[1]);
+        assert!(
+            count(hi, "faulty", "detected")
+                <= count(lo, "faulty", "detected") + count(lo, "faulty", "false_alarm")
+        );
+        if count(lo, "faulty", "false_alarm") == 0 {
+            assert!(count(hi, "faulty", "detected") <= count(lo, "faulty", "detected"), "{t}");
+        }
+    }
+    // 0.1 m is below the fault-free J_r (a false alarm in every run); 0.2 m is above it, and
+    // DAFD on 3 flags the hard-over of 2 in both faulty runs.
+    assert_eq!(count(&rows[0], "fault_free", "false_alarm"), 2, "{t}");
+    assert_eq!(count(&rows[2], "fault_free", "false_alarm"), 0, "{t}");
+    assert_eq!(count(&rows[2], "faulty", "detected"), 2, "{t}");
+    assert!(rows[2]["faulty"]["delay_s_median"].as_f64().unwrap() < 3.0, "{t}");
+    assert!(t["runs_reused"].as_u64().unwrap() >= 2, "runs above their largest J_r are not run again: {t}");
+    // The text table has the same rows.
+    let (code, text, err) = idcfd(&[&args[..], &["--faulty-seeds", "3..4", "--jobs", "2"]].concat());
+    assert_eq!(code, 0, "{err}");
+    let lines: Vec<&str> = text.lines().filter(|l| l.trim_start().starts_with("0.")).collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(
+        lines[2].contains("0/2 0.000 [0.000, 0.842]") && lines[2].contains("2/2 1.000 [0.158, 1.000]"),
+        "{text}"
+    );
+}
+
+#[test]
+fn calibrate_refuses_bad_threshold_tables_naming_the_argument() {
+    let (nf, f) = (short_case_b(false), short_case_b(true));
+    let (nf, f) = (nf.to_str().unwrap(), f.to_str().unwrap());
+    for (extra, says) in [
+        (vec!["--thresholds", "0.3..0.2:0.01"], "--thresholds: `0.3..0.2:0.01`: the range is empty"),
+        (vec!["--thresholds", "0.2,-1"], "--thresholds: `-1`: a threshold must be finite and > 0"),
+        (vec!["--thresholds", "0.2..0.3"], "--thresholds: `0.2..0.3`: expected LO..HI:STEP"),
+        (vec!["--thresholds", "0.001..10:0.001"], "more than 1000 thresholds"),
+        (vec!["--faulty", f], "--faulty needs --thresholds"),
+        (vec!["--eval-seeds", "5..6"], "--eval-seeds needs --thresholds"),
+        (vec!["--thresholds", "0.2", "--faulty-seeds", "5..6"], "--faulty-seeds needs --faulty"),
+        (vec!["--thresholds", "0.2", "--faulty", nf], "--faulty needs a scenario with faults"),
+    ] {
+        let (code, _, err) = idcfd(&[&["calibrate", nf, "--seeds", "1..2"][..], &extra].concat());
+        assert_eq!(code, 3, "{extra:?}: {err}");
+        assert!(err.contains(says), "{extra:?}: {err}");
+    }
+}

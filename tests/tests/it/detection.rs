@@ -215,3 +215,25 @@ fn case_b_is_reproducible_bit_for_bit() {
     assert_eq!(a.detections, b.detections);
     assert_ne!(a.fingerprint, run(&text, 4).fingerprint);
 }
+
+/// `idcfd calibrate --thresholds` reuses a DAFD-free run for every threshold at or above its
+/// largest J_r: that run must be the run at such a threshold, event for event.
+#[test]
+fn a_dafd_threshold_at_the_largest_residual_changes_nothing_in_the_run() {
+    let text = scenario_text("case_b_nofault.ron").replace("duration_s: 1150.0", "duration_s: 120.0");
+    assert!(text.contains("dafd: (threshold_m: 0.2989)"));
+    let free = run(&text.replace("dafd: (threshold_m: 0.2989)", "dafd: ()"), 3);
+    assert!(free.detections.iter().all(|d| d.detector != "DAFD"));
+    let largest =
+        free.detectors.iter().flat_map(|m| &m.suspects).map(|s| s.dafd_max_residual_m).fold(0.0, f64::max);
+    assert!(largest > 0.05, "DAFD evaluated: {largest}");
+    let at =
+        run(&text.replace("dafd: (threshold_m: 0.2989)", &format!("dafd: (threshold_m: {largest:?})")), 3);
+    assert_eq!(at.fingerprint, free.fingerprint);
+    // Just below it, DAFD may alarm: the shortcut stops there.
+    let below = run(
+        &text.replace("dafd: (threshold_m: 0.2989)", &format!("dafd: (threshold_m: {:?})", largest * 0.5)),
+        3,
+    );
+    assert!(below.detections.iter().any(|d| d.detector == "DAFD"), "half the largest J_r alarms");
+}

@@ -52,7 +52,7 @@ pub fn rate(count: u64, of: u64) -> Value {
 
 /// The delay figures of a sample, s: the true median, the linear (type 7) quantiles p10 and
 /// p90, and the maximum, under `delay_s_*` keys (all null for an empty sample).
-fn delay_fields(d: &[f64]) -> Map<String, Value> {
+pub fn delay_fields(d: &[f64]) -> Map<String, Value> {
     let mut m = Map::new();
     m.insert("delay_s_median".into(), json!(median(d)));
     m.insert("delay_s_p10".into(), json!(quantile_linear(d, 0.1)));
