@@ -159,24 +159,14 @@ pub fn campaign(a: &CampaignArgs, err: &mut dyn Write) -> Result<()> {
         scenario: scenario.name.clone(),
         scenario_hash: hash.clone(),
         engine_version: crate::VERSION.to_owned(),
+        grid: None,
     };
-    let journal_path = journal::path_for(&a.out);
-    let (journal, mut done) = if a.resume {
-        Journal::resume(&journal_path, identity, &seeds)?
-    } else {
-        if std::fs::metadata(&journal_path).is_ok_and(|m| m.len() > 0) {
-            return Err(BadInput(format!(
-                "{} holds the runs of an interrupted campaign: pass --resume to finish it, or delete it to start again",
-                journal_path.display()
-            ))
-            .into());
-        }
-        (Journal::create(&journal_path, identity)?, Default::default())
-    };
+    let wanted: Vec<(usize, u64)> = seeds.iter().map(|&s| (0, s)).collect();
+    let (journal, mut done) = Journal::open(&a.out, a.resume, identity, &wanted)?;
     let resumed = done.len();
-    let missing: Vec<u64> = seeds.iter().copied().filter(|s| !done.contains_key(s)).collect();
-    let new = run_seeds_each(&scenario, &missing, a.jobs, &|seed, run| journal.append(seed, run))?;
-    done.extend(missing.into_iter().zip(new));
+    let missing: Vec<u64> = seeds.iter().copied().filter(|&s| !done.contains_key(&(0, s))).collect();
+    let new = run_seeds_each(&scenario, &missing, a.jobs, &|seed, run| journal.append(0, seed, run))?;
+    done.extend(missing.into_iter().map(|s| (0, s)).zip(new));
     let runs: Vec<Value> = done.into_values().collect();
     if let Some(path) = &a.csv {
         let text = csv(&record::records(&runs)?);

@@ -2,13 +2,14 @@
 //! cell validated before anything runs; and the merge of its shards.
 //!
 //! Invariants: every run is a function of (cell, seed) alone and is run by the campaign's
-//! `run_seeds`; cells are written in cell order (first `--vary` slowest), runs in seed order; each
-//! cell's aggregate is the campaign's. So the output does not depend on `--jobs`, and shards,
+//! `run_seeds_each`; cells are written in cell order (first `--vary` slowest), runs in seed order;
+//! each cell's aggregate is the campaign's. So the output does not depend on `--jobs`, and shards,
 //! merged, are byte-identical to the sweep run in one piece. The runs are numbered cell by cell,
 //! run k = cell · (number of seeds) + (seed − A), and run k goes to shard k mod N, so every
 //! shard gets a share of every cell's seeds however few seeds there are. Every file records the
 //! base scenario's hash, the engine version, the seed range and the `--vary` grid, which
-//! `merge` checks.
+//! `merge` checks. Each (cell, seed) run is also appended to the campaign's journal beside the
+//! output as it ends, with its cell and the grid, so a killed sweep resumes where it stopped.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -20,7 +21,9 @@ use models::Scenario;
 use models::scenario::ScenarioFile;
 use serde_json::{Map, Value, json};
 
+use crate::campaign::journal::{Identity, Journal, RunKey};
 use crate::campaign::{self, MergeArgs, ShardArg, record};
+use crate::clock::Stopwatch;
 use crate::exit::BadInput;
 use grid::{Cell, Vary};
 
@@ -53,6 +56,9 @@ pub struct SweepArgs {
     /// Also write one CSV line per (cell, seed), the cell's values first.
     #[arg(long)]
     pub csv: Option<PathBuf>,
+    /// Finish an interrupted sweep: keep the runs in OUT.runs.jsonl and run only the others.
+    #[arg(long)]
+    pub resume: bool,
 }
 
 /// The seeds of `cell` that shard `index` of `count` runs.
@@ -154,29 +160,58 @@ fn prepare(a: &SweepArgs) -> Result<Prepared> {
 
 /// `idcfd sweep`.
 pub fn sweep(a: &SweepArgs, err: &mut dyn Write) -> Result<()> {
+    let clock = Stopwatch::start();
     let Prepared { name, hash, varies, cells, scenarios } = prepare(a)?;
     let shard = campaign::shard::resolve(a.shard, a.shards, &|k| std::env::var(k).ok())?;
-    let mut runs = Vec::with_capacity(cells.len());
-    for (cell, scenario) in cells.iter().zip(&scenarios) {
-        let seeds = shard_seeds(cell.index, a.seeds, shard);
-        writeln!(err, "{}: {} seed(s)", grid::describe(&varies, cell), seeds.len())?;
-        runs.push(campaign::run_seeds(scenario, &seeds, a.jobs)?);
+    let head = head(&name, &hash, a.seeds, &varies);
+    let identity = Identity {
+        scenario: name.clone(),
+        scenario_hash: hash.clone(),
+        engine_version: crate::VERSION.to_owned(),
+        grid: Some(head["vary"].clone()),
+    };
+    let seeds: Vec<Vec<u64>> = cells.iter().map(|c| shard_seeds(c.index, a.seeds, shard)).collect();
+    let wanted: Vec<RunKey> =
+        cells.iter().zip(&seeds).flat_map(|(c, s)| s.iter().map(|&s| (c.index, s))).collect();
+    let (journal, mut done) = Journal::open(&a.out, a.resume, identity, &wanted)?;
+    let resumed = done.len();
+    for ((cell, scenario), seeds) in cells.iter().zip(&scenarios).zip(&seeds) {
+        let missing: Vec<u64> =
+            seeds.iter().copied().filter(|&s| !done.contains_key(&(cell.index, s))).collect();
+        let kept = seeds.len() - missing.len();
+        let from_journal = match kept {
+            0 => String::new(),
+            k => format!(", {k} from the journal"),
+        };
+        writeln!(err, "{}: {} seed(s){from_journal}", grid::describe(&varies, cell), seeds.len())?;
+        let each = |seed, run: &Value| journal.append(cell.index, seed, run);
+        let new = campaign::run_seeds_each(scenario, &missing, a.jobs, &each)?;
+        done.extend(missing.into_iter().map(|s| (cell.index, s)).zip(new));
+    }
+    let mut runs: Vec<Vec<Value>> = vec![Vec::new(); cells.len()];
+    for ((cell, _), run) in done {
+        runs[cell].push(run);
     }
     if let Some(path) = &a.csv {
         let text = csv(&varies, &cells, &runs)?;
         std::fs::write(path, text).with_context(|| format!("writing {}", path.display()))?;
     }
-    let doc = document(&head(&name, &hash, a.seeds, &varies), shard, &varies, &cells, runs)?;
+    let doc = document(&head, shard, &varies, &cells, runs)?;
+    campaign::write_json(&a.out, &doc)?;
+    // The journal goes only once the document is written: a kill before this point loses nothing.
+    journal.remove()?;
     writeln!(
         err,
-        "sweep {name}: {} cell(s) × seeds {}..{} (shard {}/{})",
+        "sweep {name}: {} cell(s) × seeds {}..{} (shard {}/{}), {resumed} of {} runs from the journal, wall {:.1} s",
         cells.len(),
         a.seeds.0,
         a.seeds.1,
         shard.0,
-        shard.1
+        shard.1,
+        wanted.len(),
+        clock.seconds()
     )?;
-    campaign::write_json(&a.out, &doc)
+    Ok(())
 }
 
 /// Reads the parts named on `idcfd merge`'s command line.
