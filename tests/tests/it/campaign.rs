@@ -1,7 +1,7 @@
-//! Campaigns that lose nothing and shards that a cluster can re-run: a campaign killed with SIGKILL
-//! resumes to the bytes of an uninterrupted one; Slurm's array variables (set on a child process)
-//! select the shard, also when one shard is re-run alone; `merge` writes the CSV and names
-//! duplicates.
+//! Campaigns that lose nothing and shards that a cluster can re-run: a campaign or a sweep killed
+//! with SIGKILL resumes to the bytes of an uninterrupted one; Slurm's array variables (set on a
+//! child process) select the shard, also when one shard is re-run alone; `merge` writes the CSV
+//! and names duplicates.
 
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
@@ -125,6 +125,76 @@ fn a_journal_of_another_scenario_is_refused_naming_its_line() {
         err.contains("a.json.runs.jsonl:1: seed 1 was run from scenario other (hash 0123), not string9"),
         "{err}"
     );
+}
+
+#[test]
+fn a_sweep_killed_with_sigkill_resumes_to_the_bytes_of_an_uninterrupted_run() {
+    let d = dir("sweep-kill");
+    let s = string9(&d, "40.0");
+    let speed = "world.Airships.formations[0].reference.RoundedSquare.speed_mps=0.6,0.8,1.0";
+    let sweep = |out: &str, csv: &str, jobs: &'static str| {
+        let a = ["sweep", &s, "--vary", speed, "--seeds", "1..6", "--jobs", jobs, "--out", out, "--csv", csv];
+        a.map(str::to_owned).to_vec()
+    };
+    let (whole, whole_csv) = (path(&d, "whole.json"), path(&d, "whole.csv"));
+    let (code, _, err) = idcfd(&refs(&sweep(&whole, &whole_csv, "2")));
+    assert_eq!(code, 0, "{err}");
+    assert!(!Path::new(&format!("{whole}.runs.jsonl")).exists(), "a finished sweep leaves its journal");
+
+    let (out, csv) = (path(&d, "killed.json"), path(&d, "killed.csv"));
+    let journal = format!("{out}.runs.jsonl");
+    let args = sweep(&out, &csv, "1");
+    let mut c = child(&refs(&args), &[]).stdout(Stdio::null()).stderr(Stdio::null()).spawn().unwrap();
+    let clock = tools::clock::Stopwatch::start();
+    // Killed in the second of three cells, so the journal holds whole cells and part of one.
+    while lines(&journal) < 8 {
+        assert!(c.try_wait().unwrap().is_none(), "the sweep ended before it could be killed");
+        assert!(clock.seconds() < 120.0, "no journal lines after 120 s");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    c.kill().unwrap(); // SIGKILL
+    c.wait().unwrap();
+    let kept = lines(&journal);
+    assert!((8..18).contains(&kept), "killed with {kept} of 18 runs journaled: not part-way");
+    assert!(!Path::new(&out).exists(), "a killed sweep wrote its document");
+    // A line torn by the kill: dropped, and its run runs again.
+    let text = std::fs::read_to_string(&journal).unwrap();
+    let first = text.lines().next().unwrap().to_owned();
+    std::fs::write(&journal, format!("{text}{}", &first[..first.len() / 2])).unwrap();
+
+    let (code, _, err) = idcfd(&refs(&args));
+    assert_eq!(code, 3, "{err}");
+    assert!(err.contains("runs.jsonl holds the runs of an interrupted sweep: pass --resume"), "{err}");
+
+    // A journal of another grid is refused, naming its line.
+    let foreign = path(&d, "foreign.json");
+    let mut line: serde_json::Value = serde_json::from_str(&first).unwrap();
+    line["vary"][0]["values"] = serde_json::json!([0.6, 0.9]);
+    std::fs::write(format!("{foreign}.runs.jsonl"), format!("{first}\n{line}\n")).unwrap();
+    let mut other = sweep(&foreign, &path(&d, "foreign.csv"), "1");
+    other.push("--resume".to_owned());
+    let (code, _, err) = idcfd(&refs(&other));
+    assert_eq!(code, 3, "{err}");
+    let want = "foreign.json.runs.jsonl:2: cell 0, seed 1 was run on the grid \
+                world.Airships.formations[0].reference.RoundedSquare.speed_mps=0.6,0.9, this sweep's is \
+                world.Airships.formations[0].reference.RoundedSquare.speed_mps=0.6,0.8,1.0";
+    assert!(err.contains(want), "{err}");
+    assert!(!Path::new(&foreign).exists());
+
+    // Resumed on two threads: the output depends on neither.
+    let mut resume = sweep(&out, &csv, "2");
+    resume.push("--resume".to_owned());
+    let (code, _, err) = idcfd(&refs(&resume));
+    assert_eq!(code, 0, "{err}");
+    assert!(err.contains(&format!("{kept} of 18 runs from the journal, wall ")), "{err}");
+    assert_eq!(std::fs::read(&out).unwrap(), std::fs::read(&whole).unwrap(), "resumed ≠ uninterrupted");
+    assert_eq!(std::fs::read(&csv).unwrap(), std::fs::read(&whole_csv).unwrap(), "resumed CSV differs");
+    assert!(!Path::new(&journal).exists());
+}
+
+/// `args` as the `&str`s that `idcfd` and `child` take.
+fn refs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
 }
 
 fn run(c: &mut Command) -> Output {
