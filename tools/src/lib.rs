@@ -14,6 +14,7 @@ pub mod exit;
 pub mod game;
 pub mod path;
 pub mod plot;
+pub mod plot_summary;
 pub mod run;
 pub mod stats;
 pub mod sweep;
@@ -76,7 +77,7 @@ enum Command {
     Replay(ReplayArgs),
     /// The first divergent event of two traces.
     Diff(DiffArgs),
-    /// Figures (SVG and PNG) from a trace.
+    /// Figures (SVG and PNG) from a trace, a sweep or a campaign file.
     Plot(plot::PlotArgs),
     /// Play the mission game of a scenario (built-in case A) under a policy, or compare two.
     Game(game::GameArgs),

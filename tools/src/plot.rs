@@ -1,4 +1,7 @@
-//! `idcfd plot TRACE.mcap --out DIR`: figures from a trace, each as SVG and PNG.
+//! `idcfd plot FILE --out DIR`: figures from a trace, each as SVG and PNG.
+//!
+//! A trace is told by its MCAP magic bytes; a sweep or campaign file (JSON) is drawn by
+//! `plot_summary.rs` instead.
 //!
 //! Pure Rust: plotters with its SVG and bitmap backends, text by ab_glyph from the DejaVu Sans
 //! font embedded in the binary (`tools/fonts/`), PNG encoded by the `image` crate. No system font
@@ -29,7 +32,7 @@ use crate::trace::{Trace, load_trace};
 /// Arguments of `idcfd plot`.
 #[derive(Debug, Args)]
 pub struct PlotArgs {
-    /// A trace written by `idcfd run --trace`.
+    /// A trace written by `idcfd run --trace`, or a sweep or campaign file (`--out F.json`).
     pub trace: PathBuf,
     /// Directory for the figures (created if missing).
     #[arg(long)]
@@ -38,6 +41,9 @@ pub struct PlotArgs {
     #[arg(long, value_delimiter = ',')]
     pub at: Vec<f64>,
 }
+
+/// The first bytes of every MCAP file (its specification, "Magic").
+const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
 static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
 
@@ -505,6 +511,12 @@ macro_rules! both {
 pub fn plot(a: &PlotArgs) -> Result<Vec<PathBuf>> {
     plotters::style::register_font("sans-serif", FontStyle::Normal, FONT)
         .map_err(|_| anyhow!("the embedded font does not load"))?;
+    let bytes = std::fs::read(&a.trace)
+        .map_err(|e| crate::exit::BadInput(format!("{}: cannot read: {e}", a.trace.display())))?;
+    if !bytes.starts_with(MCAP_MAGIC) {
+        let summary = crate::plot_summary::read(&a.trace, &bytes)?;
+        return crate::plot_summary::plot(&a.trace, &summary, &a.out);
+    }
     let t = load_trace(&a.trace, true)?;
     let d = gather(&t);
     if d.tracks.is_empty() {
