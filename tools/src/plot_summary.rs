@@ -177,7 +177,7 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
                     Some((*x, k as f64 / n as f64, Some((lo, hi))))
                 })
                 .collect();
-            det.push(Series { label: format!("{d} first{}", suffix(g)), points });
+            det.push(Series { label: format!("{d} (made the first detection){}", suffix(g)), points });
         }
         let points = cs
             .iter()
@@ -217,7 +217,7 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
             curves(
                 "Faults detected (of faulty vehicles), 95 % intervals",
                 "detection probability",
-                Some((0.0, 1.05)),
+                Some((0.0, 1.0)),
                 det,
                 "no faulty vehicle in any cell",
             ),
@@ -237,7 +237,7 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
             curves(
                 "Runs naming or expelling a healthy vehicle, 95 % intervals",
                 "fraction of runs",
-                Some((0.0, 1.05)),
+                Some((0.0, 1.0)),
                 healthy,
                 "no runs",
             ),
@@ -312,14 +312,20 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Curves) -> Result
     root.fill(&WHITE).map_err(e2s)?;
     let pts = || f.series.iter().flat_map(|s| s.points.iter());
     let (x_lo, x_hi) = pts().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
-    let bars = f.series.len() == 1 && pts().all(|p| p.2.is_none());
+    let n = f.series.len();
+    let bars = n == 1 && pts().all(|p| p.2.is_none());
     let (x_lo, x_hi) = match (x_lo.is_finite(), bars || x_hi <= x_lo) {
         (false, _) => (0.0, 1.0),
         (true, true) => (x_lo - 0.5, x_hi + 0.5),
         (true, false) => (x_lo - (x_hi - x_lo) * 0.06, x_hi + (x_hi - x_lo) * 0.06),
     };
     let y_top = pts().map(|p| p.2.map_or(p.1, |c| c.1).max(p.1)).fold(0.0, f64::max);
-    let (y_lo, y_hi) = f.y_range.unwrap_or((0.0, if y_top > 0.0 { y_top * 1.1 } else { 1.0 }));
+    // Headroom above the data for the legend (upper right), one line per series.
+    let room = 1.08 + 0.07 * n as f64;
+    let (y_lo, y_hi) = match f.y_range {
+        Some((lo, hi)) => (lo, lo + (hi - lo) * room),
+        None => (0.0, if y_top > 0.0 { y_top * room } else { 1.0 }),
+    };
     let mut c = ChartBuilder::on(root)
         .caption(&f.title, ("sans-serif", 22))
         .margin(16)
@@ -333,7 +339,8 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Curves) -> Result
             n.get(x.round() as usize).cloned().unwrap_or_default()
         }
         Some(_) => String::new(),
-        None => format!("{x}"),
+        // Ticks fall between binary fractions: six decimals say 0.3 rather than 0.30000000000000004.
+        None => format!("{}", (x * 1e6).round() / 1e6),
     };
     let mut mesh = c.configure_mesh();
     mesh.x_desc(&f.x_desc).y_desc(&f.y_desc).x_label_formatter(&label).axis_desc_style(("sans-serif", 18));
@@ -342,7 +349,6 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Curves) -> Result
         mesh.x_labels((x_hi - x_lo).ceil() as usize + 1);
     }
     mesh.draw().map_err(e2s)?;
-    let n = f.series.len();
     let shift = (x_hi - x_lo) * 0.006;
     for (i, s) in f.series.iter().enumerate() {
         let col = COLORS[i % COLORS.len()];
