@@ -10,6 +10,7 @@ mod draws;
 mod kernel;
 mod lanes;
 mod mission;
+mod plot_summary;
 mod reliability;
 mod samplers;
 mod structure;
