@@ -1,7 +1,7 @@
 //! `idcfd plot` of a sweep and of a campaign file: the figures it writes, the axis labels (the
 //! varied path as x), and files of no known kind or sweeps of three varied paths refused (exit 3).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use crate::idcfd;
 
@@ -49,7 +49,7 @@ fn ok(args: &[&str]) -> String {
 }
 
 /// Plots `file` into `dir` and checks that every `names` figure was written, SVG and PNG, non-empty.
-fn plots(file: &PathBuf, dir: &str, names: &[&str]) -> PathBuf {
+fn plots(file: &Path, dir: &str, names: &[&str]) -> PathBuf {
     let out = temp(dir);
     let printed = ok(&["plot", file.to_str().unwrap(), "--out", out.to_str().unwrap()]);
     for name in names {
