@@ -67,11 +67,13 @@ pub enum Summary {
     Sweep(Value),
     /// A campaign (`aggregate`, `runs`).
     Campaign(Value),
+    /// The `--json` output of `idcfd calibrate --thresholds` (`thresholds.rows`).
+    Calibration(Value),
 }
 
 /// Reads a sweep or campaign file, told apart by its keys; anything else is bad input (exit 3).
 pub fn read(path: &Path, bytes: &[u8]) -> Result<Summary> {
-    let kinds = "not an idcfd trace (no MCAP magic), sweep file (keys vary, cells) or campaign file (keys aggregate, runs)";
+    let kinds = "not an idcfd trace (no MCAP magic), sweep file (keys vary, cells), campaign file (keys aggregate, runs) or calibration file (calibrate --thresholds --json: key thresholds.rows)";
     let Ok(v) = serde_json::from_slice::<Value>(bytes) else {
         bail!(BadInput(format!("{}: {kinds}", path.display())));
     };
@@ -80,6 +82,8 @@ pub fn read(path: &Path, bytes: &[u8]) -> Result<Summary> {
         Ok(Summary::Sweep(v))
     } else if has("aggregate") && has("runs") {
         Ok(Summary::Campaign(v))
+    } else if v.get("thresholds").and_then(|t| t.get("rows")).is_some_and(Value::is_array) {
+        Ok(Summary::Calibration(v))
     } else {
         bail!(BadInput(format!("{}: {kinds}", path.display())))
     }
@@ -90,6 +94,7 @@ pub fn plot(path: &Path, s: &Summary, out: &Path) -> Result<Vec<PathBuf>> {
     let figures = match s {
         Summary::Sweep(v) => sweep_figures(path, v)?,
         Summary::Campaign(v) => campaign_figures(&v["aggregate"]),
+        Summary::Calibration(v) => calibration_figures(&v["thresholds"]),
     };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
     let mut files = Vec::new();
@@ -296,6 +301,58 @@ fn campaign_figures(a: &Value) -> Vec<(&'static str, Curves)> {
                 y_range: None,
                 series: vec![bars],
                 empty: "no runs",
+            },
+        ),
+    ]
+}
+
+/// The threshold trade-off of `idcfd calibrate --thresholds`: the ROC (detection rate of the
+/// faulty runs against the false-alarm rate of the fault-free runs, one point per threshold, in
+/// threshold order, with the interval of the detection rate), and both rates against the
+/// threshold with their intervals.
+fn calibration_figures(t: &Value) -> Vec<(&'static str, Curves)> {
+    let rows = t["rows"].as_array().cloned().unwrap_or_default();
+    let point = |x: Option<f64>, y: &Value| Some((x?, rate(y)?.0, Some(rate(y)?.1)));
+    let roc = Series {
+        label: "one point per threshold".to_owned(),
+        points: rows
+            .iter()
+            .filter_map(|r| {
+                point(rate(&r["fault_free"]["false_alarm"]).map(|f| f.0), &r["faulty"]["detected"])
+            })
+            .collect(),
+    };
+    let against = |who: &str, field: &str, label: &str| Series {
+        label: label.to_owned(),
+        points: rows.iter().filter_map(|r| point(r["threshold_m"].as_f64(), &r[who][field])).collect(),
+    };
+    vec![
+        (
+            "calibrate_roc",
+            Curves {
+                title: "DAFD threshold trade-off (ROC), 95 % intervals of the detection rate".to_owned(),
+                x_desc: "fault-free runs with a false alarm (fraction)".to_owned(),
+                y_desc: "faulty runs detected (fraction)".to_owned(),
+                x_names: None,
+                y_range: Some((0.0, 1.05)),
+                series: vec![roc],
+                empty: "no faulty runs (calibrate --faulty SCENARIO)",
+            },
+        ),
+        (
+            "calibrate_thresholds",
+            Curves {
+                title: "False alarms and detections against the DAFD threshold, 95 % intervals".to_owned(),
+                x_desc: "threshold J_th, m".to_owned(),
+                y_desc: "fraction of runs".to_owned(),
+                x_names: None,
+                y_range: Some((0.0, 1.05)),
+                series: vec![
+                    against("fault_free", "false_alarm", "fault-free runs with a false alarm"),
+                    against("faulty", "false_alarm", "faulty runs with a false alarm"),
+                    against("faulty", "detected", "faulty runs detected"),
+                ],
+                empty: "no thresholds",
             },
         ),
     ]

@@ -429,6 +429,19 @@ fn calibrate_tabulates_false_alarms_and_detections_per_threshold() {
     assert_eq!(count(&rows[2], "faulty", "detected"), 2, "{t}");
     assert!(rows[2]["faulty"]["delay_s_median"].as_f64().unwrap() < 3.0, "{t}");
     assert!(t["runs_reused"].as_u64().unwrap() >= 2, "runs above their largest J_r are not run again: {t}");
+    // The same JSON, given to `idcfd plot`, draws the ROC and the rates against the threshold.
+    let file = temp_file("calibration.json", &out);
+    let dir = std::env::temp_dir().join(format!("idcfd-it-{}-roc", std::process::id()));
+    let (code, printed, err) = idcfd(&["plot", file.to_str().unwrap(), "--out", dir.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    for (name, label) in [
+        ("calibrate_roc", "fault-free runs with a false alarm (fraction)"),
+        ("calibrate_thresholds", "threshold J_th, m"),
+    ] {
+        assert!(printed.contains(&format!("{name}.png")), "{printed}");
+        let svg = std::fs::read_to_string(dir.join(format!("{name}.svg"))).unwrap();
+        assert!(svg.contains(label), "{name}: axis label");
+    }
     // The text table has the same rows.
     let (code, text, err) = idcfd(&[&args[..], &["--faulty-seeds", "3..4", "--jobs", "2"]].concat());
     assert_eq!(code, 0, "{err}");
