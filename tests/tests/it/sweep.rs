@@ -1,6 +1,7 @@
 //! `idcfd sweep`: the grid and its cell order, outputs that do not depend on `--jobs` or on
 //! sharding, bad `--vary` arguments refused with exit 3 naming the path, and the round trip of
-//! every shipped scenario through the JSON form the sweep edits.
+//! every shipped scenario through the JSON form the sweep edits; every benchmark family
+//! (scenarios/bench/) passes `idcfd check` and every value of its documented grid builds.
 
 use std::path::PathBuf;
 
@@ -239,5 +240,50 @@ fn every_shipped_scenario_survives_the_round_trip_through_json_unchanged() {
             Scenario::parse(&text, &name).unwrap(),
             "{name}"
         );
+    }
+}
+
+/// The `--vary` arguments of the sweep command a benchmark file's header documents (after the
+/// line `// The sweep:`; tools/bench/run.py reads the same lines).
+fn documented_varies(text: &str, name: &str) -> Vec<String> {
+    let command: String = text
+        .lines()
+        .skip_while(|l| *l != "// The sweep:")
+        .skip(1)
+        .take_while(|l| l.starts_with("//"))
+        .map(|l| l.trim_start_matches("//").trim().trim_end_matches('\\'))
+        .collect::<Vec<_>>()
+        .join(" ");
+    assert!(command.starts_with(&format!("idcfd sweep scenarios/bench/{name} ")), "{name}: {command:?}");
+    assert!(command.contains("--seeds 1..20 "), "{name}: {command:?}");
+    command.split("--vary '").skip(1).map(|s| s.split('\'').next().unwrap().to_owned()).collect()
+}
+
+#[test]
+fn every_benchmark_scenario_passes_check_and_builds_every_value_of_its_documented_sweep() {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/bench"));
+    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    files.retain(|p| p.extension().is_some_and(|e| e == "ron"));
+    files.sort();
+    assert!(files.len() >= 10, "{files:?}");
+    for p in files {
+        let name = p.file_name().unwrap().to_str().unwrap().to_owned();
+        let (code, out, err) = idcfd(&["check", p.to_str().unwrap()]);
+        assert_eq!(code, 0, "{name}: {err}");
+        assert!(out.contains(": ok ("), "{name}: {out}");
+        let text = std::fs::read_to_string(&p).unwrap();
+        let varies: Vec<Vary> =
+            documented_varies(&text, &name).iter().map(|a| grid::parse_vary(a).unwrap()).collect();
+        assert!(!varies.is_empty(), "{name}");
+        let base = serde_json::to_value(ScenarioFile::parse(&text, &name).unwrap()).unwrap();
+        grid::check_paths(&base, &varies).unwrap();
+        // Every value of every --vary, each on the base (not the whole grid: a scenario's checks
+        // cost about 0.1 s, and a value the checks refuse is refused in any cell).
+        for vary in &varies {
+            let alone = std::slice::from_ref(vary);
+            for cell in grid::cells(alone).unwrap() {
+                grid::build(&base, alone, &cell, &name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            }
+        }
     }
 }
