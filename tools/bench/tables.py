@@ -1,9 +1,15 @@
 #!/usr/bin/env python3
 """Turns an `idcfd sweep` output (JSON) into the markdown table of docs/detection-benchmark.md.
 
-One row per (cell, faulty vehicle). Usage: python3 tools/bench/tables.py SWEEP.json [SWEEP.json ...]
-prints one table per file (preceded by a `#### FILE` line when given several). Python 3 standard
-library only.
+One row per (cell, faulty vehicle). Usage:
+
+    python3 tools/bench/tables.py SWEEP.json [SWEEP.json ...]
+    python3 tools/bench/tables.py --doc docs/detection-benchmark.md out/bench
+
+The first prints one table per file (preceded by a `#### FILE` line when given several); the
+second rewrites every table of the document between `<!-- table: FAMILY -->` and
+`<!-- end table -->` from out/bench/FAMILY.json, leaving the prose alone. Python 3 standard library
+only.
 
 Columns (docs/aggregate.md defines the aggregate's fields):
 - "detected": `detection.faults.by_vehicle[].detected`, the vehicle's runs with a detection after its
@@ -21,6 +27,7 @@ Columns (docs/aggregate.md defines the aggregate's fields):
 """
 import json
 import math
+import re
 import sys
 
 
@@ -121,9 +128,26 @@ def table(sweep):
     return "\n".join(lines)
 
 
+def fill_doc(doc, folder):
+    """Replaces every table between the lines `<!-- table: FAMILY -->` and `<!-- end table -->` of
+    `doc` with the table of FOLDER/FAMILY.json, leaving the prose alone."""
+    text = open(doc, encoding="utf-8").read()
+
+    def filled(m):
+        with open(f"{folder}/{m.group(1)}.json", encoding="utf-8") as f:
+            return f"<!-- table: {m.group(1)} -->\n{table(json.load(f))}\n<!-- end table -->"
+
+    text = re.sub(r"^<!-- table: (\S+) -->\n(?:.*\n)*?<!-- end table -->", filled, text, flags=re.M)
+    with open(doc, "w", encoding="utf-8") as f:
+        f.write(text)
+
+
 def main():
     if len(sys.argv) < 2:
         raise SystemExit(__doc__)
+    if sys.argv[1] == "--doc":
+        fill_doc(sys.argv[2], sys.argv[3])
+        return
     for i, path in enumerate(sys.argv[1:]):
         if len(sys.argv) > 2:
             print(("\n" if i else "") + f"#### {path}\n")
