@@ -104,7 +104,8 @@ def table(sweep):
             "lost per run", "min sep. m"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for cell in sweep["cells"]:
-        label = ", ".join(f"{short(k)} = {v}" for k, v in cell["values"].items())
+        # In the grid's order (the first --vary first), not the JSON object's sorted keys.
+        label = ", ".join(f"{short(v['path'])} = {cell['values'][v['path']]}" for v in sweep["vary"])
         agg = cell["aggregate"]
         det = agg["detection"]
         dist = det["healthy_expelled_runs"]
