@@ -27,16 +27,6 @@ use serde_json::Value;
 use crate::exit::BadInput;
 use crate::stats::clopper_pearson_95;
 
-/// The palette of the trace figures, so that a reader meets the same colours.
-const COLORS: [RGBColor; 6] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-];
-
 /// One point of a curve: x, y and an optional interval [lo, hi] of y.
 type Point = (f64, f64, Option<(f64, f64)>);
 
@@ -408,7 +398,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Curves) -> Result
     mesh.draw().map_err(e2s)?;
     let shift = (x_hi - x_lo) * 0.006;
     for (i, s) in f.series.iter().enumerate() {
-        let col = COLORS[i % COLORS.len()];
+        let col = crate::plot::color(i);
         let dx = (i as f64 - (n as f64 - 1.0) / 2.0) * shift;
         if bars {
             c.draw_series(

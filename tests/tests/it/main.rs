@@ -17,6 +17,27 @@ mod structure;
 mod sweep;
 mod trace;
 
+/// Four airships in a string, 20 s, a hard-over of vehicle 2 at 10 s: one run takes well under a
+/// second (the sweep and plot tests).
+pub const SHORT_STRING: &str = r#"(
+    name: "short_string",
+    duration_s: 20.0,
+    world: Airships(
+        time: (step_ms: 10.0, sample_ms: 100.0, network_period_samples: 5),
+        formations: [(
+            id: 1, altitude_m: 5.0, leader: 1, members: [1, 2, 3, 4],
+            edges: [
+                (follower: 2, leader: 1, range_m: 3.0, los_deg: 0.0),
+                (follower: 3, leader: 2, range_m: 3.0, los_deg: 0.0),
+                (follower: 4, leader: 3, range_m: 3.0, los_deg: 0.0),
+            ],
+            reference: Polyline(speed_mps: 0.5, start_s: 2.0, waypoints: [(0.0, 0.0), (50.0, 0.0)]),
+        )],
+        faults: [(vehicle: 2, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 10.0)],
+        network: (loss: Bernoulli(prob: 0.1)),
+    ),
+)"#;
+
 /// `idcfd ARGS…` through its entry point: (exit code, stdout, stderr).
 pub fn idcfd(args: &[&str]) -> (i32, String, String) {
     let mut out = Vec::new();

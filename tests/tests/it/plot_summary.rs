@@ -11,33 +11,12 @@ fn temp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-/// Four airships in a string, 20 s, a hard-over of vehicle 2 at 10 s: a run takes well under a
-/// second.
-const SHORT: &str = r#"(
-    name: "plot_short",
-    duration_s: 20.0,
-    world: Airships(
-        time: (step_ms: 10.0, sample_ms: 100.0, network_period_samples: 5),
-        formations: [(
-            id: 1, altitude_m: 5.0, leader: 1, members: [1, 2, 3, 4],
-            edges: [
-                (follower: 2, leader: 1, range_m: 3.0, los_deg: 0.0),
-                (follower: 3, leader: 2, range_m: 3.0, los_deg: 0.0),
-                (follower: 4, leader: 3, range_m: 3.0, los_deg: 0.0),
-            ],
-            reference: Polyline(speed_mps: 0.5, start_s: 2.0, waypoints: [(0.0, 0.0), (50.0, 0.0)]),
-        )],
-        faults: [(vehicle: 2, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 10.0)],
-        network: (loss: Bernoulli(prob: 0.1)),
-    ),
-)"#;
-
 const FORCE: &str = "world.Airships.faults[0].kind.force_n";
 
 /// The short scenario in a file of the test's own (tests run in parallel).
 fn short(name: &str) -> String {
     let p = temp(&format!("{name}.ron"));
-    std::fs::write(&p, SHORT).unwrap();
+    std::fs::write(&p, crate::SHORT_STRING).unwrap();
     p.to_str().unwrap().to_owned()
 }
 
