@@ -12,6 +12,7 @@ pub mod campaign;
 pub mod clock;
 pub mod exit;
 pub mod game;
+pub mod palette;
 pub mod path;
 pub mod plot;
 pub mod plot_summary;

@@ -26,6 +26,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use serde_json::Value;
 
+use crate::palette::color;
 use crate::stats::upper_median;
 use crate::trace::{Trace, load_trace};
 
@@ -46,24 +47,6 @@ pub struct PlotArgs {
 const MCAP_MAGIC: &[u8] = b"\x89MCAP0\r\n";
 
 static FONT: &[u8] = include_bytes!("../fonts/DejaVuSans.ttf");
-
-const COLORS: [RGBColor; 10] = [
-    RGBColor(31, 119, 180),
-    RGBColor(255, 127, 14),
-    RGBColor(44, 160, 44),
-    RGBColor(214, 39, 40),
-    RGBColor(148, 103, 189),
-    RGBColor(140, 86, 75),
-    RGBColor(227, 119, 194),
-    RGBColor(127, 127, 127),
-    RGBColor(188, 189, 34),
-    RGBColor(23, 190, 207),
-];
-
-/// The i-th colour of the palette shared by every figure (trace, sweep, campaign).
-pub(crate) fn color(i: usize) -> RGBColor {
-    COLORS[i % COLORS.len()]
-}
 
 /// What the figures need, from a trace's messages.
 #[derive(Debug, Default)]

@@ -398,7 +398,7 @@ fn draw<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, f: &Curves) -> Result
     mesh.draw().map_err(e2s)?;
     let shift = (x_hi - x_lo) * 0.006;
     for (i, s) in f.series.iter().enumerate() {
-        let col = crate::plot::color(i);
+        let col = crate::palette::color(i);
         let dx = (i as f64 - (n as f64 - 1.0) / 2.0) * shift;
         if bars {
             c.draw_series(
