@@ -161,7 +161,9 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
     for g in &groups {
         let cs = group_cells(g);
         let faults = |a: &Value| a["detection"]["faults"].clone();
-        for d in &detectors {
+        // Per-detector lines only against one varied path: with a second one, one line per
+        // detector and value would bury the figure (4 × 6 lines for a 3 × 6 grid).
+        for d in detectors.iter().filter(|_| paths.len() == 1) {
             let points = cs
                 .iter()
                 .filter_map(|(x, a)| {
