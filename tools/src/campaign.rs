@@ -41,13 +41,9 @@ pub struct CampaignArgs {
     /// Worker threads (each run is single-threaded; the output does not depend on this).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
-    /// "I/N": run shard I of N (0-based); "auto": shard SLURM_ARRAY_TASK_ID of --shards (or of
-    /// SLURM_ARRAY_TASK_COUNT when the array is numbered 0..N-1).
-    #[arg(long, value_parser = shard::parse_shard)]
-    pub shard: Option<ShardArg>,
-    /// With --shard auto: the campaign's number of shards (needed to re-run one shard alone).
-    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
-    pub shards: Option<u64>,
+    /// Which shard of the seed range to run.
+    #[command(flatten)]
+    pub shards: shard::ShardArgs,
     /// JSON output (per-seed summaries and an aggregate).
     #[arg(long)]
     pub out: PathBuf,
@@ -153,7 +149,7 @@ pub fn campaign(a: &CampaignArgs, err: &mut dyn Write) -> Result<()> {
     let (name, scenario) = crate::run::load(Some(&a.scenario))?;
     let text = std::fs::read(&a.scenario).with_context(|| format!("reading {name}"))?;
     let hash = Fingerprint::initial().chain(&text).to_string();
-    let (index, count) = shard::resolve(a.shard, a.shards, &|k| std::env::var(k).ok())?;
+    let (index, count) = a.shards.resolve()?;
     let seeds: Vec<u64> = (a.seeds.0..=a.seeds.1).filter(|s| (s - a.seeds.0) % count == index).collect();
     let identity = Identity {
         scenario: scenario.name.clone(),

@@ -22,7 +22,7 @@ use models::scenario::ScenarioFile;
 use serde_json::{Map, Value, json};
 
 use crate::campaign::journal::{Identity, Journal, RunKey};
-use crate::campaign::{self, MergeArgs, ShardArg, record};
+use crate::campaign::{self, MergeArgs, record};
 use crate::clock::Stopwatch;
 use crate::exit::BadInput;
 use grid::{Cell, Vary};
@@ -44,12 +44,9 @@ pub struct SweepArgs {
     /// Worker threads (each run is single-threaded; the output does not depend on this).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
-    /// "I/N": run shard I of N (0-based); "auto": from SLURM_ARRAY_TASK_ID/SLURM_ARRAY_TASK_COUNT.
-    #[arg(long, value_parser = campaign::shard::parse_shard)]
-    pub shard: Option<ShardArg>,
-    /// With --shard auto: the sweep's number of shards (needed to re-run one shard alone).
-    #[arg(long)]
-    pub shards: Option<u64>,
+    /// Which shard of the (cell, seed) runs to run.
+    #[command(flatten)]
+    pub shards: campaign::shard::ShardArgs,
     /// JSON output (per cell: its values, the aggregate, the per-seed summaries).
     #[arg(long)]
     pub out: PathBuf,
@@ -162,7 +159,7 @@ fn prepare(a: &SweepArgs) -> Result<Prepared> {
 pub fn sweep(a: &SweepArgs, err: &mut dyn Write) -> Result<()> {
     let clock = Stopwatch::start();
     let Prepared { name, hash, varies, cells, scenarios } = prepare(a)?;
-    let shard = campaign::shard::resolve(a.shard, a.shards, &|k| std::env::var(k).ok())?;
+    let shard = a.shards.resolve()?;
     let head = head(&name, &hash, a.seeds, &varies);
     let identity = Identity {
         scenario: name.clone(),

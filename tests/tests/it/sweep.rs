@@ -201,13 +201,19 @@ fn bad_sweep_inputs_exit_3_naming_the_path_or_the_cell() {
     refused(&["seed=1,2", "seed=3"], &["given twice"]);
 }
 
-#[test]
-fn every_shipped_scenario_survives_the_round_trip_through_json_unchanged() {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios"));
+/// The `.ron` files of a folder of the repository, sorted; at least ten of them.
+fn ron_files(folder: &str) -> Vec<PathBuf> {
+    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/..")).join(folder);
     let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
     files.retain(|p| p.extension().is_some_and(|e| e == "ron"));
     files.sort();
     assert!(files.len() >= 10, "{files:?}");
+    files
+}
+
+#[test]
+fn every_shipped_scenario_survives_the_round_trip_through_json_unchanged() {
+    let files = ron_files("scenarios");
     for p in files {
         let name = p.file_name().unwrap().to_str().unwrap().to_owned();
         let text = std::fs::read_to_string(&p).unwrap();
@@ -240,11 +246,7 @@ fn documented_varies(text: &str, name: &str) -> Vec<String> {
 
 #[test]
 fn every_benchmark_scenario_passes_check_and_builds_every_value_of_its_documented_sweep() {
-    let dir = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/bench"));
-    let mut files: Vec<PathBuf> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
-    files.retain(|p| p.extension().is_some_and(|e| e == "ron"));
-    files.sort();
-    assert!(files.len() >= 10, "{files:?}");
+    let files = ron_files("scenarios/bench");
     for p in files {
         let name = p.file_name().unwrap().to_str().unwrap().to_owned();
         let (code, out, err) = idcfd(&["check", p.to_str().unwrap()]);

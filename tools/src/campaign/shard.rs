@@ -11,8 +11,28 @@
 //! campaign had 4 shards.
 
 use anyhow::Result;
+use clap::Args;
 
 use crate::exit::BadInput;
+
+/// `--shard` and `--shards`, the same for `idcfd campaign` and `idcfd sweep`.
+#[derive(Debug, Clone, Copy, Args)]
+pub struct ShardArgs {
+    /// "I/N": run shard I of N (0-based); "auto": shard SLURM_ARRAY_TASK_ID of --shards (or of
+    /// SLURM_ARRAY_TASK_COUNT when the array is numbered 0..N-1).
+    #[arg(long, value_parser = parse_shard)]
+    pub shard: Option<ShardArg>,
+    /// With --shard auto: the number of shards (needed to re-run one shard alone).
+    #[arg(long, value_parser = clap::value_parser!(u64).range(1..))]
+    pub shards: Option<u64>,
+}
+
+impl ShardArgs {
+    /// (index, count) of the shard this process runs, from the flags and the Slurm environment.
+    pub fn resolve(&self) -> Result<(u64, u64)> {
+        resolve(self.shard, self.shards, &|k| std::env::var(k).ok())
+    }
+}
 
 /// A shard request.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
