@@ -218,8 +218,12 @@ impl OnboardCore {
         match self.received.get(&p.from) {
             Some(old) if old.seq >= p.seq => self.stale_dropped += 1,
             Some(_) | None => {
+                let plan = match &self.role {
+                    Role::Leader(r) => Some(r),
+                    Role::Follower(_) => self.backup_reference.as_ref(),
+                };
                 if let Some(d) = self.detectors.as_mut() {
-                    d.packet(&p);
+                    d.packet(&p, plan);
                 }
                 self.received.insert(p.from, p);
             }
@@ -238,6 +242,10 @@ impl OnboardCore {
     pub fn detect(&mut self, now_ns: u64) -> Vec<Alarm> {
         let (Some(d), Some(m)) = (self.detectors.as_mut(), self.last.as_ref()) else { return Vec::new() };
         let e = &self.estimator;
+        let plan = match &self.role {
+            Role::Leader(r) => Some(r),
+            Role::Follower(_) => self.backup_reference.as_ref(),
+        };
         d.sample(
             now_ns,
             m,
@@ -245,6 +253,7 @@ impl OnboardCore {
             e.speed_mps(),
             e.velocity_mps(),
             m.own.att_rad[1].abs().max(m.own.att_rad[2].abs()),
+            plan,
         )
     }
 

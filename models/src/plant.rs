@@ -206,7 +206,7 @@ impl PlantCore {
                 }
             })
             .collect();
-        PlantCore {
+        let mut plant = PlantCore {
             coefficients: Coefficients::new(&params),
             params,
             noise,
@@ -223,6 +223,30 @@ impl PlantCore {
             faults: Vec::new(),
             faults_of: Vec::new(),
             reattached: Vec::new(),
+        };
+        plant.widen_senses();
+        plant
+    }
+
+    /// Lets each proximity sensor see, besides the vehicles its computer follows, the
+    /// followers of its vehicle and the leader of the vehicle it follows (two hops up), in the
+    /// current spacing pairs: what the detectors need to judge a neighbour against a third
+    /// vehicle rather than on its word (docs/detection.md, trust). Sensors only ever gain
+    /// neighbours, so a measurement's list keeps its order.
+    fn widen_senses(&mut self) {
+        let leader = |v: u32| self.pairs.iter().find(|p| p.follower == v).map(|p| p.leader);
+        let mut add: Vec<(u32, u32)> = Vec::new();
+        for p in &self.pairs {
+            add.push((p.leader, p.follower));
+            if let Some(k) = leader(p.leader) {
+                add.push((p.follower, k));
+            }
+        }
+        for (v, other) in add {
+            let senses = &mut self.vehicles[v as usize].senses;
+            if v != other && !senses.contains(&other) {
+                senses.push(other);
+            }
         }
     }
 
@@ -237,6 +261,7 @@ impl PlantCore {
             if !senses.contains(&l) {
                 senses.push(l);
             }
+            self.widen_senses();
         }
         self.reattached.push(ReattachTrack {
             vehicle: r.vehicle,

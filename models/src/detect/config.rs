@@ -108,9 +108,17 @@ pub struct DnfdSettings {
     pub confirm: u32,
     /// DNFD is off below this own speed, m/s. Default 0.2.
     pub speed_min_mps: f64,
-    /// F (and a PROXIMITY range alarm) stays 0 unless j's own newest report (sent with its
-    /// heading every T_n) puts it at least this far from its slot, m. Default 1.5.
+    /// F (and a PROXIMITY range alarm) stays 0 unless the monitor measures j at least this
+    /// far from j's slot on the formation's plan (its own position plus its proximity
+    /// measurement of j, never j's word), m. Default 1.5.
     pub slot_error_m: f64,
+    /// ... and farther from its slot than the monitor is from its own by at least this, m:
+    /// of two vehicles that drift apart only the one that left the formation's geometry is
+    /// accused. Default 0.5 (the noise of the difference of two GPS fixes, σ = 0.3 m each).
+    pub slot_margin_m: f64,
+    /// Both change tests run on the heading minus the plan's heading at the vehicle's slot, so
+    /// that a planned turn is not a change. Default true.
+    pub plan_relative: bool,
 }
 
 impl Default for DnfdSettings {
@@ -129,6 +137,8 @@ impl Default for DnfdSettings {
             confirm: 5,
             speed_min_mps: 0.2,
             slot_error_m: 1.5,
+            slot_margin_m: 0.5,
+            plan_relative: true,
         }
     }
 }

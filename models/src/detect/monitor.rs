@@ -17,6 +17,7 @@ use crate::airship::params::PlantParams;
 use crate::event::{Alarm, Detector, Measurement, Packet};
 use crate::formation::FollowEdge;
 use crate::geom::{Vec2, length};
+use crate::reference::Reference;
 
 /// The settings every vehicle's detectors share, derived once from the scenario.
 #[derive(Clone, Debug, PartialEq)]
@@ -264,10 +265,33 @@ pub struct Detectors {
     pub pairs: BTreeMap<u32, PairStats>,
     /// Own change-test windows.
     pub windows: WindowStats,
-    /// The newest slot-error report of each sender: (sent, m).
-    reports: BTreeMap<u32, (u64, f64)>,
+    /// Each vehicle's offset behind the formation's reference point, summed along the initial
+    /// graph in the frame of the reference's heading (x: behind, y: to the right), m. It does
+    /// not change on reconfiguration: re-attachment keeps every slot where it was.
+    slot_offsets: Vec<Vec2>,
+    /// Consecutive samples each follower of this vehicle has been missing or far out of its slot.
+    follower_missing: BTreeMap<u32, u32>,
     /// The newest detector values.
     pub telemetry: Telemetry,
+}
+
+/// Offsets of every vehicle behind its formation's reference point: the sum of ρ* (cos λ*,
+/// sin λ*) along its chain of first edges (eq. (2): r_ij = ρ* [cos(λ* + ψ), sin(λ* + ψ)]).
+fn slot_offsets(view: &FormationView) -> Vec<Vec2> {
+    let n = view.leader_of.len();
+    (0..n as u32)
+        .map(|v| {
+            let mut d = Vec2::zeros();
+            let mut at = v;
+            // A chain longer than the formation would be a circle, which validation rejects.
+            for _ in 0..n {
+                let Some(e) = view.leader_of[at as usize] else { break };
+                d += Vec2::new(e.range_m * libm::cos(e.los_rad), e.range_m * libm::sin(e.los_rad));
+                at = e.vehicle;
+            }
+            d
+        })
+        .collect()
 }
 
 impl Detectors {
@@ -277,7 +301,6 @@ impl Detectors {
         Detectors {
             me,
             rt,
-            view,
             dafd: None,
             dafd_over: 0,
             own_seq: HeadingSequence::new(),
@@ -295,8 +318,44 @@ impl Detectors {
             raised: Vec::new(),
             pairs: BTreeMap::new(),
             windows: WindowStats::default(),
-            reports: BTreeMap::new(),
+            slot_offsets: slot_offsets(&view),
+            follower_missing: BTreeMap::new(),
             telemetry: Telemetry::default(),
+            view,
+        }
+    }
+
+    /// Where vehicle `v`'s slot is at `now_ns` on the formation's plan: the plan's point
+    /// `x_v / V` earlier (a string follows its leader's track), moved `y_v` to the side, with
+    /// `(x_v, y_v)` its offset behind the reference point and V the cruise speed.
+    fn slot_m(&self, v: u32, now_ns: u64, plan: &Reference) -> Vec2 {
+        let d = self.slot_offsets[v as usize];
+        let speed = self.rt.cruise_mps.get(v as usize).copied().unwrap_or(1.0).max(0.1);
+        let r = plan.sample(now_ns as f64 * 1e-9 - d[0] / speed);
+        let psi = self.plan_heading_of(&r, plan);
+        r.pos_m - d[1] * Vec2::new(-libm::sin(psi), libm::cos(psi))
+    }
+
+    fn plan_heading_of(&self, r: &crate::reference::RefSample, plan: &Reference) -> f64 {
+        if libm::hypot(r.vel_mps[0], r.vel_mps[1]) > 1e-9 {
+            libm::atan2(r.vel_mps[1], r.vel_mps[0])
+        } else {
+            plan.initial_heading_rad()
+        }
+    }
+
+    /// A heading made relative to the plan at `t_ns`, `behind_m` along the track behind the
+    /// reference point, when the settings say so (`dnfd.plan_relative`): a planned turn is then
+    /// not a change.
+    fn relative_heading(&self, behind_m: f64, t_ns: u64, psi_rad: f64, plan: Option<&Reference>) -> f64 {
+        let relative = self.rt.spec.dnfd.as_ref().is_some_and(|d| d.plan_relative);
+        match plan {
+            Some(plan) if relative => {
+                let speed = self.rt.cruise_mps.get(self.me as usize).copied().unwrap_or(1.0).max(0.1);
+                let r = plan.sample(t_ns as f64 * 1e-9 - behind_m / speed);
+                super::change::wrap(psi_rad - self.plan_heading_of(&r, plan))
+            }
+            Some(_) | None => psi_rad,
         }
     }
 
@@ -311,20 +370,21 @@ impl Detectors {
         ((2.0 * (j.range_m + jk) / v + n.t_dc_margin_s) * 1e9) as u64
     }
 
-    /// A packet arrived: feeds k's sequence and test when it comes from k.
-    pub fn packet(&mut self, p: &Packet) {
-        self.reports.insert(p.from, (p.sent_ns, p.payload.slot_error_m));
+    /// A packet arrived: feeds k's sequence and test when it comes from k. `plan` is the
+    /// formation's reference as this vehicle knows it.
+    pub fn packet(&mut self, p: &Packet, plan: Option<&Reference>) {
         let Some((k, node0)) = self.view.k(self.me) else { return };
         if p.from != k || self.view.excluded[k as usize] {
             return;
         }
         let psi = if node0 {
             match p.payload.reference {
-                Some((_, v)) => libm::atan2(v[1], v[0]),
+                Some((_, v)) => self.relative_heading(0.0, p.sent_ns, libm::atan2(v[1], v[0]), plan),
                 None => return,
             }
         } else {
-            p.payload.course_rad
+            let behind = self.slot_offsets[k as usize][0];
+            self.relative_heading(behind, p.sent_ns, p.payload.course_rad, plan)
         };
         let spec = &self.rt.k_test;
         self.k_seq.push(p.sent_ns, psi, spec.window_ns);
@@ -337,7 +397,8 @@ impl Detectors {
     }
 
     /// One sample at `now_ns`: the measurement, this vehicle's own course, speed and velocity
-    /// estimates and its measured tilt (largest of |γ|, |φ|). Returns the alarms it raises.
+    /// estimates, its measured tilt (largest of |γ|, |φ|) and the formation's plan as it knows
+    /// it. Returns the alarms it raises.
     #[allow(clippy::too_many_arguments)] // the inputs of one DETECT step
     pub fn sample(
         &mut self,
@@ -347,6 +408,7 @@ impl Detectors {
         speed_mps: f64,
         velocity_mps: Vec2,
         tilt_rad: f64,
+        plan: Option<&Reference>,
     ) -> Vec<Alarm> {
         let rt = std::sync::Arc::clone(&self.rt);
         let spec = &rt.spec;
@@ -361,7 +423,9 @@ impl Detectors {
         self.paper_seq.push(now_ns, course_rad, rt.paper_test.window_ns);
         let subsample = self.samples.is_multiple_of(stride);
         if subsample {
-            self.own_seq.push(now_ns, course_rad, rt.own_test.window_ns);
+            let behind = self.slot_offsets[self.me as usize][0];
+            let psi = self.relative_heading(behind, now_ns, course_rad, plan);
+            self.own_seq.push(now_ns, psi, rt.own_test.window_ns);
         }
         // Disjoint-window statistics of the own test.
         if now_ns >= self.next_window_ns {
@@ -377,18 +441,35 @@ impl Detectors {
                 }
             }
         }
-        let gate = spec.dafd.map_or(0.0, |d| d.attitude_gate_deg.to_radians());
-        self.attitude_ok_run = if tilt_rad <= gate { self.attitude_ok_run + 1 } else { 0 };
+        // The self-gate: a monitor outside its own attitude envelope in the last T_w accuses
+        // nobody of anything but a loss (its own estimates are wrong, and it may be the faulty one).
+        let (gate_deg, gate_s) = spec.dafd.map_or((20.0, 1.0), |d| (d.attitude_gate_deg, d.window_s));
+        self.attitude_ok_run = if tilt_rad <= gate_deg.to_radians() { self.attitude_ok_run + 1 } else { 0 };
+        let self_ok = u64::from(self.attitude_ok_run) * rt.period_ns > (gate_s * 1e9) as u64;
+        if self.view.excluded[self.me as usize] {
+            self.telemetry = Telemetry::default();
+            return alarms;
+        }
+        // Proximity on the followers: one that is missing, or far out of its slot while this
+        // vehicle keeps its own, is lost (nobody else may watch a tail).
+        if let Some(f) = self.watch_followers(now_ns, m, (started, held), self_ok, plan) {
+            alarms.push(self.raise(Detector::Proximity, f, now_ns));
+            return alarms;
+        }
         let Some(j) = self.view.j(self.me) else { return alarms };
-        if self.view.excluded[j.vehicle as usize] || self.view.excluded[self.me as usize] {
+        if self.view.excluded[j.vehicle as usize] {
             self.telemetry = Telemetry::default();
             return alarms;
         }
         let rel = m.neighbours.iter().find(|n| n.vehicle == j.vehicle).map(|n| n.rel_m);
-        // Proximity: the followed vehicle is missing, or much farther than its slot.
+        // Proximity: the followed vehicle is missing, or much farther than its slot while this
+        // vehicle keeps its own.
         let prox = spec.proximity;
-        let far = rel.is_some_and(|r| length(r) > prox.range_factor * j.range_m)
-            && self.j_out_of_slot(j.vehicle, now_ns);
+        let far = self_ok
+            && rel.is_some_and(|r| {
+                length(r) > prox.range_factor * j.range_m
+                    && self.leaves_slot(j.vehicle, j.vehicle, m, now_ns, plan)
+            });
         self.missing = if rel.is_none() || (far && !held) { self.missing + 1 } else { 0 };
         if started && self.missing >= prox.missing_samples {
             alarms.push(self.raise(Detector::Proximity, j.vehicle, now_ns));
@@ -435,7 +516,7 @@ impl Detectors {
         }
         let Some((kv, _)) = k else { return alarms };
         let fresh = self.k_seq.newest_ns().is_some_and(|t| now_ns.saturating_sub(t) <= 2 * rt.tn_ns);
-        let open = started && !held && moving && !self.view.excluded[kv as usize];
+        let open = started && !held && moving && self_ok && !self.view.excluded[kv as usize];
         let eval = self.own_seq.evaluate(now_ns, &rt.own_test);
         self.telemetry.own_test = eval;
         let (Some(e), true) = (eval, open) else {
@@ -452,7 +533,8 @@ impl Detectors {
         // Missing decisions (lost packets, too few samples) are missing information, not change: gaps
         // up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
         let k_constant = self.k_log.constant_over(now_ns, self.t_dc_ns(), 10 * rt.tn_ns);
-        let f = decision_function(e.changed, k_constant) && self.j_out_of_slot(j.vehicle, now_ns);
+        let f = decision_function(e.changed, k_constant)
+            && self.leaves_slot(j.vehicle, j.vehicle, m, now_ns, plan);
         self.telemetry.f = f;
         let st = self.pairs.entry(j.vehicle).or_default();
         st.dnfd_evaluations += 1;
@@ -464,15 +546,90 @@ impl Detectors {
         alarms
     }
 
-    /// Whether j's own reports say it is out of its slot (or it has sent none for 2 s): a
-    /// monitor accuses j (DNFD, or PROXIMITY for range) only then, so that a vehicle that cannot
-    /// keep its own slot does not blame the leader that keeps its.
-    fn j_out_of_slot(&self, j: u32, now_ns: u64) -> bool {
-        let limit = self.rt.spec.dnfd.as_ref().map_or(1.5, |n| n.slot_error_m);
-        match self.reports.get(&j) {
-            Some(&(t, e)) => now_ns.saturating_sub(t) > 2_000_000_000 || e >= limit,
-            None => true,
+    /// Whether suspect `s` (this vehicle's leader or follower; `upper` is the one of the pair
+    /// that the other follows) is out of its slot by at least `dnfd.slot_error_m`, and by
+    /// `dnfd.slot_margin_m` more than this monitor is out of its own. Both are measured by this
+    /// monitor's own sensors against a third party, the vehicle `upper` follows (its proximity
+    /// sensor sees it), or, when `upper` leads, the formation's plan (its own position fix):
+    /// never on the suspect's word. Of two vehicles that drift apart, only the one that left
+    /// the third party is accused.
+    fn leaves_slot(
+        &self,
+        s: u32,
+        upper: u32,
+        m: &Measurement,
+        now_ns: u64,
+        plan: Option<&Reference>,
+    ) -> bool {
+        let Some(plan) = plan else { return false };
+        let n = self.rt.spec.dnfd.clone().unwrap_or_default();
+        let rel = |v: u32| {
+            if v == self.me {
+                Some(Vec2::zeros())
+            } else {
+                m.neighbours.iter().find(|x| x.vehicle == v).map(|x| x.rel_m)
+            }
+        };
+        let errors = match self.view.j(upper) {
+            Some(w) => {
+                let Some(rel_w) = rel(w.vehicle) else { return false };
+                let psi = self.plan_heading(w.vehicle, now_ns, plan);
+                let (sn, cs) = libm::sincos(psi);
+                let error = |v: u32| {
+                    let d = self.slot_offsets[v as usize] - self.slot_offsets[w.vehicle as usize];
+                    rel(v)
+                        .map(|r| length(r - rel_w + Vec2::new(cs * d[0] - sn * d[1], sn * d[0] + cs * d[1])))
+                };
+                error(s).zip(error(self.me))
+            }
+            None => {
+                let own = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
+                let error = |v: u32| rel(v).map(|r| length(own + r - self.slot_m(v, now_ns, plan)));
+                error(s).zip(error(self.me))
+            }
+        };
+        errors.is_some_and(|(e_s, e_me)| e_s >= n.slot_error_m && e_s >= e_me + n.slot_margin_m)
+    }
+
+    /// The planned heading at vehicle `v`'s slot at `now_ns`.
+    fn plan_heading(&self, v: u32, now_ns: u64, plan: &Reference) -> f64 {
+        let d = self.slot_offsets[v as usize];
+        let speed = self.rt.cruise_mps.get(v as usize).copied().unwrap_or(1.0).max(0.1);
+        let r = plan.sample(now_ns as f64 * 1e-9 - d[0] / speed);
+        self.plan_heading_of(&r, plan)
+    }
+
+    /// The proximity check on this vehicle's followers: the first one missing, or far out of
+    /// its slot (as [`Self::leaves_slot`]), for `proximity.missing_samples` samples.
+    fn watch_followers(
+        &mut self,
+        now_ns: u64,
+        m: &Measurement,
+        (started, held): (bool, bool),
+        self_ok: bool,
+        plan: Option<&Reference>,
+    ) -> Option<u32> {
+        let prox = self.rt.spec.proximity;
+        let me = self.me;
+        let followers: Vec<(u32, f64)> = (0..self.view.leader_of.len() as u32)
+            .filter(|&f| !self.view.excluded[f as usize])
+            .filter_map(|f| self.view.j(f).filter(|e| e.vehicle == me).map(|e| (f, e.range_m)))
+            .collect();
+        self.follower_missing.retain(|f, _| followers.iter().any(|(g, _)| g == f));
+        let mut found = None;
+        for (f, range_m) in followers {
+            let rel = m.neighbours.iter().find(|n| n.vehicle == f).map(|n| n.rel_m);
+            let far = self_ok
+                && rel.is_some_and(|r| {
+                    length(r) > prox.range_factor * range_m && self.leaves_slot(f, me, m, now_ns, plan)
+                });
+            let count = self.follower_missing.entry(f).or_default();
+            *count = if rel.is_none() || (far && !held) { *count + 1 } else { 0 };
+            if started && found.is_none() && *count >= prox.missing_samples {
+                found = Some(f);
+            }
         }
+        found
     }
 
     fn raise(&mut self, detector: Detector, suspect: u32, now_ns: u64) -> Alarm {
@@ -499,6 +656,7 @@ impl Detectors {
             self.confirm.reset();
             self.dafd_over = 0;
             self.missing = 0;
+            self.follower_missing.clear();
         }
         changes.into_iter().find(|(v, _)| *v == me).map(|(_, r)| r)
     }

@@ -40,6 +40,13 @@ impl Checker {
         }
     }
 
+    /// A finite value at or above zero.
+    pub(crate) fn non_negative(&mut self, path: &str, x: f64) {
+        if !(x.is_finite() && x >= 0.0) {
+            self.out_of_range(path, format!("must be a finite number >= 0, got {x}"));
+        }
+    }
+
     /// A probability.
     pub(crate) fn probability(&mut self, path: &str, p: f64) {
         if !(0.0..=1.0).contains(&p) {

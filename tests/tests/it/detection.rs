@@ -10,11 +10,11 @@ use engine::NoRecorder;
 use models::detect::threshold::{beta_binomial_ns, beta_binomial_pf, paper_ns, paper_pf};
 use models::{Built, RunSummary, Scenario};
 
-fn scenario_text(name: &str) -> String {
+pub(crate) fn scenario_text(name: &str) -> String {
     std::fs::read_to_string(format!("{}/../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
 }
 
-fn run(text: &str, seed: u64) -> RunSummary {
+pub(crate) fn run(text: &str, seed: u64) -> RunSummary {
     let scenario = Scenario::parse(text, "test.ron").unwrap();
     let mut built = Built::new(&scenario, seed).unwrap();
     let end = built.end();

@@ -93,6 +93,7 @@ pub(crate) fn detection(
             }
         }
         c.positive(&format!("{p}.slot_error_m"), n.slot_error_m);
+        c.non_negative(&format!("{p}.slot_margin_m"), n.slot_margin_m);
         // G_DNFD: monitor i needs indegree ≥ 2, its own heading and k's over the network.
         let asked: Vec<(String, u32)> = match &n.monitors {
             Some(ids) => ids.iter().enumerate().map(|(k, id)| (format!("{p}.monitors[{k}]"), *id)).collect(),

@@ -1,0 +1,89 @@
+//! Trust in alarms (issue 16, docs/detection.md "Whom to believe"): a faulty vehicle, or a
+//! silent one, cannot make the formation expel a healthy vehicle; a tail is watched by the
+//! vehicle it follows; a planned turn is not a change.
+//!
+//! Each test runs the shipped scenarios with one change, on a few evaluation seeds; the rates
+//! over 20–100 seeds are in docs/detection-benchmark.md.
+
+use crate::detection::{run, scenario_text};
+
+/// `text` with its `faults: [...]` list replaced.
+fn with_faults(text: &str, faults: &str) -> String {
+    let from = text.find("        faults: [").expect("a faults list");
+    let to = from + text[from..].find("\n        ],").expect("its end") + "\n        ],".len();
+    format!("{}        faults: [{faults}],{}", &text[..from], &text[to..])
+}
+
+#[test]
+fn a_floating_tail_is_named_by_the_vehicle_it_follows_and_by_nobody_else() {
+    // Nobody follows vehicle 9, so neither DAFD nor DNFD watches it: vehicle 8's proximity
+    // sensor sees it leave its slot while 8 keeps its own (before issue 16, 9 was never
+    // detected and expelled all eight healthy vehicles, one after another).
+    let text = with_faults(
+        &scenario_text("bench/tail.ron").replace("duration_s: 1150.0", "duration_s: 400.0"),
+        "(vehicle: 9, motor: 4, kind: Float, onset_s: 240.0)",
+    );
+    for seed in 1..=3 {
+        let s = run(&text, seed);
+        let names: Vec<(&str, u32, u32)> =
+            s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect)).collect();
+        assert_eq!(names, [("PROXIMITY", 8, 9)], "seed {seed}");
+        let delay = s.detections[0].time_s - 240.0;
+        assert!(delay > 0.0 && delay < 30.0, "seed {seed}: {delay} s");
+    }
+}
+
+#[test]
+fn a_hard_over_too_small_for_dafd_does_not_let_the_faulty_vehicle_expel_its_leader() {
+    // 1.5 N on vehicle 2 is below DAFD's reach. Before issue 16, 2 flagged its healthy leader 1
+    // by DNFD in 20 of 20 runs (its own heading changed, and 1's report said it was out of
+    // its slot while it lagged its reference). Now 2's own leaving of its slot, measured by 3
+    // against 1, is what is seen.
+    let text = with_faults(
+        &scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 420.0"),
+        "(vehicle: 2, motor: 1, kind: HardOver(force_n: 1.5), onset_s: 240.0)",
+    );
+    for seed in 1..=3 {
+        let s = run(&text, seed);
+        assert!(s.detections.iter().all(|d| d.suspect == 2), "seed {seed}: {:?}", s.detections);
+        assert!(s.detections.iter().any(|d| d.monitor == 3), "seed {seed}: 3 names 2: {:?}", s.detections);
+    }
+}
+
+#[test]
+fn a_long_outage_is_not_evidence_against_anyone() {
+    // Every link down from 100 s to 400 s, fault-free: missing packets freeze DNFD, and a
+    // range alarm needs the monitor's own measurement of the suspect against a third vehicle,
+    // so nobody is named (before issue 16, two seconds without packets counted as "out of slot").
+    let text = scenario_text("case_b_nofault.ron")
+        .replace("outages: [(start_s: 400.0, end_s: 410.0)]", "outages: [(start_s: 100.0, end_s: 400.0)]")
+        .replace("duration_s: 1150.0", "duration_s: 480.0");
+    for seed in 1..=3 {
+        let s = run(&text, seed);
+        assert!(s.detections.is_empty(), "seed {seed}: {:?}", s.detections);
+    }
+}
+
+#[test]
+fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
+    // The change test on the heading minus the planned heading (dnfd.plan_relative, default)
+    // against the raw heading, fault-free on the PH loop of scenarios/bench/ph_loop.ron: a
+    // planned turn is not a change. Over seeds 1-20 (docs/detection-benchmark.md) 3.2 % of
+    // windows changed against 12.5 %.
+    let relative = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 500.0");
+    let raw = relative.replace(
+        "dafd: (threshold_m: 0.2989),",
+        "dafd: (threshold_m: 0.2989),\n            dnfd: (plan_relative: false),",
+    );
+    assert_ne!(raw, relative);
+    let changed = |text: &str| -> (u64, u64) {
+        (1..=2).map(|seed| run(text, seed)).fold((0, 0), |acc, s| {
+            s.detectors.iter().fold(acc, |(c, w), m| (c + m.windows_changed, w + m.windows))
+        })
+    };
+    let (rc, rw) = changed(&relative);
+    let (ac, aw) = changed(&raw);
+    assert!(rw > 300 && aw > 300, "windows {rw} {aw}");
+    let (r, a) = (rc as f64 / rw as f64, ac as f64 / aw as f64);
+    assert!(r < 0.5 * a, "plan-relative {r:.4} against raw {a:.4}");
+}
