@@ -11,9 +11,10 @@
 //! ```
 //!
 //! j is declared faulty (H_1, eq. (8)) after F = 1 on `confirm` consecutive evaluations.
-//! Additions to the paper (docs/detection.md): F is 0 while i itself does not keep its slot
-//! behind j (formation error above `slot_error_m`): a vehicle that cannot follow is the
-//! suspect of its own change, not its leader.
+//! Additions to the paper (docs/detection.md): F is 0 unless the monitor measures j out of its
+//! slot, against a third vehicle, by more than it is out of its own (`monitor.rs`,
+//! `leaves_slot`): a vehicle that cannot follow is the suspect of its own change, not its
+//! leader; and both tests run on headings relative to the plan (a planned turn is no change).
 
 use std::collections::VecDeque;
 

@@ -247,6 +247,9 @@ pub struct Detectors {
     pub view: FormationView,
     dafd: Option<(u32, Dafd)>,
     dafd_over: u32,
+    /// DAFD on a follower of this vehicle that nobody follows (a tail), whom no other DAFD sees.
+    tail_dafd: Option<(u32, Dafd)>,
+    tail_dafd_over: u32,
     own_seq: HeadingSequence,
     paper_seq: HeadingSequence,
     k_seq: HeadingSequence,
@@ -273,6 +276,40 @@ pub struct Detectors {
     follower_missing: BTreeMap<u32, u32>,
     /// The newest detector values.
     pub telemetry: Telemetry,
+}
+
+/// DAFD's gate: samples of the monitor's own attitude inside its envelope needed, one T_w.
+fn dafd_window(dspec: &DafdParams, settings: &super::config::DafdSettings) -> u32 {
+    libm::round(settings.window_s / dspec.period_s) as u32
+}
+
+/// One DAFD sample on `target` seen at `rel_m` by a monitor moving at `velocity_mps`: the
+/// observer (restarted when the target changes), J_r while `open`, and whether it stayed above
+/// the threshold for `confirm_s`. Returns (J_r if open, alarm).
+fn dafd_step(
+    (state, over): (&mut Option<(u32, Dafd)>, &mut u32),
+    target: u32,
+    (rel_m, velocity_mps): (Vec2, Vec2),
+    open: bool,
+    (dspec, settings): (&DafdParams, &super::config::DafdSettings),
+    pairs: &mut BTreeMap<u32, PairStats>,
+) -> (Option<f64>, bool) {
+    if state.as_ref().is_none_or(|(t, _)| *t != target) {
+        *state = Some((target, Dafd::new(*dspec)));
+        *over = 0;
+    }
+    let Some((_, d)) = state.as_mut() else { return (None, false) };
+    let jr = d.update(rel_m, velocity_mps);
+    let (Some(jr), true) = (jr, open) else {
+        *over = 0;
+        return (None, false);
+    };
+    let st = pairs.entry(target).or_default();
+    st.dafd_samples += 1;
+    st.dafd_max_m = st.dafd_max_m.max(jr);
+    *over = if settings.threshold_m.is_some_and(|th| jr > th) { *over + 1 } else { 0 };
+    let needed = libm::ceil(settings.confirm_s / dspec.period_s - 1e-9).max(1.0) as u32;
+    (Some(jr), *over >= needed)
 }
 
 /// Offsets of every vehicle behind its formation's reference point: the sum of ρ* (cos λ*,
@@ -303,6 +340,8 @@ impl Detectors {
             rt,
             dafd: None,
             dafd_over: 0,
+            tail_dafd: None,
+            tail_dafd_over: 0,
             own_seq: HeadingSequence::new(),
             paper_seq: HeadingSequence::new(),
             k_seq: HeadingSequence::new(),
@@ -456,6 +495,28 @@ impl Detectors {
             alarms.push(self.raise(Detector::Proximity, f, now_ns));
             return alarms;
         }
+        // DAFD on a tail follower: the observer needs only the target's relative position and
+        // this vehicle's velocity, whichever of the two follows the other.
+        let tail = self.tail_follower();
+        if let (Some(dspec), Some(settings), Some((f, r))) = (
+            rt.dafd,
+            spec.dafd,
+            tail.and_then(|f| m.neighbours.iter().find(|n| n.vehicle == f).map(|n| (f, n.rel_m))),
+        ) {
+            let open = started && !held && self.attitude_ok_run > dafd_window(&dspec, &settings);
+            let (_, alarm) = dafd_step(
+                (&mut self.tail_dafd, &mut self.tail_dafd_over),
+                f,
+                (r, velocity_mps),
+                open,
+                (&dspec, &settings),
+                &mut self.pairs,
+            );
+            if alarm {
+                alarms.push(self.raise(Detector::Dafd, f, now_ns));
+                return alarms;
+            }
+        }
         let Some(j) = self.view.j(self.me) else { return alarms };
         if self.view.excluded[j.vehicle as usize] {
             self.telemetry = Telemetry::default();
@@ -477,29 +538,19 @@ impl Detectors {
         }
         // DAFD on j.
         if let (Some(dspec), Some(settings), Some(r)) = (rt.dafd, spec.dafd, rel) {
-            if self.dafd.as_ref().is_none_or(|(t, _)| *t != j.vehicle) {
-                self.dafd = Some((j.vehicle, Dafd::new(dspec)));
-                self.dafd_over = 0;
-            }
-            let window = libm::round(settings.window_s / dspec.period_s) as u32;
-            if let Some((_, d)) = self.dafd.as_mut() {
-                let jr = d.update(r, velocity_mps);
-                let open = started && !held && self.attitude_ok_run > window;
-                self.telemetry.dafd_residual_m = jr.filter(|_| open);
-                if let (Some(jr), true) = (jr, open) {
-                    let st = self.pairs.entry(j.vehicle).or_default();
-                    st.dafd_samples += 1;
-                    st.dafd_max_m = st.dafd_max_m.max(jr);
-                    let over = settings.threshold_m.is_some_and(|th| jr > th);
-                    self.dafd_over = if over { self.dafd_over + 1 } else { 0 };
-                    let needed = libm::ceil(settings.confirm_s / dspec.period_s - 1e-9).max(1.0) as u32;
-                    if self.dafd_over >= needed {
-                        alarms.push(self.raise(Detector::Dafd, j.vehicle, now_ns));
-                        return alarms;
-                    }
-                } else {
-                    self.dafd_over = 0;
-                }
+            let open = started && !held && self.attitude_ok_run > dafd_window(&dspec, &settings);
+            let (jr, alarm) = dafd_step(
+                (&mut self.dafd, &mut self.dafd_over),
+                j.vehicle,
+                (r, velocity_mps),
+                open,
+                (&dspec, &settings),
+                &mut self.pairs,
+            );
+            self.telemetry.dafd_residual_m = jr;
+            if alarm {
+                alarms.push(self.raise(Detector::Dafd, j.vehicle, now_ns));
+                return alarms;
             }
         }
         // DNFD on j, at the own subsampling instants.
@@ -599,6 +650,14 @@ impl Detectors {
         self.plan_heading_of(&r, plan)
     }
 
+    /// The first follower of this vehicle (by index) that nobody follows.
+    fn tail_follower(&self) -> Option<u32> {
+        let v = &self.view;
+        let n = v.leader_of.len() as u32;
+        let follows = |f: u32, l: u32| !v.excluded[f as usize] && v.j(f).is_some_and(|e| e.vehicle == l);
+        (0..n).find(|&f| follows(f, self.me) && !(0..n).any(|g| follows(g, f)))
+    }
+
     /// The proximity check on this vehicle's followers: the first one missing, or far out of
     /// its slot (as [`Self::leaves_slot`]), for `proximity.missing_samples` samples.
     fn watch_followers(
@@ -655,6 +714,7 @@ impl Detectors {
             self.hold_until_ns = self.hold_until_ns.max(now_ns + (self.rt.spec.hold_s * 1e9) as u64);
             self.confirm.reset();
             self.dafd_over = 0;
+            self.tail_dafd_over = 0;
             self.missing = 0;
             self.follower_missing.clear();
         }
