@@ -489,8 +489,8 @@ impl Detectors {
             self.telemetry = Telemetry::default();
             return alarms;
         }
-        // Proximity on the followers: one that is missing, or far out of its slot while this
-        // vehicle keeps its own, is lost (nobody else may watch a tail).
+        // Proximity on a tail follower: missing, or far out of its slot while this vehicle keeps
+        // its own, it is lost (nobody else watches a tail).
         if let Some(f) = self.watch_followers(now_ns, m, (started, held), self_ok, plan) {
             alarms.push(self.raise(Detector::Proximity, f, now_ns));
             return alarms;
@@ -658,8 +658,9 @@ impl Detectors {
         (0..n).find(|&f| follows(f, self.me) && !(0..n).any(|g| follows(g, f)))
     }
 
-    /// The proximity check on this vehicle's followers: the first one missing, or far out of
-    /// its slot (as [`Self::leaves_slot`]), for `proximity.missing_samples` samples.
+    /// The proximity check on this vehicle's tail followers (nobody follows them): the first one
+    /// missing, or far out of its slot (as [`Self::leaves_slot`]), for
+    /// `proximity.missing_samples` samples.
     fn watch_followers(
         &mut self,
         now_ns: u64,
@@ -670,9 +671,15 @@ impl Detectors {
     ) -> Option<u32> {
         let prox = self.rt.spec.proximity;
         let me = self.me;
-        let followers: Vec<(u32, f64)> = (0..self.view.leader_of.len() as u32)
-            .filter(|&f| !self.view.excluded[f as usize])
-            .filter_map(|f| self.view.j(f).filter(|e| e.vehicle == me).map(|e| (f, e.range_m)))
+        // Only tails: a follower that others follow is watched by them (the check on j), with
+        // DAFD and DNFD besides.
+        let n = self.view.leader_of.len() as u32;
+        let follows = |f: u32, l: u32| {
+            !self.view.excluded[f as usize] && self.view.j(f).is_some_and(|e| e.vehicle == l)
+        };
+        let followers: Vec<(u32, f64)> = (0..n)
+            .filter(|&f| follows(f, me) && !(0..n).any(|g| follows(g, f)))
+            .filter_map(|f| self.view.j(f).map(|e| (f, e.range_m)))
             .collect();
         self.follower_missing.retain(|f, _| followers.iter().any(|(g, _)| g == f));
         let mut found = None;
