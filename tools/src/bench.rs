@@ -1,5 +1,6 @@
 //! `idcfd bench phold`: the engine against a bare `BinaryHeap` loop, in one process; also
-//! `idcfd bench airship` (engine against a plain loop) and `idcfd bench check` (validation).
+//! `idcfd bench airship` (engine against a plain loop), `idcfd bench check` (validation) and
+//! `idcfd bench trace` (a run with its trace against the same run without).
 //!
 //! Both sides run the same PHOLD: the same LP streams (`phold/lp/{i}` under the seed), the same
 //! sampler calls in the same order ([`models::phold::next_hop`]), the same tie order (time, then
@@ -39,6 +40,27 @@ pub enum BenchCommand {
     Airship(AirshipArgs),
     /// `idcfd check` of an N-airship string (parsing and validation, no run).
     Check(CheckBenchArgs),
+    /// A run with its trace against the same run without, paired, and the trace's size.
+    Trace(TraceBenchArgs),
+}
+
+/// Arguments of `idcfd bench trace`.
+#[derive(Debug, Args, Clone)]
+pub struct TraceBenchArgs {
+    /// Scenario file (RON); without it, the built-in case B.
+    pub scenario: Option<std::path::PathBuf>,
+    /// Master seed; overrides the scenario's.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Repetitions (each runs untraced, then traced); medians are reported.
+    #[arg(long, default_value_t = 5)]
+    pub reps: u32,
+    /// Where the trace is written (kept after the benchmark).
+    #[arg(long, default_value = "bench_trace.mcap")]
+    pub out: std::path::PathBuf,
+    /// The trace's `/tf` rate, Hz (as `idcfd run --trace-rate-hz`).
+    #[arg(long)]
+    pub trace_rate_hz: Option<f64>,
 }
 
 /// Arguments of `idcfd bench check`.
@@ -112,6 +134,7 @@ pub fn bench(cmd: &BenchCommand, out: &mut dyn Write, err: &mut dyn Write) -> Re
         BenchCommand::Phold(a) => phold(a, out, err),
         BenchCommand::Airship(a) => airship(a, out, err),
         BenchCommand::Check(a) => check(a, out, err),
+        BenchCommand::Trace(a) => trace(a, out, err),
     }
 }
 
@@ -415,6 +438,68 @@ fn check(a: &CheckBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
         text.len(),
         a.reps,
         secs / f64::from(a.vehicles) * 1e6
+    )?;
+    Ok(())
+}
+
+/// `idcfd bench trace`: the scenario run to its end without a trace and with one, in turn,
+/// `--reps` times; each pair's wall-time ratio (traced / untraced, from after `Built::new` to the
+/// trace closed), their median, and the trace's bytes, compressed and not, and messages by
+/// topic. Both runs of every pair must end in the same fingerprint.
+fn trace(a: &TraceBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
+    if a.reps == 0 {
+        bail!("--reps must be at least 1");
+    }
+    let (name, text, scenario) = crate::run::load_with_text(a.scenario.as_ref())?;
+    let seed = a.seed.unwrap_or(scenario.seed);
+    let options = crate::run::trace_options(a.trace_rate_hz);
+    let (mut plain, mut traced, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    let mut events = 0;
+    for rep in 0..a.reps {
+        let mut b = Built::new(&scenario, seed)?;
+        let end = b.end();
+        let watch = Stopwatch::start();
+        let _ = b.sim.run_until(end, &mut NoRecorder);
+        let p = watch.seconds();
+        let mut t = Built::new(&scenario, seed)?;
+        let watch = Stopwatch::start();
+        let _ = crate::trace::run_traced(&mut t, &text, end, &a.out, options)?;
+        let q = watch.seconds();
+        if b.sim.fingerprint() != t.sim.fingerprint() {
+            bail!("the traced run ended in another fingerprint: the benchmark would compare different work");
+        }
+        events = t.sim.stats().delivered;
+        writeln!(err, "rep {rep}: untraced {p:.4} s, traced {q:.4} s, ratio {:.3}", q / p)?;
+        plain.push(p);
+        traced.push(q);
+        ratio.push(q / p);
+    }
+    let bytes = std::fs::read(&a.out)?;
+    let summary = mcap::Summary::read(&bytes)?.ok_or_else(|| anyhow::anyhow!("the trace has no summary"))?;
+    let raw: u64 = summary.chunk_indexes.iter().map(|c| c.uncompressed_size).sum();
+    let mut by_topic: std::collections::BTreeMap<String, u64> = std::collections::BTreeMap::new();
+    if let Some(stats) = &summary.stats {
+        for (id, n) in &stats.channel_message_counts {
+            let topic = summary.channels.get(id).map_or("?".to_owned(), |c| c.topic.clone());
+            let topic = if topic.starts_with("/airship/") { topic.rsplit('/').next().map_or(topic.clone(), |k| format!("/airship/*/{k}")) } else { topic };
+            *by_topic.entry(topic).or_default() += n;
+        }
+    }
+    let topics: Vec<String> = by_topic.iter().map(|(t, n)| format!("{t}={n}")).collect();
+    writeln!(
+        out,
+        "trace detail: reps={} untraced_s={:.4} traced_s={:.4} uncompressed_bytes={raw} chunks={} messages: {}",
+        a.reps,
+        median(&plain),
+        median(&traced),
+        summary.chunk_indexes.len(),
+        topics.join(" ")
+    )?;
+    writeln!(
+        out,
+        "trace scenario={name} seed={seed} events={events} ratio={:.3} bytes={} same_fingerprint=yes",
+        median(&ratio),
+        bytes.len()
     )?;
     Ok(())
 }

@@ -105,7 +105,7 @@ fn gather(t: &Trace) -> Data {
             if let Some(m) = v.get("message").and_then(Value::as_str) {
                 d.logs.push((time, m.to_owned()));
             }
-        } else if topic == "/scene" {
+        } else if topic == "/scene" || topic == crate::trace::PATHS_TOPIC {
             for e in v["entities"].as_array().map_or(&[][..], Vec::as_slice) {
                 let id = e["id"].as_str().unwrap_or("");
                 if id.starts_with("path_") {

@@ -29,6 +29,10 @@ pub struct RunArgs {
     /// Write the run's trace (MCAP: the event log, Foxglove topics, the scenario) to this file.
     #[arg(long)]
     pub trace: Option<PathBuf>,
+    /// Rate of the trace's `/tf` (positions and attitude), Hz; default one message per sensor
+    /// sample T_s. Messages fall on samples: a rate above 1/T_s gives one per sample.
+    #[arg(long, requires = "trace", value_parser = parse_rate_hz)]
+    pub trace_rate_hz: Option<f64>,
 }
 
 /// Arguments of `idcfd check`.
@@ -36,6 +40,19 @@ pub struct RunArgs {
 pub struct CheckArgs {
     /// Scenario file (RON) to validate.
     pub scenario: PathBuf,
+}
+
+fn parse_rate_hz(s: &str) -> Result<f64, String> {
+    let hz: f64 = s.parse().map_err(|e| format!("`{s}` is not a rate in Hz: {e}"))?;
+    if !(hz.is_finite() && hz > 0.0 && 1e9 / hz >= 1.0) {
+        return Err(format!("`{s}`: a rate must be positive, finite and at most 1e9 Hz"));
+    }
+    Ok(hz)
+}
+
+/// The trace settings of `idcfd run`'s flags.
+pub fn trace_options(rate_hz: Option<f64>) -> crate::trace::TraceOptions {
+    crate::trace::TraceOptions { tf_period_ns: rate_hz.map(|hz| libm::round(1e9 / hz) as u64) }
 }
 
 fn parse_seconds(s: &str) -> Result<SimTime, String> {
@@ -94,7 +111,7 @@ pub fn run(a: &RunArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
     let end = a.until.unwrap_or_else(|| built.end());
     let watch = Stopwatch::start();
     let result = match &a.trace {
-        Some(path) => crate::trace::run_traced(&mut built, &text, end, path)?,
+        Some(path) => crate::trace::run_traced(&mut built, &text, end, path, trace_options(a.trace_rate_hz))?,
         None => built.sim.run_until(end, &mut NoRecorder).map(|_| ()),
     };
     let wall_s = watch.seconds();

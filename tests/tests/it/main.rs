@@ -16,6 +16,7 @@ mod samplers;
 mod structure;
 mod sweep;
 mod trace;
+mod trace_app;
 mod trust;
 
 /// Four airships in a string, 20 s, a hard-over of vehicle 2 at 10 s: one run takes well under a

@@ -1,5 +1,6 @@
 //! Traces (`idcfd run --trace`, `replay`, `diff`): exact replay, divergence reports, damaged
-//! files, the MCAP project's own reader, and Foxglove messages against their JSON schemas.
+//! files, the MCAP project's own reader, Foxglove messages against their JSON schemas, every
+//! schema against the Foxglove app's parser rules, and what the 3D and Log panels are given.
 
 use std::borrow::Cow;
 use std::collections::BTreeMap;
@@ -9,14 +10,14 @@ use serde_json::Value;
 
 use crate::idcfd;
 
-fn dir() -> PathBuf {
+pub(crate) fn dir() -> PathBuf {
     let d = std::env::temp_dir().join(format!("idcfd-trace-{}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
 
 /// case_b to 250 s: both faults and the DAFD detection happen; written once per test binary.
-fn case_b_trace() -> PathBuf {
+pub(crate) fn case_b_trace() -> PathBuf {
     static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     ONCE.get_or_init(|| {
         let p = dir().join("case_b.mcap");
@@ -33,8 +34,9 @@ fn case_b_trace() -> PathBuf {
     .clone()
 }
 
-/// Copies a trace record by record through the MCAP writer, letting `edit` change the event log.
-fn rewrite(from: &Path, to: &Path, edit: impl FnMut(u64, &mut Vec<u8>)) {
+/// Copies a trace record by record through the MCAP writer, letting `edit` change the event log
+/// (event by event; the batches keep their bounds).
+fn rewrite(from: &Path, to: &Path, edit: impl FnMut(&mut tools::trace::LoggedEvent)) {
     rewrite_with(from, to, |_| {}, edit);
 }
 
@@ -43,7 +45,7 @@ fn rewrite_with(
     from: &Path,
     to: &Path,
     meta: impl FnOnce(&mut BTreeMap<String, String>),
-    mut edit: impl FnMut(u64, &mut Vec<u8>),
+    mut edit: impl FnMut(&mut tools::trace::LoggedEvent),
 ) {
     let bytes = std::fs::read(from).unwrap();
     let mut t = tools::trace::read_trace(&bytes, false);
@@ -71,8 +73,14 @@ fn rewrite_with(
         });
         let mut data = m.data.into_owned();
         if m.channel.topic == tools::trace::EVENT_TOPIC {
-            edit(index, &mut data);
-            index += 1;
+            let mut batch = Vec::new();
+            tools::trace::decode_batch(&data, &mut batch).unwrap();
+            for e in &mut batch {
+                e.index = index;
+                edit(e);
+                index += 1;
+            }
+            data = tools::trace::encode_batch(&batch);
         }
         let header = mcap::records::MessageHeader {
             channel_id: id,
@@ -102,12 +110,11 @@ fn one_changed_payload_byte_is_named_by_replay_and_diff() {
     let bad = dir().join("one_byte.mcap");
     let target = 50_000u64;
     let mut what = String::new();
-    rewrite(&p, &bad, |i, data| {
-        if i == target {
-            let k = data[0] as usize;
-            what = String::from_utf8_lossy(&data[1..1 + k]).into_owned();
-            let last = data.len() - 1;
-            data[last] ^= 0x01;
+    rewrite(&p, &bad, |e| {
+        if e.index == target {
+            what = e.kind.clone();
+            let last = e.record.len() - 1;
+            e.record[last] ^= 0x01;
         }
     });
     let (code, _, err) = idcfd(&["replay", bad.to_str().unwrap()]);
@@ -155,7 +162,7 @@ fn a_trace_of_another_engine_version_needs_force() {
         |run| {
             run.insert("engine_version".into(), "0.0.1 (commit 0000000)".into());
         },
-        |_, _| {},
+        |_| {},
     );
     let (code, _, err) = idcfd(&["replay", other.to_str().unwrap()]);
     assert_eq!(code, 3);
@@ -180,6 +187,10 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
     for m in mcap::MessageStream::new(&bytes).unwrap() {
         let m = m.unwrap();
         let Some(schema) = m.channel.schema.as_ref() else { continue };
+        if m.channel.topic == tools::trace::EVENT_TOPIC {
+            assert_eq!((schema.encoding.as_str(), m.channel.message_encoding.as_str()), ("protobuf", "protobuf"));
+            continue;
+        }
         assert_eq!(schema.encoding, "jsonschema");
         assert_eq!(m.channel.message_encoding, "json");
         let s: Value = serde_json::from_slice(&schema.data).unwrap();
@@ -207,6 +218,7 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
         "foxglove.Log",
         "idcfd.AirshipState",
         "idcfd.DetectorState",
+        "idcfd.Checkpoint",
     ] {
         let (n, errors) = by_schema.get(name).unwrap_or_else(|| panic!("no {name} messages"));
         assert!(*n > 0);
@@ -220,8 +232,8 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
         .filter(|(topic, _, _)| topic == "/log")
         .filter_map(|(_, _, v)| v["message"].as_str())
         .collect();
-    assert!(logs.contains(&"DAFD: vehicle 3 flags vehicle 2"), "{logs:?}");
-    assert!(logs.contains(&"vehicle 3 follows vehicle 1 at 6.0 m"), "{logs:?}");
+    assert!(logs.iter().any(|l| l.starts_with("DAFD: vehicle 3 flags vehicle 2 at 241.")), "{logs:?}");
+    assert!(logs.iter().any(|l| l.starts_with("vehicle 3 follows vehicle 1 at 6.0 m from ")), "{logs:?}");
 }
 
 #[test]

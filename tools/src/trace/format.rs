@@ -1,20 +1,25 @@
 //! The trace format's constants and the event record's layout, shared by the writer and the
 //! reader (a leaf: it uses nothing else of `trace`).
 //!
-//! An event message is `[kind length u8][kind][record]`, the record being the canonical bytes
-//! the fingerprint hashes: time ns u64, lane u8, seq u64, target u32 (little-endian), then the
-//! event's own encoding.
+//! An event's record is the canonical bytes the fingerprint hashes: time ns u64, lane u8, seq
+//! u64, target u32 (little-endian), then the event's own encoding; `events.rs` packs them into
+//! the `/idcfd/events` messages.
 
 /// The private event log's topic.
 pub const EVENT_TOPIC: &str = "/idcfd/events";
-/// Its message encoding.
-pub const EVENT_ENCODING: &str = "idcfd-event-v1";
+/// Its message encoding: each message is an `idcfd.EventBatch` (`events.rs`).
+pub const EVENT_ENCODING: &str = "protobuf";
+/// The planned paths' scene topic.
+pub const PATHS_TOPIC: &str = "/scene/paths";
 /// Uncompressed bytes per chunk: a truncated trace loses at most the chunk being written.
-pub const CHUNK_BYTES: u64 = 512 * 1024;
+pub const CHUNK_BYTES: u64 = 4 * 1024 * 1024;
+/// The chunks' zstd level (docs/benchmarks.md, "Traces": level 1 against the default 3).
+pub const ZSTD_LEVEL: u32 = 3;
 /// Events between fingerprint checkpoints.
 pub const CHECKPOINT_EVERY: u64 = 10_000;
-/// Simulated time between `/tf` and `/scene` frames, ns.
-pub const FRAME_NS: u64 = 500_000_000;
+/// Simulated time between `/scene` messages, ns (the airships move with `/tf`, every T_s by
+/// default; `/scene` only redraws their status).
+pub const SCENE_NS: u64 = 500_000_000;
 /// The fingerprint checkpoints' topic (JSON).
 pub const CHECKPOINT_TOPIC: &str = "/idcfd/checkpoints";
 /// The metadata record written first: seed, engine version, scenario name, end time.

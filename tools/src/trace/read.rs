@@ -7,10 +7,8 @@ use std::path::Path;
 use anyhow::{Result, bail};
 use serde_json::Value;
 
-use super::format::{
-    EVENT_TOPIC, HEADER_BYTES, LoggedEvent, RECORD_BYTES_MAX, RESULT_METADATA, RUN_METADATA,
-    SCENARIO_ATTACHMENT,
-};
+use super::events::decode_batch;
+use super::format::{EVENT_TOPIC, LoggedEvent, RECORD_BYTES_MAX, RESULT_METADATA, RUN_METADATA, SCENARIO_ATTACHMENT};
 use crate::exit::BadInput;
 
 /// What a trace holds, read up to its end or its first damage.
@@ -86,20 +84,10 @@ pub fn read_trace(bytes: &[u8], with_messages: bool) -> Trace {
             Record::Message { header, data } => {
                 let topic = topics.get(&header.channel_id).map_or("", String::as_str);
                 if topic == EVENT_TOPIC {
-                    let k = data.first().copied().unwrap_or(0) as usize;
-                    let (Some(kind), Some(record)) = (data.get(1..1 + k), data.get(1 + k..)) else {
-                        t.damage = Some(format!("event {} is malformed", t.events.len()));
-                        break;
-                    };
-                    if record.len() < HEADER_BYTES {
-                        t.damage = Some(format!("event {} is shorter than its header", t.events.len()));
+                    if let Err(e) = decode_batch(&data, &mut t.events) {
+                        t.damage = Some(format!("event batch after event {}: {e}", t.events.len()));
                         break;
                     }
-                    t.events.push(LoggedEvent {
-                        index: t.events.len() as u64,
-                        kind: String::from_utf8_lossy(kind).into_owned(),
-                        record: record.to_vec(),
-                    });
                 } else if with_messages
                     && !topic.is_empty()
                     && let Ok(v) = serde_json::from_slice::<Value>(&data)
