@@ -179,7 +179,8 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
     // The MCAP project's Rust reader, strict (magic at both ends, summary, chunk CRCs).
     let summary = mcap::Summary::read(&bytes).unwrap().expect("a summary section");
     let stats = summary.stats.expect("statistics");
-    assert!(stats.message_count > 100_000);
+    // 250 s: 2 × 9 vehicle topics and /tf every 100 ms, the event log in one batch per sample.
+    assert!(stats.message_count > 45_000, "{}", stats.message_count);
     let mut by_schema: BTreeMap<String, (usize, Vec<String>)> = BTreeMap::new();
     // One validator per schema (the `jsonschema` crate, draft 2020-12, no `$ref` fetched).
     let mut validators: BTreeMap<String, jsonschema::Validator> = BTreeMap::new();
@@ -284,7 +285,7 @@ fn a_run_driven_to_a_non_finite_state_aborts_with_exit_4_and_a_readable_trace() 
     assert!(
         t.messages
             .iter()
-            .any(|(topic, _, v)| topic == "/log" && v["message"] == "run aborted: vehicle 1: non-finite z")
+            .any(|(topic, _, v)| topic == "/log" && v["message"] == "run aborted: vehicle 1: non-finite z at 0.24 s")
     );
     let (code, out, err) = idcfd(&["replay", trace.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");

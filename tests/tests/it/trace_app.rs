@@ -133,7 +133,7 @@ fn the_case_b_trace_gives_the_panels_whole_pictures_attitude_and_exact_log_lines
             let q = &x["rotation"];
             let f = |k: &str| q[k].as_f64().unwrap();
             let n = libm::sqrt(f("x") * f("x") + f("y") * f("y") + f("z") * f("z") + f("w") * f("w"));
-            assert!((n - 1.0).abs() < 1e-9, "{ns}: {}", x["child_frame_id"]);
+            assert!((n - 1.0).abs() < 1e-6, "{ns}: {}", x["child_frame_id"]); // components to 1e-7
             tilted += usize::from(x["child_frame_id"] == "airship_2" && f("x").abs() + f("y").abs() > 0.05);
         }
     }
@@ -158,7 +158,8 @@ fn the_case_b_trace_gives_the_panels_whole_pictures_attitude_and_exact_log_lines
     let fault = logs.iter().find(|(_, m)| m.starts_with("fault 0: vehicle ")).expect("the first fault");
     assert!(fault.1.contains(", motor ") && fault.1.contains("begins at "), "{fault:?}");
     let detection = logs.iter().find(|(_, m)| m.starts_with("DAFD: vehicle 3 flags vehicle 2 at ")).unwrap();
-    assert_ne!(detection.0 % 100_000_000, 0, "{detection:?}: at the alarm's time, not a 100 ms sample") ;
+    assert!(detection.1.ends_with(&format!(" at {}", engine::SimDuration::from_ns(detection.0))), "{detection:?}");
+    assert!(fault.1.ends_with(&format!(" at {}", engine::SimDuration::from_ns(fault.0))), "{fault:?}");
     assert!(logs.iter().any(|(_, m)| m.starts_with("vehicle 2 expelled from the formation by vehicle 3's DAFD alarm")));
 }
 

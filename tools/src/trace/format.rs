@@ -11,10 +11,11 @@ pub const EVENT_TOPIC: &str = "/idcfd/events";
 pub const EVENT_ENCODING: &str = "protobuf";
 /// The planned paths' scene topic.
 pub const PATHS_TOPIC: &str = "/scene/paths";
-/// Uncompressed bytes per chunk: a truncated trace loses at most the chunk being written.
-pub const CHUNK_BYTES: u64 = 4 * 1024 * 1024;
+/// Uncompressed bytes per chunk, each of one group of topics (`write.rs`): a truncated trace
+/// loses at most what the groups held, a chunk of each.
+pub const CHUNK_BYTES: u64 = 1024 * 1024;
 /// The chunks' zstd level (docs/benchmarks.md, "Traces": level 1 against the default 3).
-pub const ZSTD_LEVEL: u32 = 3;
+pub const ZSTD_LEVEL: u32 = 1;
 /// Events between fingerprint checkpoints.
 pub const CHECKPOINT_EVERY: u64 = 10_000;
 /// Simulated time between `/scene` messages, ns (the airships move with `/tf`, every T_s by

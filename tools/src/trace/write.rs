@@ -37,21 +37,60 @@ pub struct TraceOptions {
     pub tf_period_ns: Option<u64>,
 }
 
-/// The MCAP writer and its buffers; the first error is kept and reported by `finish`.
+/// Messages held for one chunk of their own: chunks of one kind of content compress better
+/// (binary event records beside JSON cost 10 % of the trace) and cost fewer, larger zstd frames.
+#[derive(Debug, Default)]
+struct Group {
+    data: Vec<u8>,
+    messages: Vec<(MessageHeader, usize)>,
+}
+
+/// The MCAP writer and its buffers; the first error is kept and reported by `finish`. Messages
+/// are grouped by content ([`GROUPS`]: the event log, the per-vehicle scalars, the rest), and
+/// each group is written as a chunk of its own once it holds [`CHUNK_BYTES`].
 struct Out<W: Write + Seek> {
     w: Writer<W>,
     json: Vec<u8>,
     error: Option<anyhow::Error>,
+    /// The group of each channel id.
+    group_of: Vec<usize>,
+    groups: [Group; GROUPS],
 }
+
+/// Groups of messages: the event log, the per-vehicle topics, everything else.
+const GROUPS: usize = 3;
 
 impl<W: Write + Seek> Out<W> {
     fn put(&mut self, channel: u16, t_ns: u64, sequence: u32, data: &[u8]) {
-        if self.error.is_some() {
+        let header = MessageHeader { channel_id: channel, sequence, log_time: t_ns, publish_time: t_ns };
+        let k = self.group_of.get(channel as usize).copied().unwrap_or(GROUPS - 1);
+        let g = &mut self.groups[k];
+        g.messages.push((header, data.len()));
+        g.data.extend_from_slice(data);
+        if g.data.len() as u64 >= CHUNK_BYTES {
+            self.write_group(k);
+        }
+    }
+
+    /// Writes group `k`'s messages as one chunk.
+    fn write_group(&mut self, k: usize) {
+        let g = &mut self.groups[k];
+        if g.messages.is_empty() {
             return;
         }
-        let header = MessageHeader { channel_id: channel, sequence, log_time: t_ns, publish_time: t_ns };
-        if let Err(e) = self.w.write_to_known_channel(&header, data) {
-            self.error = Some(e.into());
+        let mut result = self.w.flush();
+        let mut at = 0;
+        for (header, len) in &g.messages {
+            if result.is_ok() {
+                result = self.w.write_to_known_channel(header, &g.data[at..at + len]);
+            }
+            at += len;
+        }
+        let result = result.and_then(|()| self.w.flush());
+        g.messages.clear();
+        g.data.clear();
+        if let Err(e) = result {
+            self.error = self.error.take().or(Some(e.into()));
         }
     }
 
@@ -114,7 +153,8 @@ impl<W: Write + Seek> TraceWriter<W> {
             .compression(Some(mcap::Compression::Zstd))
             .compression_threads(1)
             .compression_level(ZSTD_LEVEL)
-            .chunk_size(Some(CHUNK_BYTES))
+            // Chunks are cut by `Out::write_group`, one group's messages each.
+            .chunk_size(None)
             .library(format!("idcfd {}", env!("CARGO_PKG_VERSION")))
             .profile("");
         let mut w = opts.create(out).context("starting the trace")?;
@@ -160,12 +200,18 @@ impl<W: Write + Seek> TraceWriter<W> {
                 }
             }
         }
+        let mut group_of = vec![GROUPS - 1; usize::from(log_ch) + 1];
+        group_of[usize::from(events)] = 0;
+        for &c in state.iter().chain(&detector) {
+            group_of.resize(group_of.len().max(usize::from(c) + 1), GROUPS - 1);
+            group_of[usize::from(c)] = 1;
+        }
         let sample_ns = match &built.scenario.world {
             World::Airships(w) => w.sample.as_ns(),
             World::Phold(_) => SCENE_NS,
         };
         Ok(TraceWriter {
-            out: Out { w, json: Vec::with_capacity(4096), error: None },
+            out: Out { w, json: Vec::with_capacity(4096), error: None, group_of, groups: Default::default() },
             events,
             checkpoints,
             tf,
@@ -255,6 +301,9 @@ impl<W: Write + Seek> TraceWriter<W> {
                 format!("aborted: {e}")
             }
         };
+        for k in 0..GROUPS {
+            self.out.write_group(k);
+        }
         if let Some(e) = self.out.error.take() {
             return Err(e).context("writing the trace");
         }
