@@ -481,7 +481,11 @@ fn trace(a: &TraceBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
     if let Some(stats) = &summary.stats {
         for (id, n) in &stats.channel_message_counts {
             let topic = summary.channels.get(id).map_or("?".to_owned(), |c| c.topic.clone());
-            let topic = if topic.starts_with("/airship/") { topic.rsplit('/').next().map_or(topic.clone(), |k| format!("/airship/*/{k}")) } else { topic };
+            let topic = if topic.starts_with("/airship/") {
+                topic.rsplit('/').next().map_or(topic.clone(), |k| format!("/airship/*/{k}"))
+            } else {
+                topic
+            };
             *by_topic.entry(topic).or_default() += n;
         }
     }

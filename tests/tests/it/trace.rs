@@ -189,7 +189,10 @@ fn the_mcap_reader_opens_the_trace_and_every_json_message_fits_its_schema() {
         let m = m.unwrap();
         let Some(schema) = m.channel.schema.as_ref() else { continue };
         if m.channel.topic == tools::trace::EVENT_TOPIC {
-            assert_eq!((schema.encoding.as_str(), m.channel.message_encoding.as_str()), ("protobuf", "protobuf"));
+            assert_eq!(
+                (schema.encoding.as_str(), m.channel.message_encoding.as_str()),
+                ("protobuf", "protobuf")
+            );
             continue;
         }
         assert_eq!(schema.encoding, "jsonschema");
@@ -283,9 +286,8 @@ fn a_run_driven_to_a_non_finite_state_aborts_with_exit_4_and_a_readable_trace() 
     assert_eq!(t.events.last().map(|e| e.kind.as_str()), Some("RunAborted"), "the cause is the last event");
     assert!(t.result.as_ref().unwrap()["status"].starts_with("aborted: "));
     assert!(
-        t.messages
-            .iter()
-            .any(|(topic, _, v)| topic == "/log" && v["message"] == "run aborted: vehicle 1: non-finite z at 0.24 s")
+        t.messages.iter().any(|(topic, _, v)| topic == "/log"
+            && v["message"] == "run aborted: vehicle 1: non-finite z at 0.24 s")
     );
     let (code, out, err) = idcfd(&["replay", trace.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");

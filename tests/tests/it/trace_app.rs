@@ -122,7 +122,10 @@ fn the_case_b_trace_gives_the_panels_whole_pictures_attitude_and_exact_log_lines
     let scene: Vec<(u64, &Value)> = messages(&t, "/scene").collect();
     let (_, last) = scene.last().unwrap();
     let airship = last["entities"].as_array().unwrap().iter().find(|e| e["id"] == "airship_2").unwrap();
-    assert_eq!((airship["frame_id"].as_str(), airship["frame_locked"].as_bool()), (Some("airship_2"), Some(true)));
+    assert_eq!(
+        (airship["frame_id"].as_str(), airship["frame_locked"].as_bool()),
+        (Some("airship_2"), Some(true))
+    );
     // `/tf` every sample (10 Hz) with unit quaternions, and vehicle 2's attitude once it climbs
     // away is not the identity.
     let tf: Vec<(u64, &Value)> = messages(&t, "/tf").collect();
@@ -139,12 +142,19 @@ fn the_case_b_trace_gives_the_panels_whole_pictures_attitude_and_exact_log_lines
     }
     assert!(tilted > 10, "vehicle 2's pitch and roll are on /tf");
     // Every Plot path of the layout has numeric data.
-    let layout: Value =
-        serde_json::from_str(&std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/foxglove-layout.json")).unwrap())
-            .unwrap();
+    let layout: Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../docs/foxglove-layout.json"))
+            .unwrap(),
+    )
+    .unwrap();
     let mut plots = 0;
     for (id, config) in layout["configById"].as_object().unwrap() {
-        for path in config["paths"].as_array().map_or(&[][..], Vec::as_slice).iter().filter(|_| id.starts_with("Plot!")) {
+        for path in config["paths"]
+            .as_array()
+            .map_or(&[][..], Vec::as_slice)
+            .iter()
+            .filter(|_| id.starts_with("Plot!"))
+        {
             let path = path["value"].as_str().unwrap();
             let (topic, field) = path.rsplit_once('.').unwrap();
             let n = messages(&t, topic).filter(|(_, v)| v[field].is_number()).count();
@@ -154,13 +164,20 @@ fn the_case_b_trace_gives_the_panels_whole_pictures_attitude_and_exact_log_lines
     }
     assert!(plots >= 6);
     // The log names vehicle, motor and kind, at the event's time.
-    let logs: Vec<(u64, &str)> = messages(&t, "/log").map(|(ns, v)| (ns, v["message"].as_str().unwrap())).collect();
+    let logs: Vec<(u64, &str)> =
+        messages(&t, "/log").map(|(ns, v)| (ns, v["message"].as_str().unwrap())).collect();
     let fault = logs.iter().find(|(_, m)| m.starts_with("fault 0: vehicle ")).expect("the first fault");
     assert!(fault.1.contains(", motor ") && fault.1.contains("begins at "), "{fault:?}");
     let detection = logs.iter().find(|(_, m)| m.starts_with("DAFD: vehicle 3 flags vehicle 2 at ")).unwrap();
-    assert!(detection.1.ends_with(&format!(" at {}", engine::SimDuration::from_ns(detection.0))), "{detection:?}");
+    assert!(
+        detection.1.ends_with(&format!(" at {}", engine::SimDuration::from_ns(detection.0))),
+        "{detection:?}"
+    );
     assert!(fault.1.ends_with(&format!(" at {}", engine::SimDuration::from_ns(fault.0))), "{fault:?}");
-    assert!(logs.iter().any(|(_, m)| m.starts_with("vehicle 2 expelled from the formation by vehicle 3's DAFD alarm")));
+    assert!(
+        logs.iter()
+            .any(|(_, m)| m.starts_with("vehicle 2 expelled from the formation by vehicle 3's DAFD alarm"))
+    );
 }
 
 #[test]
@@ -170,14 +187,31 @@ fn case_a_removes_a_lost_leaders_path_and_draws_the_promoted_leaders() {
     let (code, _, err) = idcfd(&["run", &scenario, "--until", "170", "--trace", trace.to_str().unwrap()]);
     assert_eq!(code, 0, "{err}");
     let t = tools::trace::read_trace(&std::fs::read(&trace).unwrap(), true);
-    let logs: Vec<(u64, &str)> = messages(&t, "/log").map(|(ns, v)| (ns, v["message"].as_str().unwrap())).collect();
+    let logs: Vec<(u64, &str)> =
+        messages(&t, "/log").map(|(ns, v)| (ns, v["message"].as_str().unwrap())).collect();
     let lost4 = logs.iter().find(|(_, m)| m.starts_with("vehicle 4 lost at ")).expect("vehicle 4 is lost");
-    assert_eq!(lost4.1, format!("vehicle 4 lost at {}", engine::SimDuration::from_ns(lost4.0)), "its exact time");
+    assert_eq!(
+        lost4.1,
+        format!("vehicle 4 lost at {}", engine::SimDuration::from_ns(lost4.0)),
+        "its exact time"
+    );
     let paths: Vec<(u64, &Value)> = messages(&t, tools::trace::PATHS_TOPIC).collect();
     let after = |ns: u64| paths.iter().rev().find(|(t, _)| *t <= ns).map(|(_, v)| ids(v)).unwrap();
-    assert!(after(lost4.0 - 1).contains(&"path_4".to_owned()), "4 leads before its loss: {:?}", after(lost4.0 - 1));
+    assert!(
+        after(lost4.0 - 1).contains(&"path_4".to_owned()),
+        "4 leads before its loss: {:?}",
+        after(lost4.0 - 1)
+    );
     for s in [lost4.0 + 200_000_000, 132_500_000_000, 169_000_000_000] {
-        assert!(!after(s).contains(&"path_4".to_owned()), "a lost leader's path stays at {s}: {:?}", after(s));
+        assert!(
+            !after(s).contains(&"path_4".to_owned()),
+            "a lost leader's path stays at {s}: {:?}",
+            after(s)
+        );
     }
-    assert!(after(169_000_000_000).contains(&"path_8".to_owned()), "the promoted leader 8: {:?}", after(169_000_000_000));
+    assert!(
+        after(169_000_000_000).contains(&"path_8".to_owned()),
+        "the promoted leader 8: {:?}",
+        after(169_000_000_000)
+    );
 }

@@ -39,8 +39,8 @@ pub const BATCH_BYTES: usize = 64 * 1024;
 /// protobufjs, as the app does.
 pub const EVENT_BATCH_DESCRIPTOR: &[u8] = &[
     0x0a, 0x4f, // file, 79 bytes
-    0x0a, 0x16, b'i', b'd', b'c', b'f', b'd', b'/', b'E', b'v', b'e', b'n', b't', b'B', b'a', b't', b'c', b'h',
-    b'.', b'p', b'r', b'o', b't', b'o', // name, 22
+    0x0a, 0x16, b'i', b'd', b'c', b'f', b'd', b'/', b'E', b'v', b'e', b'n', b't', b'B', b'a', b't', b'c',
+    b'h', b'.', b'p', b'r', b'o', b't', b'o', // name, 22
     0x12, 0x05, b'i', b'd', b'c', b'f', b'd', // package, 5
     0x22, 0x26, // message_type, 38
     0x0a, 0x0a, b'E', b'v', b'e', b'n', b't', b'B', b'a', b't', b'c', b'h', // name, 10
@@ -148,9 +148,8 @@ impl BatchEncoder {
 /// The header fields of a canonical record (zeros where it is short, which the engine never
 /// delivers).
 fn split_header(record: &[u8]) -> (u64, u8, u64, u32) {
-    let u64_at = |at: usize| {
-        record.get(at..at + 8).map_or(0, |b| u64::from_le_bytes(b.try_into().unwrap_or([0; 8])))
-    };
+    let u64_at =
+        |at: usize| record.get(at..at + 8).map_or(0, |b| u64::from_le_bytes(b.try_into().unwrap_or([0; 8])));
     let target = record.get(17..21).map_or(0, |b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4])));
     (u64_at(0), record.get(8).copied().unwrap_or(0), u64_at(9), target)
 }
@@ -180,7 +179,8 @@ impl<'a> Cursor<'a> {
     }
     fn bytes(&mut self, n: u64) -> Result<&'a [u8], String> {
         let n = usize::try_from(n).map_err(|_| "a length beyond memory")?;
-        let end = self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("a length past the batch's end")?;
+        let end =
+            self.at.checked_add(n).filter(|&e| e <= self.b.len()).ok_or("a length past the batch's end")?;
         let s = &self.b[self.at..end];
         self.at = end;
         Ok(s)
@@ -285,7 +285,9 @@ mod tests {
         }
         // A kind index never named is an error.
         let mut bad = msg.clone();
-        bad[2] = 5;
+        // The first kind byte follows the tag and the length varint.
+        let first = 2 + msg[1..].iter().position(|b| b & 0x80 == 0).unwrap();
+        bad[first] = 5;
         assert!(decode_batch(&bad, &mut Vec::new()).unwrap_err().contains("before it is named"));
     }
 

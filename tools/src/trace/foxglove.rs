@@ -461,7 +461,14 @@ pub fn disc(t_ns: u64, id: String, centre: [f64; 2], radius_m: f64, color: [f64;
 /// A label in the world frame (a collision's place and time).
 pub fn label(t_ns: u64, id: String, p: Vec3, text: String) -> Entity<'static> {
     let mut e = entity(t_ns, "world", id, false);
-    e.texts.push(Text { pose: at(p.x, p.y, p.z), billboard: true, font_size: 14.0, scale_invariant: true, color: RED, text });
+    e.texts.push(Text {
+        pose: at(p.x, p.y, p.z),
+        billboard: true,
+        font_size: 14.0,
+        scale_invariant: true,
+        color: RED,
+        text,
+    });
     e
 }
 

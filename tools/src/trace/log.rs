@@ -60,7 +60,11 @@ impl LogBook {
             // Once, at its monitor (the alarm is broadcast to every vehicle).
             Ev::Alarm(a) if onboard == Some(a.monitor) => {
                 let (monitor, suspect) = (scene.id(a.monitor), scene.id(a.suspect));
-                let msg = format!("{}: vehicle {monitor} flags vehicle {suspect} at {}", a.detector.name(), at(a.time_ns));
+                let msg = format!(
+                    "{}: vehicle {monitor} flags vehicle {suspect} at {}",
+                    a.detector.name(),
+                    at(a.time_ns)
+                );
                 line(a.time_ns, Level::Warning, "detection", msg);
                 if scene.alarm_expels(a.monitor, a.suspect) {
                     let msg = format!(
@@ -75,13 +79,23 @@ impl LogBook {
                 let to = r.to.map_or("leads the formation".to_owned(), |l| {
                     format!("follows vehicle {} at {:.1} m", scene.id(l), r.range_m)
                 });
-                line(r.time_ns, Level::Info, "reconfiguration", format!("vehicle {} {to} from {}", scene.id(r.vehicle), at(r.time_ns)));
+                line(
+                    r.time_ns,
+                    Level::Info,
+                    "reconfiguration",
+                    format!("vehicle {} {to} from {}", scene.id(r.vehicle), at(r.time_ns)),
+                );
             }
             Ev::FaultOnset { fault } => {
                 let msg = match self.faults.get(*fault as usize) {
                     Some(f) => {
                         let motor = f.motor.map_or(String::new(), |m| format!(", motor {m}"));
-                        format!("fault {fault}: vehicle {}{motor}, {:?} begins at {}", scene.id(f.vehicle), f.kind, at(t))
+                        format!(
+                            "fault {fault}: vehicle {}{motor}, {:?} begins at {}",
+                            scene.id(f.vehicle),
+                            f.kind,
+                            at(t)
+                        )
                     }
                     None => format!("fault {fault} begins at {}", at(t)),
                 };
@@ -96,18 +110,30 @@ impl LogBook {
                 line(t, Level::Info, "decision", msg);
             }
             Ev::RunAborted(c) => {
-                let msg = format!("run aborted: vehicle {}: non-finite {} at {}", c.vehicle_id, c.field, at(t));
+                let msg =
+                    format!("run aborted: vehicle {}: non-finite {} at {}", c.vehicle_id, c.field, at(t));
                 line(t, Level::Error, "engine", msg);
             }
             Ev::Hit { vehicle } => {
-                let msg = format!("vehicle {} hit: body damage, buoyancy lost, at {}", scene.id(*vehicle), at(t));
+                let msg =
+                    format!("vehicle {} hit: body damage, buoyancy lost, at {}", scene.id(*vehicle), at(t));
                 line(t, Level::Warning, "mission", msg);
             }
             Ev::Route(r) if r.lead => {
-                line(t, Level::Info, "mission", format!("vehicle {} leads a sub-formation from {}", scene.id(r.vehicle), at(t)));
+                line(
+                    t,
+                    Level::Info,
+                    "mission",
+                    format!("vehicle {} leads a sub-formation from {}", scene.id(r.vehicle), at(t)),
+                );
             }
             Ev::Engage { group, lost } => {
-                line(t, Level::Warning, "mission", format!("group {group} engaged: {lost} vehicle(s) hit at {}", at(t)));
+                line(
+                    t,
+                    Level::Warning,
+                    "mission",
+                    format!("group {group} engaged: {lost} vehicle(s) hit at {}", at(t)),
+                );
             }
             Ev::Alarm(_)
             | Ev::Route(_)
@@ -130,7 +156,12 @@ impl LogBook {
     /// The line of vehicle `i`'s loss, at the step it was lost (`at_s`, rounded to the ns).
     pub fn loss(scene: &Scene, i: u32, at_s: f64) -> Line {
         let t_ns = libm::round(at_s * 1e9) as u64;
-        Line { t_ns, level: Level::Error, name: "plant", message: format!("vehicle {} lost at {}", scene.id(i), at(t_ns)) }
+        Line {
+            t_ns,
+            level: Level::Error,
+            name: "plant",
+            message: format!("vehicle {} lost at {}", scene.id(i), at(t_ns)),
+        }
     }
 }
 
@@ -138,7 +169,9 @@ impl LogBook {
 /// re-attachments, hits).
 pub fn moves_paths(e: &Ev) -> bool {
     match e {
-        Ev::Replanned { .. } | Ev::Route(_) | Ev::Detached { .. } | Ev::Reattached(_) | Ev::Hit { .. } => true,
+        Ev::Replanned { .. } | Ev::Route(_) | Ev::Detached { .. } | Ev::Reattached(_) | Ev::Hit { .. } => {
+            true
+        }
         Ev::Phold
         | Ev::Step
         | Ev::RunAborted(_)

@@ -8,7 +8,9 @@ use anyhow::{Result, bail};
 use serde_json::Value;
 
 use super::events::decode_batch;
-use super::format::{EVENT_TOPIC, LoggedEvent, RECORD_BYTES_MAX, RESULT_METADATA, RUN_METADATA, SCENARIO_ATTACHMENT};
+use super::format::{
+    EVENT_TOPIC, LoggedEvent, RECORD_BYTES_MAX, RESULT_METADATA, RUN_METADATA, SCENARIO_ATTACHMENT,
+};
 use crate::exit::BadInput;
 
 /// What a trace holds, read up to its end or its first damage.

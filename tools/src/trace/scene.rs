@@ -81,10 +81,13 @@ impl Scene {
         }
     }
 
-    /// The hook for a collision event (`Ev::Collision`, being added on another branch; its arm
-    /// in [`super::log::LogBook::line`] calls this): marks the place of vehicles `a` and `b`
-    /// (indices) on `/scene` from the next frame on.
-    #[cfg_attr(not(test), expect(dead_code, reason = "called by the Ev::Collision arm once that event exists"))]
+    /// The hook for a collision event (`Ev::Collision`, being added on another branch): its arm
+    /// in `LogBook::lines` (log.rs) calls this and pushes `collision_line`. Marks the place of
+    /// vehicles `a` and `b` (indices) on `/scene` from the next frame on.
+    #[cfg_attr(
+        not(test),
+        expect(dead_code, reason = "called by the Ev::Collision arm once that event exists")
+    )]
     pub fn collision(&mut self, t_ns: u64, a: u32, b: u32) {
         self.collisions.push(CollisionMark { t_ns, vehicles: (a, b), at: None });
     }
@@ -111,12 +114,20 @@ impl Scene {
     /// The entities of a `/scene` message at `t_ns`.
     pub fn entities<'a>(&'a self, built: &Built, t_ns: u64) -> Vec<Entity<'a>> {
         let mut out: Vec<Entity<'a>> = (0..self.ids.len())
-            .map(|i| foxglove::airship_entity(t_ns, self.ids[i], &self.frames[i], self.status[i], self.expelled[i]))
+            .map(|i| {
+                foxglove::airship_entity(t_ns, self.ids[i], &self.frames[i], self.status[i], self.expelled[i])
+            })
             .collect();
         if let World::Airships(w) = &built.scenario.world {
             for (k, th) in w.threats.iter().enumerate().filter(|(_, th)| th.at.as_ns() <= t_ns) {
                 let c = [th.threat.centre.re, th.threat.centre.im];
-                out.push(foxglove::disc(t_ns, format!("threat_{k}"), c, th.threat.radius_m, [1.0, 0.1, 0.1, 0.4]));
+                out.push(foxglove::disc(
+                    t_ns,
+                    format!("threat_{k}"),
+                    c,
+                    th.threat.radius_m,
+                    [1.0, 0.1, 0.1, 0.4],
+                ));
             }
         }
         if let Some(m) = built.mission() {
@@ -134,7 +145,13 @@ impl Scene {
             let (a, b) = (self.id(c.vehicles.0), self.id(c.vehicles.1));
             let text = format!("collision {a} and {b} at {:.2} s", c.t_ns as f64 * 1e-9);
             out.push(foxglove::label(t_ns, format!("collision_{k}"), at, text));
-            out.push(foxglove::disc(t_ns, format!("collision_disc_{k}"), [at.x, at.y], 3.0, [1.0, 0.0, 0.0, 0.6]));
+            out.push(foxglove::disc(
+                t_ns,
+                format!("collision_disc_{k}"),
+                [at.x, at.y],
+                3.0,
+                [1.0, 0.0, 0.0, 0.6],
+            ));
         }
         out
     }
@@ -150,7 +167,12 @@ impl Scene {
 
     /// The entities of a `/scene/paths` message, if the paths changed since the last one (or none
     /// was written yet).
-    pub fn paths_if_changed(&mut self, built: &Built, plant: &PlantCore, t_ns: u64) -> Option<Vec<Entity<'static>>> {
+    pub fn paths_if_changed(
+        &mut self,
+        built: &Built,
+        plant: &PlantCore,
+        t_ns: u64,
+    ) -> Option<Vec<Entity<'static>>> {
         let leaders = self.leaders(built);
         let key = (self.path_events, leaders);
         if self.drawn_paths.as_ref() == Some(&key) {
@@ -192,5 +214,12 @@ mod tests {
         assert!(!s.alarm_expels(1, 0), "an expelled monitor cannot expel");
         assert!(s.alarm_expels(0, 2));
         assert!(!s.alarm_expels(9, 0), "an unknown index is ignored");
+    }
+
+    #[test]
+    fn a_collision_is_marked_once_placed() {
+        let mut s = Scene::new(None);
+        s.collision(7, 0, 1);
+        assert_eq!(s.collisions, [CollisionMark { t_ns: 7, vehicles: (0, 1), at: None }]);
     }
 }

@@ -22,8 +22,8 @@ use serde::Serialize;
 
 use super::events::{BATCH_BYTES, BatchEncoder, EVENT_BATCH_DESCRIPTOR, EVENT_BATCH_SCHEMA};
 use super::format::{
-    CHECKPOINT_EVERY, CHECKPOINT_TOPIC, CHUNK_BYTES, EVENT_ENCODING, EVENT_TOPIC, PATHS_TOPIC, RESULT_METADATA,
-    RUN_METADATA, SCENARIO_ATTACHMENT, SCENE_NS, ZSTD_LEVEL,
+    CHECKPOINT_EVERY, CHECKPOINT_TOPIC, CHUNK_BYTES, EVENT_ENCODING, EVENT_TOPIC, PATHS_TOPIC,
+    RESULT_METADATA, RUN_METADATA, SCENARIO_ATTACHMENT, SCENE_NS, ZSTD_LEVEL,
 };
 use super::foxglove::{self, Level, Status};
 use super::log::{self, Line, LogBook};
@@ -296,7 +296,12 @@ impl<W: Write + Seek> TraceWriter<W> {
         let status = match outcome {
             Ok(()) => "ok".to_owned(),
             Err(e) => {
-                let line = Line { t_ns: t, level: Level::Error, name: "engine", message: format!("run aborted: {e}") };
+                let line = Line {
+                    t_ns: t,
+                    level: Level::Error,
+                    name: "engine",
+                    message: format!("run aborted: {e}"),
+                };
                 self.out.log(self.log_ch, &line);
                 format!("aborted: {e}")
             }
