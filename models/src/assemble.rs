@@ -37,7 +37,9 @@
 
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
-use crate::detect::monitor::{DetectionRuntime, Detectors, FormationView};
+use crate::detect::monitor::Detectors;
+use crate::detect::runtime::DetectionRuntime;
+use crate::detect::view::FormationView;
 use crate::event::Ev;
 use crate::faults::Fault;
 use crate::formation::Role;

@@ -26,7 +26,8 @@ use crate::airship::control::{
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
-use crate::detect::monitor::{Detectors, Reattach};
+use crate::detect::monitor::Detectors;
+use crate::detect::view::Reattach;
 use crate::event::{Alarm, Ev, Measurement, Packet, Payload, Reattachment, RouteOrder};
 use crate::formation::Role;
 use crate::geom::{Vec2, length};

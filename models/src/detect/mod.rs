@@ -9,4 +9,6 @@ pub mod config;
 pub mod dafd;
 pub mod dnfd;
 pub mod monitor;
+pub mod runtime;
 pub mod threshold;
+pub mod view;

@@ -72,8 +72,8 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
     // windows changed against 12.5 %.
     let relative = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 500.0");
     let raw = relative.replace(
-        "dafd: (threshold_m: 0.2989),",
-        "dafd: (threshold_m: 0.2989),\n            dnfd: (plan_relative: false),",
+        "dafd: (threshold_m: 0.3057),",
+        "dafd: (threshold_m: 0.3057),\n            dnfd: (plan_relative: false),",
     );
     assert_ne!(raw, relative);
     let changed = |text: &str| -> (u64, u64) {
@@ -86,4 +86,45 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
     assert!(rw > 300 && aw > 300, "windows {rw} {aw}");
     let (r, a) = (rc as f64 / rw as f64, ac as f64 / aw as f64);
     assert!(r < 0.5 * a, "plan-relative {r:.4} against raw {a:.4}");
+}
+
+#[test]
+fn a_reduced_safety_sweep_never_cascades() {
+    // The CI version of docs/detection-benchmark.md's no-cascade target, on cells that
+    // cascaded before issue 16: a float on the tail, a lock-in-place on a middle vehicle, a
+    // hard-over too small for DAFD, and case B's faults under a 60 s outage over the onsets.
+    // Target: in no run more than one healthy vehicle expelled (the benchmark measured none in
+    // any of these cells over seeds 1-20). The simulator on `main` has no collision model yet
+    // (issue 16's note), so collisions are not asserted here.
+    let short = |name: &str| scenario_text(name).replace("duration_s: 1150.0", "duration_s: 420.0");
+    let cells = [
+        with_faults(&short("bench/tail.ron"), "(vehicle: 9, motor: 4, kind: Float, onset_s: 240.0)"),
+        with_faults(
+            &short("bench/fault_kinds.ron"),
+            "(vehicle: 5, motor: 2, kind: LockInPlace, onset_s: 240.0)",
+        ),
+        with_faults(
+            &short("case_b.ron"),
+            "(vehicle: 2, motor: 1, kind: HardOver(force_n: 1.5), onset_s: 240.0)",
+        ),
+        short("case_b.ron").replace(
+            "outages: [(start_s: 400.0, end_s: 410.0)]",
+            "outages: [(start_s: 230.0, end_s: 290.0)]",
+        ),
+    ];
+    for (c, text) in cells.iter().enumerate() {
+        for seed in 1..=6 {
+            let s = run(text, seed);
+            let faulty: Vec<u32> = s.faults.iter().map(|f| f.vehicle).collect();
+            let mut healthy: Vec<u32> =
+                s.detections.iter().map(|d| d.suspect).filter(|v| !faulty.contains(v)).collect();
+            healthy.sort_unstable();
+            healthy.dedup();
+            assert!(
+                healthy.len() <= 1,
+                "cell {c} seed {seed}: healthy expelled {healthy:?}: {:?}",
+                s.detections
+            );
+        }
+    }
 }

@@ -1,0 +1,87 @@
+//! The settings every vehicle's detectors share, derived once from the scenario: DAFD's
+//! observer, the change tests' windows and thresholds (eqs. (10)–(14)), T_s, T_n, the cruise
+//! speeds and who monitors.
+
+use super::change::ChangeTestParams;
+use super::config::{DetectionSpec, ThresholdLaw};
+use super::dafd::DafdParams;
+use super::threshold::ThresholdTable;
+use crate::airship::params::PlantParams;
+
+/// The settings every vehicle's detectors share, derived once from the scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct DetectionRuntime {
+    /// The scenario's settings.
+    pub spec: DetectionSpec,
+    /// DAFD's observer.
+    pub dafd: Option<DafdParams>,
+    /// The decision test on the own (subsampled) sequence.
+    pub own_test: ChangeTestParams,
+    /// The test on k's sequence (at T_n).
+    pub k_test: ChangeTestParams,
+    /// The paper's test (full rate, binomial n_s, ν floor 0.5°), for comparison only.
+    pub paper_test: ChangeTestParams,
+    /// T_s, ns.
+    pub period_ns: u64,
+    /// T_n, ns.
+    pub tn_ns: u64,
+    /// Cruise speed V of each formation leader's reference (by vehicle index), m/s.
+    pub cruise_mps: Vec<f64>,
+    /// Vehicles allowed to run DNFD (by index).
+    pub dnfd_monitors: Vec<bool>,
+}
+
+impl DetectionRuntime {
+    /// The runtime settings for a world sampled every `period_ns` with T_n = p T_s.
+    pub fn new(
+        spec: DetectionSpec,
+        params: &PlantParams,
+        period_ns: u64,
+        p: u32,
+        cruise_mps: Vec<f64>,
+        dnfd_monitors: Vec<bool>,
+    ) -> DetectionRuntime {
+        let period_s = period_ns as f64 * 1e-9;
+        let dafd = spec.dafd.map(|d| DafdParams {
+            period_s,
+            drag_per_s: params.drag_ns_per_m[0] / params.mass_kg,
+            gain_mps2: (params.mass_kg * params.gravity_mps2 - params.buoyancy_n) / params.mass_kg,
+            tau_f_s: d.tau_f_s,
+            tau_d_s: d.tau_d_s,
+            poles: d.poles,
+            window_s: d.window_s,
+            residual_tau_s: d.residual_tau_s,
+        });
+        let n = spec.dnfd.clone().unwrap_or_default();
+        let tn_ns = period_ns * u64::from(p);
+        let (test_ns, window_ns) = (u64::from(n.n1) * period_ns, u64::from(n.n2) * period_ns);
+        let table = |spacing_ns: u64| {
+            let (nn, mm) = ((test_ns / spacing_ns) as u32, ((window_ns - test_ns) / spacing_ns) as u32);
+            match n.threshold {
+                ThresholdLaw::BetaBinomial => ThresholdTable::beta_binomial(nn, mm, n.alpha, n.p_f),
+                ThresholdLaw::Binomial => ThresholdTable::binomial(nn, mm, n.alpha, n.p_f),
+            }
+        };
+        let spec_at = |spacing_ns: u64, floor_deg: f64, table: ThresholdTable| ChangeTestParams {
+            test_ns,
+            window_ns,
+            spacing_ns,
+            alpha: n.alpha,
+            nu_floor_rad: floor_deg.to_radians(),
+            table,
+        };
+        let own_spacing = period_ns * u64::from(n.stride_samples.max(1));
+        let paper_table = ThresholdTable::binomial(n.n1, n.n2 - n.n1, n.alpha, n.p_f);
+        DetectionRuntime {
+            dafd,
+            own_test: spec_at(own_spacing, n.nu_floor_deg, table(own_spacing)),
+            k_test: spec_at(tn_ns, n.nu_floor_deg, table(tn_ns)),
+            paper_test: spec_at(period_ns, 0.5, paper_table),
+            spec,
+            period_ns,
+            tn_ns,
+            cruise_mps,
+            dnfd_monitors,
+        }
+    }
+}
