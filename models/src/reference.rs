@@ -63,6 +63,16 @@ impl Polyline {
         RefSample { pos_m: a + (b - a) * u, vel_mps: dir * v }
     }
 
+    /// The leg (segment index) at `t_s`, the number of legs, and the distance travelled along
+    /// the path, m (wrapped on a closed path, clamped on an open one).
+    fn leg_at(&self, t_s: f64) -> (usize, usize, f64) {
+        let travelled = (t_s - self.start_s).max(0.0) * self.speed_mps;
+        let total = self.length_m();
+        let s = if self.closed { travelled % total } else { travelled.min(total) };
+        let seg = self.cumulative_m.partition_point(|c| *c <= s).clamp(1, self.cumulative_m.len() - 1) - 1;
+        (seg, self.cumulative_m.len() - 1, travelled)
+    }
+
     /// Direction of the first segment, rad.
     fn initial_heading_rad(&self) -> f64 {
         let (a, b) = (self.points_m[0], self.points_m[1]);
@@ -104,6 +114,34 @@ impl Reference {
         match self {
             Reference::Polyline(p) => p.speed_mps,
             Reference::Ph(p) => p.speed_mps,
+        }
+    }
+
+    /// The leg (segment index, 0-based) the reference is on at `t_s`, the number of legs, and
+    /// the distance travelled since it started, m (laps included on a closed path).
+    pub fn leg_at(&self, t_s: f64) -> (usize, usize, f64) {
+        match self {
+            Reference::Polyline(p) => p.leg_at(t_s),
+            Reference::Ph(p) => {
+                let travelled = (t_s - p.start_s).max(0.0) * p.speed_mps;
+                (p.path.locate(travelled).0, p.path.segments.len(), travelled)
+            }
+        }
+    }
+
+    /// Total length of one pass (one lap of a closed path), m.
+    pub fn length_m(&self) -> f64 {
+        match self {
+            Reference::Polyline(p) => p.length_m(),
+            Reference::Ph(p) => p.path.length(),
+        }
+    }
+
+    /// The time it starts moving, s (it holds at its start point before).
+    pub fn start_s(&self) -> f64 {
+        match self {
+            Reference::Polyline(p) => p.start_s,
+            Reference::Ph(p) => p.start_s,
         }
     }
 

@@ -2,7 +2,7 @@
 //! clock and the terminal. Main entry: [`main_with`], which runs one command line and returns
 //! its exit code, so tests can drive the binary's logic in-process.
 //!
-//! Commands: `run`, `check`, `path`, `campaign`, `sweep`, `merge`, `calibrate`, `replay`, `diff`, `plot`,
+//! Commands: `run`, `check`, `path`, `where`, `campaign`, `sweep`, `merge`, `calibrate`, `replay`, `diff`, `plot`,
 //! `game`, `bench phold`, `bench airship`, `bench check`. Errors are `anyhow` values here; [`exit::code_of`]
 //! maps them to the exit codes of DESIGN.md.
 
@@ -12,6 +12,7 @@ pub mod campaign;
 pub mod clock;
 pub mod exit;
 pub mod game;
+pub mod locate;
 pub mod palette;
 pub mod path;
 pub mod plot;
@@ -66,6 +67,8 @@ enum Command {
     Check(run::CheckArgs),
     /// Plan a PH path through poses, optionally around threats.
     Path(path::PathArgs),
+    /// Where the references and vehicles of a scenario are at one time: pose, leg, slots.
+    Where(locate::WhereArgs),
     /// Run many seeds of a scenario (threads, shards), per-seed summaries and an aggregate.
     Campaign(campaign::CampaignArgs),
     /// Run a campaign in every cell of a grid of scenario values.
@@ -110,6 +113,7 @@ where
         Command::Run(a) => run::run(&a, out, err),
         Command::Check(a) => run::check(&a, out),
         Command::Path(a) => path::path(&a, out),
+        Command::Where(a) => locate::locate(&a, out),
         Command::Campaign(a) => campaign::campaign(&a, err),
         Command::Sweep(a) => sweep::sweep(&a, err),
         Command::Merge(a) => sweep::merge(&a),

@@ -8,7 +8,9 @@ use std::path::PathBuf;
 
 use anyhow::{Context as _, Result};
 use clap::Args;
+use models::formation::Role;
 use models::ph::{Avoidance, C64, PhPath, PhQuintic, Pose, Tangents, Threat, avoid_path, clearance};
+use models::reference::Reference;
 use serde::Serialize;
 
 use crate::exit::BadInput;
@@ -17,8 +19,20 @@ use crate::exit::BadInput;
 #[derive(Debug, Args)]
 pub struct PathArgs {
     /// Poses "x,y,heading_deg;x,y,heading_deg;..." (m, m, degrees).
-    #[arg(long, value_parser = parse_poses)]
-    pub waypoints: PoseList,
+    #[arg(long, value_parser = parse_poses, required_unless_present_any = ["rounded_square", "scenario"], conflicts_with_all = ["rounded_square", "scenario"])]
+    pub waypoints: Option<PoseList>,
+    /// A closed rounded square "origin_x,origin_y,straight_m,corner_m" (m), as a scenario's
+    /// `RoundedSquare` reference: counter-clockwise from the origin heading +x.
+    #[arg(long, value_parser = parse_square, conflicts_with = "scenario")]
+    pub rounded_square: Option<PoseList>,
+    /// The reference of a scenario's formation (`--formation`, default the first): its poses,
+    /// closure, tangent rule, speed and lateral acceleration (a `Ph` or `RoundedSquare`
+    /// reference; a `Polyline` has no PH path: `idcfd where` gives its legs).
+    #[arg(long)]
+    pub scenario: Option<PathBuf>,
+    /// The formation id of `--scenario`.
+    #[arg(long, requires = "scenario")]
+    pub formation: Option<u32>,
     /// Close the path back to the first pose.
     #[arg(long)]
     pub closed: bool,
@@ -77,6 +91,36 @@ fn parse_poses(s: &str) -> Result<PoseList, String> {
         return Err(format!("at least 2 poses are needed, got {}", poses.len()));
     }
     Ok(PoseList(poses))
+}
+
+fn parse_square(s: &str) -> Result<PoseList, String> {
+    let v = numbers(s, 4, "rounded square")?;
+    if !(v[2] > 0.0 && v[3] > 0.0) {
+        return Err(format!("rounded square `{s}`: straight_m and corner_m must be > 0"));
+    }
+    Ok(PoseList(models::ph::rounded_square(C64::new(v[0], v[1]), v[2], v[3])))
+}
+
+/// The poses, closure, tangent rule and κ bound of a scenario formation's PH reference.
+fn scenario_path(file: &PathBuf, formation: Option<u32>) -> Result<(PhPath, f64)> {
+    let (name, scenario) = crate::run::load(Some(file))?;
+    let models::World::Airships(w) = &scenario.world else {
+        return Err(BadInput(format!("{name}: not an airship scenario")).into());
+    };
+    let leader = w
+        .vehicles
+        .iter()
+        .find(|v| matches!(v.role, Role::Leader(_)) && formation.is_none_or(|f| v.formation == f))
+        .ok_or_else(|| BadInput(format!("{name}: no formation {}", formation.map_or("at all".to_owned(), |f| f.to_string()))))?;
+    match &leader.role {
+        Role::Leader(Reference::Ph(p)) => Ok((p.path.clone(), p.kappa_max_per_m)),
+        Role::Leader(Reference::Polyline(_)) => Err(BadInput(format!(
+            "{name}: formation {} flies a Polyline, straight legs with no PH path (`idcfd where` gives its legs)",
+            leader.formation
+        ))
+        .into()),
+        Role::Follower(_) => unreachable!("found as a leader"),
+    }
 }
 
 fn parse_threat(s: &str) -> Result<ThreatArg, String> {
@@ -165,20 +209,47 @@ pub fn path(a: &PathArgs, out: &mut dyn Write) -> Result<()> {
     if !(a.speed > 0.0 && a.lateral_accel > 0.0 && a.margin >= 0.0) {
         return Err(BadInput("--speed and --lateral-accel must be > 0 and --margin ≥ 0".into()).into());
     }
-    let bound = a.lateral_accel / (a.speed * a.speed);
+    let mut bound = a.lateral_accel / (a.speed * a.speed);
     let tangents = match a.tangent_scale {
         Some(k) if k > 0.0 && k.is_finite() => Tangents::Fixed(k),
         Some(k) => return Err(BadInput(format!("--tangent-scale must be > 0, got {k}")).into()),
         None => Tangents::Tuned { kappa_max_per_m: bound },
     };
-    let poses = &a.waypoints.0;
-    let nominal = PhPath::through(poses, a.closed, tangents).map_err(|e| BadInput(format!("path: {e}")))?;
+    let (nominal, poses, closed, tangents) = match (&a.scenario, &a.rounded_square, &a.waypoints) {
+        (Some(file), _, _) => {
+            let (path, kappa) = scenario_path(file, a.formation)?;
+            bound = kappa;
+            let poses: Vec<Pose> = path
+                .segments
+                .iter()
+                .map(|q| Pose { pos: q.position(0.0), heading_rad: q.tangent(0.0).arg() })
+                .collect();
+            let closed = path.closed;
+            let rule = match a.tangent_scale {
+                Some(_) => tangents,
+                None => Tangents::Tuned { kappa_max_per_m: kappa },
+            };
+            (path, poses, closed, rule)
+        }
+        (None, square, waypoints) => {
+            let (poses, closed) = match (square, waypoints) {
+                (Some(sq), _) => (sq.0.clone(), true),
+                (None, Some(w)) => (w.0.clone(), a.closed),
+                (None, None) => unreachable!("clap requires one of them"),
+            };
+            let nominal =
+                PhPath::through(&poses, closed, tangents).map_err(|e| BadInput(format!("path: {e}")))?;
+            (nominal, poses, closed, tangents)
+        }
+    };
+    let poses = &poses;
+    let a_closed = closed;
     let threats: Vec<Threat> = a.threats.iter().map(|t| t.0).collect();
     let (segments, replanned) = if threats.is_empty() {
         (nominal.segments.clone(), false)
     } else {
         let s = Avoidance { margin_m: a.margin, kappa_max_per_m: bound, tangents };
-        avoid_path(poses, a.closed, &threats, &s).map_err(|e| BadInput(format!("path: {e}")))?
+        avoid_path(poses, a_closed, &threats, &s).map_err(|e| BadInput(format!("path: {e}")))?
     };
     let r = report(&segments, &threats, bound, replanned);
     if a.json {

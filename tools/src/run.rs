@@ -35,7 +35,18 @@ pub struct RunArgs {
 #[derive(Debug, Args)]
 pub struct CheckArgs {
     /// Scenario file (RON) to validate.
-    pub scenario: PathBuf,
+    #[arg(required_unless_present = "explain")]
+    pub scenario: Option<PathBuf>,
+    /// Print the result and every warning as JSON.
+    #[arg(long)]
+    pub json: bool,
+    /// Exit 3 (bad input) if there is any warning.
+    #[arg(long)]
+    pub deny_warnings: bool,
+    /// Print the docs/scenario.md entry of a field or variant (`threshold_m`,
+    /// `DafdSettings.threshold_m`, `LossOfEffectiveness`) instead of checking a file.
+    #[arg(long, value_name = "FIELD")]
+    pub explain: Option<String>,
 }
 
 fn parse_seconds(s: &str) -> Result<SimTime, String> {
@@ -238,9 +249,73 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
     Ok(())
 }
 
+/// The `--json` result of `idcfd check`.
+#[derive(Debug, Serialize)]
+struct CheckReport<'a> {
+    file: &'a str,
+    name: &'a str,
+    duration_s: f64,
+    warnings: &'a [models::scenario::Warning],
+}
+
 /// `idcfd check`.
 pub fn check(a: &CheckArgs, out: &mut dyn Write) -> Result<()> {
-    let (name, scenario) = load(Some(&a.scenario))?;
-    writeln!(out, "{name}: ok ({}, {} simulated)", scenario.name, scenario.duration)?;
+    if let Some(field) = &a.explain {
+        return explain(field, out);
+    }
+    let (name, scenario) = load(a.scenario.as_ref())?;
+    let warnings = models::scenario::warnings(&scenario);
+    if a.json {
+        let report = CheckReport {
+            file: &name,
+            name: &scenario.name,
+            duration_s: scenario.duration.as_secs_f64(),
+            warnings: &warnings,
+        };
+        writeln!(out, "{}", serde_json::to_string_pretty(&report).context("serialising the check")?)?;
+    } else {
+        writeln!(out, "{name}: ok ({}, {} simulated)", scenario.name, scenario.duration)?;
+        for w in &warnings {
+            writeln!(out, "{name}: warning: {}: {}", w.path, w.message)?;
+        }
+    }
+    if a.deny_warnings && !warnings.is_empty() {
+        return Err(BadInput(format!("{name}: {} warning(s), denied by --deny-warnings", warnings.len())).into());
+    }
+    Ok(())
+}
+
+/// The scenario reference, for `--explain`.
+const SCENARIO_DOC: &str = include_str!("../../docs/scenario.md");
+
+/// `idcfd check --explain FIELD`: the rows of docs/scenario.md whose first cell names `field`
+/// (a bare field or variant name, or `Section.field`), each under its section's heading.
+fn explain(field: &str, out: &mut dyn Write) -> Result<()> {
+    let (section, name) = match field.split_once('.') {
+        Some((s, n)) if s.chars().next().is_some_and(char::is_uppercase) => (Some(s), n),
+        _ => (None, field),
+    };
+    let mut heading = "";
+    let mut header = "";
+    let mut found = 0;
+    for line in SCENARIO_DOC.lines() {
+        if line.starts_with("### ") {
+            heading = line;
+            header = "";
+        } else if line.starts_with("| field") || line.starts_with("| variant") {
+            header = line;
+        } else if let Some(rest) = line.strip_prefix("| `") {
+            let cell = rest.split('`').next().unwrap_or("");
+            let last = cell.rsplit('.').next().unwrap_or(cell);
+            let in_section = section.is_none_or(|s| heading.contains(&format!("`{s}`")));
+            if in_section && (cell == name || last == name) {
+                writeln!(out, "{heading}\n{header}\n{line}\n")?;
+                found += 1;
+            }
+        }
+    }
+    if found == 0 {
+        return Err(BadInput(format!("no field or variant `{field}` in docs/scenario.md")).into());
+    }
     Ok(())
 }

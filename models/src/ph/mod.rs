@@ -8,5 +8,5 @@ pub mod threat;
 
 pub use complex::C64;
 pub use path::{PhError, PhPath, PhReference, Tangents, rounded_square};
-pub use quintic::{PhQuintic, Pose, hermite, hermite_solutions};
+pub use quintic::{PhQuintic, Pose, hermite, hermite_solutions, select};
 pub use threat::{AvoidError, Avoidance, Threat, ThreatEvent, avoid_path, avoid_segment, clearance};

@@ -8,7 +8,7 @@
 
 use super::complex::C64;
 
-/// Samples used for the absolute rotation index and for locating max |κ|.
+/// Samples used for locating max |κ|.
 pub const SAMPLES: usize = 2000;
 
 /// A start or end pose: position (m) and heading (rad).
@@ -187,24 +187,78 @@ impl PhQuintic {
         best.max(self.curvature(0.5 * (a + b)).abs())
     }
 
-    /// Absolute rotation index (1/2π) ∫ |κ| ds = (1/2π) Σ |Δ arg r'(t)| over dense samples.
-    pub fn abs_rotation_index(&self) -> f64 {
-        let n = SAMPLES;
-        let mut total = 0.0;
-        let mut prev = self.hodograph(0.0).arg();
-        for i in 1..=n {
-            let a = self.hodograph(i as f64 / n as f64).arg();
-            let mut d = a - prev;
-            while d > core::f64::consts::PI {
-                d -= 2.0 * core::f64::consts::PI;
+    /// q(t) = Im(w̄(t) w'(t)) in the power basis, (q₀, q₁, q₂): κ = 2q/|w|⁴, so the tangent
+    /// angle 2 arg w(t) turns monotonically between the real roots of this quadratic. With
+    /// w = a + bt + ct² (a = w₀, b = 2(w₁ − w₀), c = w₀ − 2w₁ + w₂): q = Im(āb) + 2 Im(āc) t +
+    /// Im(b̄c) t² (the cubic term |c|² t³ is real).
+    pub fn turning_quadratic(&self) -> [f64; 3] {
+        let [w0, w1, w2] = self.w;
+        let b = (w1 - w0).scale(2.0);
+        let c = w0 - w1.scale(2.0) + w2;
+        [(w0.conj() * b).im, 2.0 * (w0.conj() * c).im, (b.conj() * c).im]
+    }
+
+    /// The parameters in (0, 1) where the curvature changes sign (the roots of
+    /// [`Self::turning_quadratic`]), in increasing order; at most two.
+    pub fn inflections(&self) -> ([f64; 2], usize) {
+        let [q0, q1, q2] = self.turning_quadratic();
+        let mut roots = [0.0; 2];
+        let mut n = 0;
+        let mut push = |t: f64| {
+            if t > 0.0 && t < 1.0 && t.is_finite() {
+                roots[n] = t;
+                n += 1;
             }
-            while d < -core::f64::consts::PI {
-                d += 2.0 * core::f64::consts::PI;
+        };
+        let scale = q0.abs().max(q1.abs()).max(q2.abs());
+        if scale == 0.0 {
+            return (roots, 0);
+        }
+        if q2.abs() <= 1e-14 * scale {
+            if q1 != 0.0 {
+                push(-q0 / q1);
+            }
+        } else {
+            let disc = q1 * q1 - 4.0 * q2 * q0;
+            if disc > 0.0 {
+                // The stable pair: one root from the quadratic formula without cancellation, the
+                // other from the product of the roots q₀/q₂.
+                let h = -0.5 * (q1 + q1.signum() * disc.sqrt());
+                let (r1, r2) = (h / q2, if h != 0.0 { q0 / h } else { f64::NAN });
+                push(r1.min(r2));
+                push(r1.max(r2));
+            }
+        }
+        (roots, n)
+    }
+
+    /// Absolute rotation index (1/2π) ∫ |κ| ds, exact: the tangent angle θ(t) = 2 arg w(t) is
+    /// monotone between the [`Self::inflections`], and on each such piece [ta, tb] it turns by
+    /// 2Δ with Δ the change of arg w. w(t) traces a parabola (or a line) that does not pass
+    /// through 0 on a regular quintic, so |Δ| < 2π on a piece, and the principal angle of
+    /// w(tb)·w̄(ta), moved by 2π to the sign of q on the piece, is Δ itself: a tiny loop near a
+    /// cusp, where arg w sweeps ≈ π within a sliver of t, counts its full turn.
+    pub fn abs_rotation_index(&self) -> f64 {
+        let two_pi = 2.0 * core::f64::consts::PI;
+        let [q0, q1, q2] = self.turning_quadratic();
+        let (roots, n) = self.inflections();
+        let mut cuts = [0.0, 1.0, 1.0, 1.0];
+        cuts[1..=n].copy_from_slice(&roots[..n]);
+        cuts[n + 1] = 1.0;
+        let mut total = 0.0;
+        for piece in cuts[..=n + 1].windows(2) {
+            let (ta, tb) = (piece[0], piece[1]);
+            let mid = 0.5 * (ta + tb);
+            let sign = q0 + mid * (q1 + mid * q2);
+            let mut d = (self.w_at(tb) * self.w_at(ta).conj()).arg();
+            if sign > 0.0 && d < 0.0 {
+                d += two_pi;
+            } else if sign < 0.0 && d > 0.0 {
+                d -= two_pi;
             }
             total += d.abs();
-            prev = a;
         }
-        total / (2.0 * core::f64::consts::PI)
+        total / core::f64::consts::PI
     }
 
     /// The unit tangent at t (direction of r'(t)).
@@ -237,10 +291,15 @@ pub fn hermite_solutions(a: Pose, b: Pose, k0: f64, k1: f64) -> [PhQuintic; 4] {
 
 /// The interpolant of choice: minimum absolute rotation index, then minimum max |κ|.
 pub fn hermite(a: Pose, b: Pose, k0: f64, k1: f64) -> PhQuintic {
+    select(hermite_solutions(a, b, k0, k1))
+}
+
+/// Of the candidates, the one with the smallest absolute rotation index (indices within 1e-6
+/// count as tied), then the smallest max |κ|.
+pub fn select(candidates: [PhQuintic; 4]) -> PhQuintic {
     let mut best: Option<(f64, f64, PhQuintic)> = None;
-    for q in hermite_solutions(a, b, k0, k1) {
+    for q in candidates {
         let (r, k) = (q.abs_rotation_index(), q.curvature_max());
-        // Rotation indices within 1e-6 count as tied.
         let better = match best {
             None => true,
             Some((br, bk, _)) => r < br - 1e-6 || ((r - br).abs() <= 1e-6 && k < bk),
@@ -277,6 +336,26 @@ mod tests {
         let q = hermite(a, b, 1.0, 1.0);
         assert!((q.length() - 50.0).abs() < 1e-9);
         assert!(q.curvature_max() < 1e-9);
+    }
+
+    /// Issue 19's reproducer: the sampled index (2 000 points) missed the full turn of the tiny
+    /// loop of one candidate (index 0.13356 instead of 1.13356, max |κ| 1.4e30), so selection
+    /// kept it over the candidate of index 0.13519 and max |κ| 0.845.
+    #[test]
+    fn selection_never_keeps_the_tiny_loop_near_a_cusp() {
+        // As `idcfd path` reads them (degrees through `to_radians`).
+        let a = Pose { pos: C64::new(-49.44905926087508, 53.193535930001474), heading_rad: 145.7394635720026f64.to_radians() };
+        let b = Pose {
+            pos: C64::new(-53.499193816857264, 54.00543460591431),
+            heading_rad: (-166.1805273134901f64).to_radians(),
+        };
+        let k = 2.4348625350107898;
+        let mut r: Vec<f64> = hermite_solutions(a, b, k, k).iter().map(PhQuintic::abs_rotation_index).collect();
+        r.sort_by(f64::total_cmp);
+        let q = hermite(a, b, k, k);
+        assert!((q.abs_rotation_index() - 0.13519).abs() < 1e-5, "kept index {} of {r:?}", q.abs_rotation_index());
+        assert!((q.curvature_max() - 0.845).abs() < 1e-3, "kept max |κ| {}", q.curvature_max());
+        assert!(r.iter().any(|x| (x - 1.13356).abs() < 1e-5), "the looping candidate's full turn counts: {r:?}");
     }
 }
 

@@ -153,7 +153,9 @@ fn mission_formations(
         if let (Some(target), Some(members)) = (target, members) {
             out.push(MissionFormation { id: f.id, members, target });
         }
-        if !w.vehicles.iter().any(|v| v.id == f.leader && matches!(v.role, Role::Leader(_))) {
+        // A formation set aside (its graph or reference is invalid) has its error already.
+        let set_aside = f.members.iter().any(|&m| w.set_aside(m));
+        if !set_aside && !w.vehicles.iter().any(|v| v.id == f.leader && matches!(v.role, Role::Leader(_))) {
             c.fail(format!("world.Airships.formations[{fi}].leader"), "the leader is not a member");
         }
     }

@@ -11,9 +11,11 @@ mod checker;
 pub mod distribution;
 mod error;
 pub mod mission;
+pub mod reflect;
 mod schema;
 mod validate;
 mod validated;
+pub mod warnings;
 
 pub use airships::{AirshipWorld, VehicleSetup};
 pub use error::{ERRORS_MAX, ErrorKind, FILE_BYTES_MAX, NESTING_MAX, ScenarioError, ScenarioErrors};
@@ -21,6 +23,7 @@ pub use schema::{
     EdgeSpec, FormationSpec, PlantSpec, ReferenceSpec, ScenarioFile, ThreatSpec, TimeSpec, WorldSpec,
 };
 pub use validated::{Scenario, World};
+pub use warnings::{Warning, warnings};
 
 impl ScenarioFile {
     /// Parses scenario text into the raw schema, without validating it; `file` names it in
@@ -42,9 +45,10 @@ impl ScenarioFile {
             .from_str(text)
             .map_err(|e| {
                 let (line, col) = (e.span.start.line, e.span.start.col);
-                let message = match distribution::misplaced_hint(text, line, col) {
-                    Some(hint) => format!("{}: {hint}", e.code),
-                    None => e.code.to_string(),
+                let message = match (distribution::misplaced_hint(text, line, col), reflect::syntax_hint(text, line, col)) {
+                    (Some(hint), _) => format!("{}: {hint}", e.code),
+                    (None, Some(hint)) => format!("{} ({hint})", e.code),
+                    (None, None) => e.code.to_string(),
                 };
                 fail(vec![ScenarioError {
                     kind: ErrorKind::Syntax,

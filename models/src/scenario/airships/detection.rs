@@ -105,7 +105,9 @@ pub(crate) fn detection(
         };
         for (path, id) in asked {
             let Some(i) = w.vehicle_index(id) else {
-                c.fail(path, format!("no vehicle {id} in the scenario"));
+                if !w.set_aside(id) {
+                    c.fail(path, format!("no vehicle {id} in the scenario"));
+                }
                 continue;
             };
             match &w.vehicles[i].role {

@@ -126,7 +126,7 @@ fn vehicles(c: &mut Checker, path: &str, spec: &IdSpec, w: &AirshipWorld) -> (Op
     match spec {
         IdSpec::Value(id) => {
             let v = w.vehicle_index(*id);
-            if v.is_none() {
+            if v.is_none() && !w.set_aside(*id) {
                 c.fail(path, format!("no vehicle {id} in the scenario"));
             }
             (v.map(|v| v as u32), Vec::new())
@@ -139,6 +139,7 @@ fn vehicles(c: &mut Checker, path: &str, spec: &IdSpec, w: &AirshipWorld) -> (Op
             for id in ids {
                 match w.vehicle_index(*id) {
                     Some(v) => out.push(v as u32),
+                    None if w.set_aside(*id) => {}
                     None => c.fail(path, format!("OneOf names vehicle {id}, which is not in the scenario")),
                 }
             }

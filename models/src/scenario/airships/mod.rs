@@ -129,6 +129,7 @@ pub(crate) fn validate(
     let vehicles: Vec<VehicleSetup> = vehicles.into_iter().flatten().collect();
     start_clashes(c, &vehicles);
     pairs.sort_by_key(|p| p.follower);
+    let declared_ids = index_of.iter().copied().collect();
     let mut index_of_id = BTreeMap::new();
     for (i, v) in vehicles.iter().enumerate() {
         index_of_id.entry(v.id).or_insert(i);
@@ -150,6 +151,7 @@ pub(crate) fn validate(
         detection: None,
         mission: None,
         index_of_id,
+        declared_ids,
     }
 }
 

@@ -32,7 +32,9 @@ pub(crate) fn network(c: &mut Checker, n: &NetworkSpec, w: &AirshipWorld) -> Opt
         match w.vehicle_index(id) {
             Some(i) => i as u32,
             None => {
-                c.fail(path, format!("no vehicle {id} in the scenario"));
+                if !w.set_aside(id) {
+                    c.fail(path, format!("no vehicle {id} in the scenario"));
+                }
                 0
             }
         }

@@ -1,6 +1,6 @@
 //! The validated airship world: every vehicle laid out, and the typed parameters of every model.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 
 use engine::SimDuration;
 
@@ -73,11 +73,22 @@ pub struct AirshipWorld {
     pub mission: Option<crate::mission::world::MissionWorld>,
     /// Index of each vehicle id in `vehicles` (the first, were an id repeated).
     pub(super) index_of_id: BTreeMap<u32, usize>,
+    /// Every member id of every formation, laid out or not: a formation whose graph or reference
+    /// is invalid has its error already and is not laid out, and its members are not reported
+    /// missing again where other sections name them.
+    pub(super) declared_ids: BTreeSet<u32>,
 }
 
 impl AirshipWorld {
     /// The index in `vehicles` of the vehicle with id `id`, if there is one (O(log n)).
     pub fn vehicle_index(&self, id: u32) -> Option<usize> {
         self.index_of_id.get(&id).copied()
+    }
+
+    /// Whether `id` is a member of a formation that was not laid out because of an error already
+    /// reported (its graph or its reference): a check that finds no vehicle `id` then reports
+    /// nothing, since the real cause is named once, where it is.
+    pub(crate) fn set_aside(&self, id: u32) -> bool {
+        self.declared_ids.contains(&id) && !self.index_of_id.contains_key(&id)
     }
 }

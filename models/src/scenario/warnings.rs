@@ -1,0 +1,205 @@
+//! Warnings about a valid scenario that probably does not do what its author meant: detection
+//! that cannot flag, vehicles and faults no detector watches, DNFD monitors that never hear k,
+//! faults placed where the detectors are off. `idcfd check` prints them (and fails on them with
+//! `--deny-warnings`); a run does not stop for them.
+//!
+//! Who watches whom (docs/detection.md): DAFD and DNFD run on a follower i and watch j, the
+//! vehicle i follows (its first edge); DNFD also needs k, j's own leader (or the reference when
+//! j leads), to send i its heading over the network. A vehicle nobody follows (a string's tail)
+//! is watched by nobody.
+
+use crate::detect::config::DetectionSpec;
+use crate::formation::Role;
+use crate::network::LossModel;
+
+use super::airships::AirshipWorld;
+use super::validated::{Scenario, World};
+
+/// One warning, with the field path it is about.
+#[derive(Clone, Debug, PartialEq, Eq, serde::Serialize)]
+pub struct Warning {
+    /// A short stable name of the kind of warning, such as `dafd_without_threshold`.
+    pub code: &'static str,
+    /// Field path, such as `world.Airships.detection.dafd.threshold_m`.
+    pub path: String,
+    /// What is wrong and what to do, naming the ids involved.
+    pub message: String,
+}
+
+/// Every warning of a validated scenario, in schema order.
+pub fn warnings(s: &Scenario) -> Vec<Warning> {
+    let World::Airships(w) = &s.world else { return Vec::new() };
+    let mut out = Vec::new();
+    let mut warn = |code, path: &str, message: String| out.push(Warning { code, path: path.to_owned(), message });
+    let det = w.detection.as_ref();
+    let base = "world.Airships.detection";
+    let dafd_flags = det.is_some_and(|(d, _)| d.dafd.is_some_and(|a| a.threshold_m.is_some()));
+    if let Some((d, _)) = det
+        && d.dafd.is_some_and(|a| a.threshold_m.is_none())
+    {
+        warn(
+            "dafd_without_threshold",
+            &format!("{base}.dafd.threshold_m"),
+            "DAFD is on without a threshold: it records J_r and never flags. Calibrate it on a fault-free \
+             twin of this scenario (the same file without `faults`): `idcfd calibrate TWIN.ron --seeds 1001..1040`, \
+             and set the threshold_m it prints"
+                .to_owned(),
+        );
+    }
+    // The followers of each vehicle (by index), and whether each runs a detector that flags.
+    let n = w.vehicles.len();
+    let monitors: Vec<bool> = det.map_or(vec![false; n], |(_, m)| m.clone());
+    let j_of = |i: usize| match &w.vehicles[i].role {
+        Role::Follower(edges) => edges.first().map(|e| e.vehicle as usize),
+        Role::Leader(_) => None,
+    };
+    // Followers of v; those that run a detector that flags an actuator fault (DAFD with a
+    // threshold, or DNFD); every follower runs the proximity loss test when detection is on.
+    let followers = |v: usize| -> Vec<usize> { (0..n).filter(|&i| j_of(i) == Some(v)).collect() };
+    let flagged_by = |v: usize| -> Vec<usize> {
+        followers(v).into_iter().filter(|&i| dafd_flags || monitors.get(i).copied().unwrap_or(false)).collect()
+    };
+    if let Some((d, _)) = det {
+        let unwatched: Vec<String> =
+            (0..n).filter(|&v| followers(v).is_empty()).map(|v| w.vehicles[v].id.to_string()).collect();
+        if !unwatched.is_empty() {
+            let (s, them) = if unwatched.len() > 1 { ("s", "them") } else { ("", "it") };
+            warn(
+                "unwatched_vehicles",
+                base,
+                format!(
+                    "no detector watches vehicle{s} {}: DAFD, DNFD and the proximity loss test run on the \
+                     vehicle that follows, and none follows {them} (a string's tail is watched by nobody)",
+                    unwatched.join(", "),
+                ),
+            );
+        }
+        dnfd_indegree(w, d, &monitors, &mut warn);
+    }
+    for (k, plan) in w.faults.iter().enumerate() {
+        let path = format!("world.Airships.faults[{k}]");
+        let candidates: Vec<usize> = if plan.vehicles.is_empty() {
+            vec![plan.fault.vehicle as usize]
+        } else {
+            plan.vehicles.iter().map(|v| *v as usize).collect()
+        };
+        // A loss of buoyancy brings the vehicle down, which the proximity test of any follower
+        // sees; an actuator fault needs DAFD (with a threshold) or DNFD on a follower.
+        let buoyancy = matches!(
+            plan.fault.kind,
+            crate::faults::FaultKind::BuoyancyLossSudden { .. } | crate::faults::FaultKind::BuoyancyLossGradual { .. }
+        );
+        let blind: Vec<String> = candidates
+            .iter()
+            .filter(|&&v| v < n && (det.is_none() || if buoyancy { followers(v).is_empty() } else { flagged_by(v).is_empty() }))
+            .map(|&v| w.vehicles[v].id.to_string())
+            .collect();
+        if !blind.is_empty() {
+            let why = match det {
+                None => "the scenario has no detection section".to_owned(),
+                Some(_) if buoyancy => "no vehicle follows it".to_owned(),
+                Some(_) if !dafd_flags => {
+                    "no vehicle that follows it runs DNFD, and DAFD has no threshold".to_owned()
+                }
+                Some(_) => "no vehicle follows it".to_owned(),
+            };
+            warn(
+                "fault_undetectable",
+                &format!("{path}.vehicle"),
+                format!("nothing can detect a fault on vehicle {}: {why}", blind.join(", ")),
+            );
+        }
+        let (lo, hi) = match &plan.onset_s {
+            None => (plan.fault.onset_s, plan.fault.onset_s),
+            Some(crate::faults::Distribution::Uniform { lo, hi }) => (*lo, *hi),
+            Some(crate::faults::Distribution::OneOf(xs)) => {
+                (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(f64::NEG_INFINITY, f64::max))
+            }
+        };
+        let onset = if lo == hi { format!("{lo} s") } else { format!("in [{lo}, {hi}] s") };
+        if let Some((d, _)) = det
+            && lo < d.start_s
+        {
+            warn(
+                "fault_before_detection",
+                &format!("{path}.onset_s"),
+                format!("the onset {onset} is before the detectors start (detection.start_s = {} s)", d.start_s),
+            );
+        }
+        for &v in candidates.iter().filter(|&&v| v < n) {
+            let leader = w.vehicles.iter().find(|l| l.formation == w.vehicles[v].formation && matches!(l.role, Role::Leader(_)));
+            if let Some(Role::Leader(r)) = leader.map(|l| &l.role)
+                && lo < r.start_s()
+            {
+                warn(
+                    "fault_during_hold",
+                    &format!("{path}.onset_s"),
+                    format!(
+                        "the onset {onset} is while formation {} holds on the ground (its reference starts at {} s): \
+                         DNFD is off below its speed floor then",
+                        w.vehicles[v].formation,
+                        r.start_s()
+                    ),
+                );
+                break;
+            }
+        }
+        if let Some(net) = &w.network {
+            for o in &net.outages {
+                if lo < o.end_s && hi >= o.start_s {
+                    let which = if o.links.is_some() { "some links are" } else { "every link is" };
+                    warn(
+                        "fault_during_outage",
+                        &format!("{path}.onset_s"),
+                        format!(
+                            "the onset {onset} is during the outage [{}, {}) s, when {which} down: DNFD misses k's headings then",
+                            o.start_s, o.end_s
+                        ),
+                    );
+                }
+            }
+        }
+    }
+    out
+}
+
+/// A DNFD monitor i whose k can never reach it (indegree 1 in G_DNFD): the link k → i loses
+/// every packet.
+fn dnfd_indegree(
+    w: &AirshipWorld,
+    d: &DetectionSpec,
+    monitors: &[bool],
+    warn: &mut dyn FnMut(&'static str, &str, String),
+) {
+    let (Some(_), Some(net)) = (&d.dnfd, &w.network) else { return };
+    let j_of = |i: usize| match &w.vehicles[i].role {
+        Role::Follower(edges) => edges.first().map(|e| e.vehicle as usize),
+        Role::Leader(_) => None,
+    };
+    let always_lost = |l: &LossModel| match *l {
+        LossModel::None => false,
+        LossModel::Bernoulli { prob } => prob >= 1.0,
+        // Lost in both states, or in a good state it never leaves (the chain starts good).
+        LossModel::GilbertElliott { p_good_bad, loss_good, loss_bad, .. } => {
+            loss_good >= 1.0 && (loss_bad >= 1.0 || p_good_bad == 0.0)
+        }
+    };
+    for i in (0..w.vehicles.len()).filter(|&i| monitors.get(i).copied().unwrap_or(false)) {
+        let Some(j) = j_of(i) else { continue };
+        let k = j_of(j).unwrap_or(j);
+        let link = (k as u32, i as u32);
+        let loss = net.loss_overrides.iter().find(|(l, _)| *l == link).map_or(&net.loss, |(_, l)| l);
+        if always_lost(loss) {
+            let (vi, vj, vk) = (w.vehicles[i].id, w.vehicles[j].id, w.vehicles[k].id);
+            warn(
+                "dnfd_indegree",
+                "world.Airships.detection.dnfd.monitors",
+                format!(
+                    "DNFD monitor {vi} (watching {vj}) has indegree 1 in G_DNFD: the link {vk} → {vi} loses every packet, \
+                     so it never receives {vk}'s heading{}",
+                    if k == j { " (the reference)" } else { "" }
+                ),
+            );
+        }
+    }
+}
