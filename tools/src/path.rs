@@ -119,7 +119,7 @@ fn scenario_path(file: &PathBuf, formation: Option<u32>) -> Result<(PhPath, f64)
             leader.formation
         ))
         .into()),
-        Role::Follower(_) => unreachable!("found as a leader"),
+        Role::Follower(_) => Err(BadInput(format!("{name}: formation {} has no leader", leader.formation)).into()),
     }
 }
 
@@ -235,7 +235,9 @@ pub fn path(a: &PathArgs, out: &mut dyn Write) -> Result<()> {
             let (poses, closed) = match (square, waypoints) {
                 (Some(sq), _) => (sq.0.clone(), true),
                 (None, Some(w)) => (w.0.clone(), a.closed),
-                (None, None) => unreachable!("clap requires one of them"),
+                (None, None) => {
+                    return Err(BadInput("give --waypoints, --rounded-square or --scenario".into()).into());
+                }
             };
             let nominal =
                 PhPath::through(&poses, closed, tangents).map_err(|e| BadInput(format!("path: {e}")))?;

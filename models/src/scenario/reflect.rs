@@ -13,7 +13,7 @@
 
 use std::collections::BTreeMap;
 
-use serde::de::{self, DeserializeSeed, IntoDeserializer, Visitor};
+use serde::de::{self, DeserializeSeed, Visitor};
 
 use super::schema::ScenarioFile;
 
@@ -39,8 +39,8 @@ pub enum VariantForm {
 /// The schema: structs by serde name, enums by serde name with their variants in order.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
 pub struct Schema {
-    /// Struct name → field names in declaration order.
-    pub structs: BTreeMap<&'static str, Vec<&'static str>>,
+    /// Struct name (`Enum::Variant` for a struct variant) → field names in declaration order.
+    pub structs: BTreeMap<String, Vec<&'static str>>,
     /// Enum name → (variant name, its form) in declaration order (a form is known once traced).
     pub enums: BTreeMap<&'static str, Vec<(&'static str, Option<VariantForm>)>>,
 }
@@ -108,8 +108,9 @@ impl Schema {
 /// parser's own message there names the token it met (`Expected comma`, a raw identifier), not
 /// the form it wanted.
 pub(crate) fn syntax_hint(text: &str, line: usize, col: usize) -> Option<String> {
-    let start = text.lines().take(line.checked_sub(1)?).map(|l| l.len() + 1).sum::<usize>();
-    let at = (start + col.saturating_sub(1)).min(text.len());
+    let start = text.split('\n').take(line.checked_sub(1)?).map(|l| l.len() + 1).sum::<usize>();
+    let here = text.get(start..)?.split('\n').next()?;
+    let at = start + here.char_indices().nth(col.saturating_sub(1)).map_or(here.len(), |(b, _)| b);
     let bytes = text.as_bytes();
     let is_ident = |b: u8| b.is_ascii_alphanumeric() || b == b'_';
     let ident_ending_at = |end: usize| {
@@ -133,7 +134,7 @@ pub(crate) fn syntax_hint(text: &str, line: usize, col: usize) -> Option<String>
             match bytes[i] {
                 // Only at the variant's first token: an error further into a long struct
                 // variant (`Airships(...)`) is about that field, not about the variant's form.
-                b'(' if !text[i + 1..at].trim().is_empty() => break,
+                b'(' if text.get(i + 1..at).is_none_or(|between| !between.trim().is_empty()) => break,
                 b'(' => {
                     let mut j = i;
                     while j > 0 && bytes[j - 1].is_ascii_whitespace() {
@@ -214,37 +215,52 @@ struct Trace<'a> {
 }
 
 impl<'a> Trace<'a> {
-    fn deeper(&mut self) -> Result<Trace<'_>, Stop> {
+    /// The tracer and the depth one level down.
+    fn down(self) -> Result<(&'a mut Tracer, usize), Stop> {
         if self.depth >= DEPTH_MAX {
             return Err(Stop("the schema nests deeper than the tracer follows".into()));
         }
-        Ok(Trace { t: self.t, depth: self.depth + 1 })
+        Ok((self.t, self.depth + 1))
     }
-}
-
-macro_rules! number {
-    ($($m:ident),*) => {
-        $(fn $m<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> { v.visit_u64(1) })*
-    };
 }
 
 impl<'de> de::Deserializer<'de> for Trace<'_> {
     type Error = Stop;
 
-    number!(
-        deserialize_any,
-        deserialize_u8,
-        deserialize_u16,
-        deserialize_u32,
-        deserialize_u64,
-        deserialize_i8,
-        deserialize_i16,
-        deserialize_i32,
-        deserialize_i64,
-        deserialize_f32,
-        deserialize_f64
-    );
-
+    // Every number is 1: valid for every integer and float type of the schema.
+    fn deserialize_any<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_u8<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_u16<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_u32<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_u64<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_i8<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_i16<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_i32<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_i64<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_f32<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
+    fn deserialize_f64<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        v.visit_u64(1)
+    }
     fn deserialize_bool<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
         v.visit_bool(false)
     }
@@ -263,8 +279,9 @@ impl<'de> de::Deserializer<'de> for Trace<'_> {
     fn deserialize_byte_buf<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
         v.visit_bytes(b"x")
     }
-    fn deserialize_option<V: Visitor<'de>>(mut self, v: V) -> Result<V::Value, Stop> {
-        v.visit_some(self.deeper()?)
+    fn deserialize_option<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        let (t, depth) = self.down()?;
+        v.visit_some(Trace { t, depth })
     }
     fn deserialize_unit<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
         v.visit_unit()
@@ -272,14 +289,17 @@ impl<'de> de::Deserializer<'de> for Trace<'_> {
     fn deserialize_unit_struct<V: Visitor<'de>>(self, _: &'static str, v: V) -> Result<V::Value, Stop> {
         v.visit_unit()
     }
-    fn deserialize_newtype_struct<V: Visitor<'de>>(mut self, _: &'static str, v: V) -> Result<V::Value, Stop> {
-        v.visit_newtype_struct(self.deeper()?)
+    fn deserialize_newtype_struct<V: Visitor<'de>>(self, _: &'static str, v: V) -> Result<V::Value, Stop> {
+        let (t, depth) = self.down()?;
+        v.visit_newtype_struct(Trace { t, depth })
     }
-    fn deserialize_seq<V: Visitor<'de>>(mut self, v: V) -> Result<V::Value, Stop> {
-        v.visit_seq(Seq { t: self.deeper()?.t, depth: self.depth + 1, left: 1 })
+    fn deserialize_seq<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        let (t, depth) = self.down()?;
+        v.visit_seq(Seq { t, depth, left: 1 })
     }
-    fn deserialize_tuple<V: Visitor<'de>>(mut self, len: usize, v: V) -> Result<V::Value, Stop> {
-        v.visit_seq(Seq { t: self.deeper()?.t, depth: self.depth + 1, left: len })
+    fn deserialize_tuple<V: Visitor<'de>>(self, len: usize, v: V) -> Result<V::Value, Stop> {
+        let (t, depth) = self.down()?;
+        v.visit_seq(Seq { t, depth, left: len })
     }
     fn deserialize_tuple_struct<V: Visitor<'de>>(
         self,
@@ -289,29 +309,29 @@ impl<'de> de::Deserializer<'de> for Trace<'_> {
     ) -> Result<V::Value, Stop> {
         self.deserialize_tuple(len, v)
     }
-    fn deserialize_map<V: Visitor<'de>>(mut self, v: V) -> Result<V::Value, Stop> {
-        let depth = self.depth + 1;
-        v.visit_map(Fields { t: self.deeper()?.t, depth, fields: &["x"], next: 0 })
+    fn deserialize_map<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
+        let (t, depth) = self.down()?;
+        v.visit_map(Fields { t, depth, fields: &["x"], next: 0 })
     }
     fn deserialize_struct<V: Visitor<'de>>(
-        mut self,
+        self,
         name: &'static str,
         fields: &'static [&'static str],
         v: V,
     ) -> Result<V::Value, Stop> {
-        self.t.schema.structs.insert(name, fields.to_vec());
-        let depth = self.depth + 1;
-        v.visit_map(Fields { t: self.deeper()?.t, depth, fields, next: 0 })
+        let (t, depth) = self.down()?;
+        t.schema.structs.insert(name.to_owned(), fields.to_vec());
+        v.visit_map(Fields { t, depth, fields, next: 0 })
     }
     fn deserialize_enum<V: Visitor<'de>>(
-        mut self,
+        self,
         name: &'static str,
         variants: &'static [&'static str],
         v: V,
     ) -> Result<V::Value, Stop> {
-        let index = self.t.choose(name, variants);
-        let depth = self.depth + 1;
-        v.visit_enum(Enum { t: self.deeper()?.t, depth, name, index })
+        let (t, depth) = self.down()?;
+        let index = t.choose(name, variants);
+        v.visit_enum(Enum { t, depth, name, index })
     }
     fn deserialize_identifier<V: Visitor<'de>>(self, v: V) -> Result<V::Value, Stop> {
         v.visit_str("x")
@@ -352,7 +372,7 @@ impl<'de> de::MapAccess<'de> for Fields<'_> {
     fn next_key_seed<K: DeserializeSeed<'de>>(&mut self, seed: K) -> Result<Option<K::Value>, Stop> {
         let Some(f) = self.fields.get(self.next) else { return Ok(None) };
         self.next += 1;
-        seed.deserialize(IntoDeserializer::<Stop>::into_deserializer(*f)).map(Some)
+        seed.deserialize(de::value::StrDeserializer::<Stop>::new(f)).map(Some)
     }
     fn next_value_seed<V: DeserializeSeed<'de>>(&mut self, seed: V) -> Result<V::Value, Stop> {
         seed.deserialize(Trace { t: self.t, depth: self.depth })
@@ -371,7 +391,7 @@ impl<'de, 'a> de::EnumAccess<'de> for Enum<'a> {
     type Error = Stop;
     type Variant = Enum<'a>;
     fn variant_seed<V: DeserializeSeed<'de>>(self, seed: V) -> Result<(V::Value, Enum<'a>), Stop> {
-        let v = seed.deserialize(IntoDeserializer::<Stop>::into_deserializer(self.index as u32))?;
+        let v = seed.deserialize(de::value::U32Deserializer::<Stop>::new(self.index as u32))?;
         Ok((v, self))
     }
 }
@@ -393,7 +413,7 @@ impl<'de> de::VariantAccess<'de> for Enum<'_> {
     fn struct_variant<V: Visitor<'de>>(self, fields: &'static [&'static str], v: V) -> Result<V::Value, Stop> {
         self.t.form(self.name, self.index, VariantForm::Struct(fields.to_vec()));
         let key = format!("{}::{}", self.name, self.t.schema.enums[self.name][self.index].0);
-        self.t.schema.structs.insert(Box::leak(key.into_boxed_str()), fields.to_vec());
+        self.t.schema.structs.insert(key, fields.to_vec());
         v.visit_map(Fields { t: self.t, depth: self.depth, fields, next: 0 })
     }
 }
