@@ -47,7 +47,7 @@ impl ScenarioFile {
                 let (line, col) = (e.span.start.line, e.span.start.col);
                 let message = match (distribution::misplaced_hint(text, line, col), reflect::syntax_hint(text, line, col)) {
                     (Some(hint), _) => format!("{}: {hint}", e.code),
-                    (None, Some(hint)) => format!("{} ({hint})", e.code),
+                    (None, Some(hint)) => format!("{hint} (RON: {})", e.code),
                     (None, None) => e.code.to_string(),
                 };
                 fail(vec![ScenarioError {

@@ -92,11 +92,15 @@ impl Schema {
             .map(|e| {
                 let forms: Vec<String> =
                     self.enums[e].iter().filter_map(|(v, _)| self.variant_form(e, v)).collect();
-                format!(
-                    "`{name}` is written `{}`; the variants of {e}: {}",
-                    self.variant_form(e, name).unwrap_or_else(|| name.to_owned()),
-                    forms.join(", ")
-                )
+                let form = match self.enums[e].iter().find(|(v, _)| *v == name).and_then(|(_, f)| f.as_ref()) {
+                    Some(VariantForm::Unit) => format!("`{name}` is a unit variant, written `{name}` without parentheses"),
+                    Some(VariantForm::Struct(_)) => format!(
+                        "`{name}` is written `{}`, naming its fields",
+                        self.variant_form(e, name).unwrap_or_else(|| name.to_owned())
+                    ),
+                    _ => format!("`{name}` is written `{}`", self.variant_form(e, name).unwrap_or_else(|| name.to_owned())),
+                };
+                format!("{form}; the variants of {e}: {}", forms.join(", "))
             })
             .collect();
         Some(parts.join("; or "))

@@ -86,3 +86,70 @@ fn check_explain_prints_the_row_of_a_field_and_rejects_an_unknown_one() {
     assert_eq!(code, 3);
     assert!(err.contains("no field or variant `colour`"), "{err}");
 }
+
+/// `idcfd check` of `text` with `args`: (exit code, stdout, stderr).
+fn check_text(name: &str, text: &str, args: &[&str]) -> (i32, String, String) {
+    let dir = std::env::temp_dir().join(format!("idcfd-warn-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(format!("{name}.ron"));
+    std::fs::write(&p, text).unwrap();
+    let mut argv = vec!["check", p.to_str().unwrap()];
+    argv.extend_from_slice(args);
+    idcfd(&argv)
+}
+
+/// The warning codes of `idcfd check --json`.
+fn codes(out: &str) -> Vec<String> {
+    let v: serde_json::Value = serde_json::from_str(out).unwrap();
+    v["warnings"].as_array().unwrap().iter().map(|w| w["code"].as_str().unwrap().to_owned()).collect()
+}
+
+#[test]
+fn check_warns_about_detection_that_cannot_flag_and_vehicles_nobody_watches() {
+    // DAFD without a threshold, a tail nobody follows, a fault before the detectors start.
+    let text = crate::SHORT_STRING.replace("        network: (", "        detection: (),\n        network: (");
+    let (code, out, err) = check_text("no_threshold", &text, &[]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.contains("detection.dafd.threshold_m: DAFD is on without a threshold"), "{out}");
+    assert!(out.contains("idcfd calibrate"), "{out}");
+    assert!(out.contains("no detector watches vehicle 4"), "{out}");
+    assert!(out.contains("faults[0].onset_s: the onset 10 s is before the detectors start"), "{out}");
+    let (code, out, _) = check_text("no_threshold", &text, &["--json"]);
+    assert_eq!(code, 0);
+    assert_eq!(codes(&out), ["dafd_without_threshold", "unwatched_vehicles", "fault_before_detection"]);
+    let (code, _, err) = check_text("no_threshold", &text, &["--deny-warnings"]);
+    assert_eq!(code, 3);
+    assert!(err.contains("3 warning(s), denied by --deny-warnings"), "{err}");
+    // Case B warns of its tail only.
+    let (code, out, _) = idcfd(&["check", concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_b.ron"), "--json"]);
+    assert_eq!(code, 0);
+    assert_eq!(codes(&out), ["unwatched_vehicles"]);
+    // No detection at all: nothing can detect the fault; none of the detection warnings.
+    let (_, out, _) = check_text("bare", crate::SHORT_STRING, &["--json"]);
+    assert_eq!(codes(&out), ["fault_undetectable"]);
+}
+
+#[test]
+fn check_warns_about_faults_nothing_sees_and_monitors_that_never_hear_k() {
+    let with = |old: &str, new: &str| {
+        crate::SHORT_STRING
+            .replace("        network: (", "        detection: (start_s: 5.0, dafd: (threshold_m: 0.3)),\n        network: (")
+            .replace(old, new)
+    };
+    // A fault on the tail, while the leader still holds, during an outage.
+    let text = with(
+        "(vehicle: 2, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 10.0)",
+        "(vehicle: 4, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 1.5)",
+    )
+    .replace("loss: Bernoulli(prob: 0.1)", "loss: Bernoulli(prob: 0.1), outages: [(start_s: 1.0, end_s: 3.0)]");
+    let (code, out, err) = check_text("blind", &text, &["--json"]);
+    assert_eq!(code, 0, "{err}");
+    assert_eq!(
+        codes(&out),
+        ["unwatched_vehicles", "fault_undetectable", "fault_before_detection", "fault_during_hold", "fault_during_outage"]
+    );
+    // The link from 2 (k) to 4 (monitor of 3) loses every packet: 4 never hears 2's heading.
+    let text = with("loss: Bernoulli(prob: 0.1)", "loss_links: [(2, 4, Bernoulli(prob: 1.0))]");
+    let (_, out, _) = check_text("deaf", &text, &[]);
+    assert!(out.contains("DNFD monitor 4 (watching 3) has indegree 1 in G_DNFD: the link 2 → 4 loses every packet"), "{out}");
+}
