@@ -107,7 +107,11 @@ fn heading_rad(r: &Reference, t_s: f64) -> f64 {
             let later = r.sample(t_s + 1e-3 + (r.start_s() - t_s).max(0.0));
             let here = r.sample(t_s).pos_m;
             let d = later.pos_m - here;
-            if models::geom::length(d) > 0.0 { models::geom::direction_rad(d) } else { r.initial_heading_rad() }
+            if models::geom::length(d) > 0.0 {
+                models::geom::direction_rad(d)
+            } else {
+                r.initial_heading_rad()
+            }
         }
     }
 }
@@ -138,7 +142,8 @@ pub fn locate(a: &WhereArgs, out: &mut dyn Write) -> Result<()> {
         };
         // Nominal slots: each member placed after the one it follows (members are few; a
         // follower chain is at most as long as the formation).
-        let members: Vec<usize> = (0..w.vehicles.len()).filter(|&k| w.vehicles[k].formation == v.formation).collect();
+        let members: Vec<usize> =
+            (0..w.vehicles.len()).filter(|&k| w.vehicles[k].formation == v.formation).collect();
         let mut slot: Vec<Option<Vec2>> = vec![None; w.vehicles.len()];
         slot[i] = Some(r.sample(a.at).pos_m);
         for _ in 0..members.len() {

@@ -111,7 +111,12 @@ fn scenario_path(file: &PathBuf, formation: Option<u32>) -> Result<(PhPath, f64)
         .vehicles
         .iter()
         .find(|v| matches!(v.role, Role::Leader(_)) && formation.is_none_or(|f| v.formation == f))
-        .ok_or_else(|| BadInput(format!("{name}: no formation {}", formation.map_or("at all".to_owned(), |f| f.to_string()))))?;
+        .ok_or_else(|| {
+            BadInput(format!(
+                "{name}: no formation {}",
+                formation.map_or("at all".to_owned(), |f| f.to_string())
+            ))
+        })?;
     match &leader.role {
         Role::Leader(Reference::Ph(p)) => Ok((p.path.clone(), p.kappa_max_per_m)),
         Role::Leader(Reference::Polyline(_)) => Err(BadInput(format!(

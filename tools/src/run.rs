@@ -280,7 +280,9 @@ pub fn check(a: &CheckArgs, out: &mut dyn Write) -> Result<()> {
         }
     }
     if a.deny_warnings && !warnings.is_empty() {
-        return Err(BadInput(format!("{name}: {} warning(s), denied by --deny-warnings", warnings.len())).into());
+        return Err(
+            BadInput(format!("{name}: {} warning(s), denied by --deny-warnings", warnings.len())).into()
+        );
     }
     Ok(())
 }

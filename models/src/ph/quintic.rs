@@ -344,18 +344,29 @@ mod tests {
     #[test]
     fn selection_never_keeps_the_tiny_loop_near_a_cusp() {
         // As `idcfd path` reads them (degrees through `to_radians`).
-        let a = Pose { pos: C64::new(-49.44905926087508, 53.193535930001474), heading_rad: 145.7394635720026f64.to_radians() };
+        let a = Pose {
+            pos: C64::new(-49.44905926087508, 53.193535930001474),
+            heading_rad: 145.7394635720026f64.to_radians(),
+        };
         let b = Pose {
             pos: C64::new(-53.499193816857264, 54.00543460591431),
             heading_rad: (-166.1805273134901f64).to_radians(),
         };
         let k = 2.4348625350107898;
-        let mut r: Vec<f64> = hermite_solutions(a, b, k, k).iter().map(PhQuintic::abs_rotation_index).collect();
+        let mut r: Vec<f64> =
+            hermite_solutions(a, b, k, k).iter().map(PhQuintic::abs_rotation_index).collect();
         r.sort_by(f64::total_cmp);
         let q = hermite(a, b, k, k);
-        assert!((q.abs_rotation_index() - 0.13519).abs() < 1e-5, "kept index {} of {r:?}", q.abs_rotation_index());
+        assert!(
+            (q.abs_rotation_index() - 0.13519).abs() < 1e-5,
+            "kept index {} of {r:?}",
+            q.abs_rotation_index()
+        );
         assert!((q.curvature_max() - 0.845).abs() < 1e-3, "kept max |κ| {}", q.curvature_max());
-        assert!(r.iter().any(|x| (x - 1.13356).abs() < 1e-5), "the looping candidate's full turn counts: {r:?}");
+        assert!(
+            r.iter().any(|x| (x - 1.13356).abs() < 1e-5),
+            "the looping candidate's full turn counts: {r:?}"
+        );
     }
 }
 

@@ -45,7 +45,10 @@ impl ScenarioFile {
             .from_str(text)
             .map_err(|e| {
                 let (line, col) = (e.span.start.line, e.span.start.col);
-                let message = match (distribution::misplaced_hint(text, line, col), reflect::syntax_hint(text, line, col)) {
+                let message = match (
+                    distribution::misplaced_hint(text, line, col),
+                    reflect::syntax_hint(text, line, col),
+                ) {
                     (Some(hint), _) => format!("{}: {hint}", e.code),
                     (None, Some(hint)) => format!("{hint} (RON: {})", e.code),
                     (None, None) => e.code.to_string(),

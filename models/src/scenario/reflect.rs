@@ -92,13 +92,19 @@ impl Schema {
             .map(|e| {
                 let forms: Vec<String> =
                     self.enums[e].iter().filter_map(|(v, _)| self.variant_form(e, v)).collect();
-                let form = match self.enums[e].iter().find(|(v, _)| *v == name).and_then(|(_, f)| f.as_ref()) {
-                    Some(VariantForm::Unit) => format!("`{name}` is a unit variant, written `{name}` without parentheses"),
+                let form = match self.enums[e].iter().find(|(v, _)| *v == name).and_then(|(_, f)| f.as_ref())
+                {
+                    Some(VariantForm::Unit) => {
+                        format!("`{name}` is a unit variant, written `{name}` without parentheses")
+                    }
                     Some(VariantForm::Struct(_)) => format!(
                         "`{name}` is written `{}`, naming its fields",
                         self.variant_form(e, name).unwrap_or_else(|| name.to_owned())
                     ),
-                    _ => format!("`{name}` is written `{}`", self.variant_form(e, name).unwrap_or_else(|| name.to_owned())),
+                    _ => format!(
+                        "`{name}` is written `{}`",
+                        self.variant_form(e, name).unwrap_or_else(|| name.to_owned())
+                    ),
                 };
                 format!("{form}; the variants of {e}: {}", forms.join(", "))
             })
@@ -414,7 +420,11 @@ impl<'de> de::VariantAccess<'de> for Enum<'_> {
         self.t.form(self.name, self.index, VariantForm::Tuple(len));
         v.visit_seq(Seq { t: self.t, depth: self.depth, left: len })
     }
-    fn struct_variant<V: Visitor<'de>>(self, fields: &'static [&'static str], v: V) -> Result<V::Value, Stop> {
+    fn struct_variant<V: Visitor<'de>>(
+        self,
+        fields: &'static [&'static str],
+        v: V,
+    ) -> Result<V::Value, Stop> {
         self.t.form(self.name, self.index, VariantForm::Struct(fields.to_vec()));
         let key = format!("{}::{}", self.name, self.t.schema.enums[self.name][self.index].0);
         self.t.schema.structs.insert(key, fields.to_vec());
@@ -437,7 +447,10 @@ mod tests {
                 assert!(form.is_some(), "variant {e}::{v} not traced");
             }
         }
-        assert_eq!(s.variant_form("FaultKindSpec", "LossOfEffectiveness").unwrap(), "LossOfEffectiveness(factor: …)");
+        assert_eq!(
+            s.variant_form("FaultKindSpec", "LossOfEffectiveness").unwrap(),
+            "LossOfEffectiveness(factor: …)"
+        );
         assert_eq!(s.variant_form("FaultKindSpec", "Float").unwrap(), "Float");
         let hint = s.variant_hint("LossOfEffectiveness").unwrap();
         assert!(hint.contains("LockInPlace, HardOver(force_n: …)"), "{hint}");

@@ -30,7 +30,8 @@ pub struct Warning {
 pub fn warnings(s: &Scenario) -> Vec<Warning> {
     let World::Airships(w) = &s.world else { return Vec::new() };
     let mut out = Vec::new();
-    let mut warn = |code, path: &str, message: String| out.push(Warning { code, path: path.to_owned(), message });
+    let mut warn =
+        |code, path: &str, message: String| out.push(Warning { code, path: path.to_owned(), message });
     let det = w.detection.as_ref();
     let base = "world.Airships.detection";
     let dafd_flags = det.is_some_and(|(d, _)| d.dafd.is_some_and(|a| a.threshold_m.is_some()));
@@ -57,7 +58,10 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
     // threshold, or DNFD); every follower runs the proximity loss test when detection is on.
     let followers = |v: usize| -> Vec<usize> { (0..n).filter(|&i| j_of(i) == Some(v)).collect() };
     let flagged_by = |v: usize| -> Vec<usize> {
-        followers(v).into_iter().filter(|&i| dafd_flags || monitors.get(i).copied().unwrap_or(false)).collect()
+        followers(v)
+            .into_iter()
+            .filter(|&i| dafd_flags || monitors.get(i).copied().unwrap_or(false))
+            .collect()
     };
     if let Some((d, _)) = det {
         let unwatched: Vec<String> =
@@ -87,11 +91,16 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
         // sees; an actuator fault needs DAFD (with a threshold) or DNFD on a follower.
         let buoyancy = matches!(
             plan.fault.kind,
-            crate::faults::FaultKind::BuoyancyLossSudden { .. } | crate::faults::FaultKind::BuoyancyLossGradual { .. }
+            crate::faults::FaultKind::BuoyancyLossSudden { .. }
+                | crate::faults::FaultKind::BuoyancyLossGradual { .. }
         );
         let blind: Vec<String> = candidates
             .iter()
-            .filter(|&&v| v < n && (det.is_none() || if buoyancy { followers(v).is_empty() } else { flagged_by(v).is_empty() }))
+            .filter(|&&v| {
+                v < n
+                    && (det.is_none()
+                        || if buoyancy { followers(v).is_empty() } else { flagged_by(v).is_empty() })
+            })
             .map(|&v| w.vehicles[v].id.to_string())
             .collect();
         if !blind.is_empty() {
@@ -112,9 +121,10 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
         let (lo, hi) = match &plan.onset_s {
             None => (plan.fault.onset_s, plan.fault.onset_s),
             Some(crate::faults::Distribution::Uniform { lo, hi }) => (*lo, *hi),
-            Some(crate::faults::Distribution::OneOf(xs)) => {
-                (xs.iter().copied().fold(f64::INFINITY, f64::min), xs.iter().copied().fold(f64::NEG_INFINITY, f64::max))
-            }
+            Some(crate::faults::Distribution::OneOf(xs)) => (
+                xs.iter().copied().fold(f64::INFINITY, f64::min),
+                xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+            ),
         };
         let onset = if lo == hi { format!("{lo} s") } else { format!("in [{lo}, {hi}] s") };
         if let Some((d, _)) = det
@@ -123,11 +133,17 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
             warn(
                 "fault_before_detection",
                 &format!("{path}.onset_s"),
-                format!("the onset {onset} is before the detectors start (detection.start_s = {} s)", d.start_s),
+                format!(
+                    "the onset {onset} is before the detectors start (detection.start_s = {} s)",
+                    d.start_s
+                ),
             );
         }
         for &v in candidates.iter().filter(|&&v| v < n) {
-            let leader = w.vehicles.iter().find(|l| l.formation == w.vehicles[v].formation && matches!(l.role, Role::Leader(_)));
+            let leader = w
+                .vehicles
+                .iter()
+                .find(|l| l.formation == w.vehicles[v].formation && matches!(l.role, Role::Leader(_)));
             if let Some(Role::Leader(r)) = leader.map(|l| &l.role)
                 && lo < r.start_s()
             {

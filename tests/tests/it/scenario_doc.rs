@@ -107,7 +107,8 @@ fn codes(out: &str) -> Vec<String> {
 #[test]
 fn check_warns_about_detection_that_cannot_flag_and_vehicles_nobody_watches() {
     // DAFD without a threshold, a tail nobody follows, a fault before the detectors start.
-    let text = crate::SHORT_STRING.replace("        network: (", "        detection: (),\n        network: (");
+    let text =
+        crate::SHORT_STRING.replace("        network: (", "        detection: (),\n        network: (");
     let (code, out, err) = check_text("no_threshold", &text, &[]);
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("detection.dafd.threshold_m: DAFD is on without a threshold"), "{out}");
@@ -121,7 +122,8 @@ fn check_warns_about_detection_that_cannot_flag_and_vehicles_nobody_watches() {
     assert_eq!(code, 3);
     assert!(err.contains("3 warning(s), denied by --deny-warnings"), "{err}");
     // Case B warns of its tail only.
-    let (code, out, _) = idcfd(&["check", concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_b.ron"), "--json"]);
+    let (code, out, _) =
+        idcfd(&["check", concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_b.ron"), "--json"]);
     assert_eq!(code, 0);
     assert_eq!(codes(&out), ["unwatched_vehicles"]);
     // No detection at all: nothing can detect the fault; none of the detection warnings.
@@ -133,7 +135,10 @@ fn check_warns_about_detection_that_cannot_flag_and_vehicles_nobody_watches() {
 fn check_warns_about_faults_nothing_sees_and_monitors_that_never_hear_k() {
     let with = |old: &str, new: &str| {
         crate::SHORT_STRING
-            .replace("        network: (", "        detection: (start_s: 5.0, dafd: (threshold_m: 0.3)),\n        network: (")
+            .replace(
+                "        network: (",
+                "        detection: (start_s: 5.0, dafd: (threshold_m: 0.3)),\n        network: (",
+            )
             .replace(old, new)
     };
     // A fault on the tail, while the leader still holds, during an outage.
@@ -141,15 +146,76 @@ fn check_warns_about_faults_nothing_sees_and_monitors_that_never_hear_k() {
         "(vehicle: 2, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 10.0)",
         "(vehicle: 4, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 1.5)",
     )
-    .replace("loss: Bernoulli(prob: 0.1)", "loss: Bernoulli(prob: 0.1), outages: [(start_s: 1.0, end_s: 3.0)]");
+    .replace(
+        "loss: Bernoulli(prob: 0.1)",
+        "loss: Bernoulli(prob: 0.1), outages: [(start_s: 1.0, end_s: 3.0)]",
+    );
     let (code, out, err) = check_text("blind", &text, &["--json"]);
     assert_eq!(code, 0, "{err}");
     assert_eq!(
         codes(&out),
-        ["unwatched_vehicles", "fault_undetectable", "fault_before_detection", "fault_during_hold", "fault_during_outage"]
+        [
+            "unwatched_vehicles",
+            "fault_undetectable",
+            "fault_before_detection",
+            "fault_during_hold",
+            "fault_during_outage"
+        ]
     );
     // The link from 2 (k) to 4 (monitor of 3) loses every packet: 4 never hears 2's heading.
     let text = with("loss: Bernoulli(prob: 0.1)", "loss_links: [(2, 4, Bernoulli(prob: 1.0))]");
     let (_, out, _) = check_text("deaf", &text, &[]);
-    assert!(out.contains("DNFD monitor 4 (watching 3) has indegree 1 in G_DNFD: the link 2 → 4 loses every packet"), "{out}");
+    assert!(
+        out.contains(
+            "DNFD monitor 4 (watching 3) has indegree 1 in G_DNFD: the link 2 → 4 loses every packet"
+        ),
+        "{out}"
+    );
+}
+
+#[test]
+fn where_places_case_b_at_240_s_on_its_second_straight_heading_north() {
+    let case_b = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_b.ron");
+    let (code, out, err) = idcfd(&["where", case_b, "--at", "240", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+    let f = &v["formations"][0];
+    // 220 s at 0.8 m/s: 176 m, past the first straight (100 m) and corner, on leg 2 of 8.
+    assert_eq!((f["leg"].as_u64(), f["legs"].as_u64(), f["straight"].as_bool()), (Some(2), Some(8), Some(true)));
+    assert!((f["travelled_m"].as_f64().unwrap() - 176.0).abs() < 1e-9);
+    assert!((f["heading_deg"].as_f64().unwrap() - 90.0).abs() < 1e-6, "{f}");
+    assert!((f["reference_m"][0].as_f64().unwrap() - 108.0).abs() < 1e-6, "{f}");
+    // Slots: 3 m apart straight behind (south of) each other; every vehicle near its slot.
+    let vs = f["vehicles"].as_array().unwrap();
+    assert_eq!(vs.len(), 9);
+    for pair in vs.windows(2) {
+        let dy = pair[0]["slot_m"][1].as_f64().unwrap() - pair[1]["slot_m"][1].as_f64().unwrap();
+        assert!((dy - 3.0).abs() < 1e-9, "{pair:?}");
+        assert_eq!(pair[1]["follows"], pair[0]["id"]);
+    }
+    assert!(vs.iter().all(|v| v["slot_error_m"].as_f64().unwrap() < 3.0), "{vs:?}");
+    let (code, text, _) = idcfd(&["where", case_b, "--at", "240"]);
+    assert_eq!(code, 0);
+    assert!(text.contains("leg 2 of 8 (straight)"), "{text}");
+    let (code, _, err) = idcfd(&["where", case_b, "--at", "5000"]);
+    assert_eq!(code, 3);
+    assert!(err.contains("outside the scenario's [0, 1150] s"), "{err}");
+}
+
+#[test]
+fn path_evaluates_a_rounded_square_and_a_scenario_reference() {
+    let (code, out, err) = idcfd(&["path", "--rounded-square", "0,0,100,8", "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let square: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(square["segments"].as_array().unwrap().len(), 8);
+    assert!(square["kappa_peak_per_m"].as_f64().unwrap() <= 0.5625, "{square}");
+    let case_b = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/case_b.ron");
+    let (code, out, err) = idcfd(&["path", "--scenario", case_b, "--json"]);
+    assert_eq!(code, 0, "{err}");
+    let from_file: serde_json::Value = serde_json::from_str(&out).unwrap();
+    assert_eq!(from_file["length_m"], square["length_m"], "the scenario's RoundedSquare is the same path");
+    let straight = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/dnfd_straight.ron");
+    let (code, _, err) = idcfd(&["path", "--scenario", straight]);
+    assert_eq!(code, 3);
+    assert!(err.contains("flies a Polyline"), "{err}");
 }
