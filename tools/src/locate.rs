@@ -1,10 +1,10 @@
 //! `idcfd where SCENARIO --at T`: where everything is at one time, so that a fault can be placed
 //! on a chosen leg without arithmetic. For each formation: the reference's pose, heading, leg
 //! (segment index of its path; on a rounded square legs alternate straight and corner) and the
-//! distance it has travelled; each vehicle's nominal slot (the reference for the leader, then
-//! ρ* back along heading + λ* from the slot of the vehicle it follows, the heading being the
-//! reference's); and, from a run of the scenario to T (its seed, or `--seed`), where each
-//! vehicle actually is.
+//! distance it has travelled; and, from a run of the scenario to T (its seed, or `--seed`),
+//! where each vehicle is and its slot: the reference for the leader, and for a follower ρ*
+//! back along heading + λ* from where the vehicle it follows is (the heading being the
+//! reference's), with the distance between the two.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -43,7 +43,8 @@ pub struct VehicleAt {
     pub id: u32,
     /// The id of the vehicle it follows (none: the leader).
     pub follows: Option<u32>,
-    /// Its nominal slot (x, y), m.
+    /// Its slot (x, y), m: the reference for the leader; ρ* back along heading + λ* from the
+    /// vehicle it follows, for a follower.
     pub slot_m: [f64; 2],
     /// Where it is in the run (x, y, altitude), m.
     pub at_m: [f64; 3],
@@ -132,7 +133,7 @@ pub fn locate(a: &WhereArgs, out: &mut dyn Write) -> Result<()> {
     built.sim.run_until(until, &mut NoRecorder).context("running the scenario to --at")?;
     let plant = built.plant().context("an airship scenario has a plant")?;
     let mut formations: Vec<FormationAt> = Vec::new();
-    for (i, v) in w.vehicles.iter().enumerate() {
+    for v in &w.vehicles {
         let Role::Leader(r) = &v.role else { continue };
         let heading = heading_rad(r, a.at);
         let (leg, legs, travelled_m) = r.leg_at(a.at);
@@ -140,28 +141,25 @@ pub fn locate(a: &WhereArgs, out: &mut dyn Write) -> Result<()> {
             Reference::Ph(p) => p.path.segments[leg].curvature_max() < 1e-9,
             Reference::Polyline(_) => true,
         };
-        // Nominal slots: each member placed after the one it follows (members are few; a
-        // follower chain is at most as long as the formation).
+        // Slots: the reference for the leader; for a follower, ρ* back along heading + λ* from
+        // where the vehicle it follows is at T (what it steers to), the heading being the
+        // reference's.
         let members: Vec<usize> =
             (0..w.vehicles.len()).filter(|&k| w.vehicles[k].formation == v.formation).collect();
-        let mut slot: Vec<Option<Vec2>> = vec![None; w.vehicles.len()];
-        slot[i] = Some(r.sample(a.at).pos_m);
-        for _ in 0..members.len() {
-            for &k in &members {
-                if let (None, Role::Follower(edges)) = (slot[k], &w.vehicles[k].role)
-                    && let Some(e) = edges.first()
-                    && let Some(l) = slot[e.vehicle as usize]
-                {
-                    slot[k] = Some(l - polar(e.range_m, e.los_rad + heading));
-                }
-            }
-        }
+        let pos = |k: usize| Vec2::new(plant.vehicles[k].state[0], plant.vehicles[k].state[1]);
+        let slot = |k: usize| match &w.vehicles[k].role {
+            Role::Leader(_) => r.sample(a.at).pos_m,
+            Role::Follower(edges) => match edges.first() {
+                Some(e) => pos(e.vehicle as usize) - polar(e.range_m, e.los_rad + heading),
+                None => pos(k),
+            },
+        };
         let vehicles = members
             .iter()
             .map(|&k| {
                 let s = plant.vehicles[k].state;
                 let at = Vec2::new(s[0], s[1]);
-                let sl = slot[k].unwrap_or(at);
+                let sl = slot(k);
                 let vel = Vec2::new(s[6], s[7]);
                 let follows = match &w.vehicles[k].role {
                     Role::Follower(edges) => edges.first().map(|e| w.vehicles[e.vehicle as usize].id),

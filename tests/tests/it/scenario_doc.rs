@@ -181,19 +181,25 @@ fn where_places_case_b_at_240_s_on_its_second_straight_heading_north() {
     let v: serde_json::Value = serde_json::from_str(&out).unwrap();
     let f = &v["formations"][0];
     // 220 s at 0.8 m/s: 176 m, past the first straight (100 m) and corner, on leg 2 of 8.
-    assert_eq!((f["leg"].as_u64(), f["legs"].as_u64(), f["straight"].as_bool()), (Some(2), Some(8), Some(true)));
+    assert_eq!(
+        (f["leg"].as_u64(), f["legs"].as_u64(), f["straight"].as_bool()),
+        (Some(2), Some(8), Some(true))
+    );
     assert!((f["travelled_m"].as_f64().unwrap() - 176.0).abs() < 1e-9);
     assert!((f["heading_deg"].as_f64().unwrap() - 90.0).abs() < 1e-6, "{f}");
     assert!((f["reference_m"][0].as_f64().unwrap() - 108.0).abs() < 1e-6, "{f}");
-    // Slots: 3 m apart straight behind (south of) each other; every vehicle near its slot.
+    // A follower's slot is 3 m straight behind (south of) the vehicle it follows; the run puts
+    // every follower within 1 m of it (the string stretches a little), the leader within 3 m of
+    // the reference (its tracking lag).
     let vs = f["vehicles"].as_array().unwrap();
     assert_eq!(vs.len(), 9);
     for pair in vs.windows(2) {
-        let dy = pair[0]["slot_m"][1].as_f64().unwrap() - pair[1]["slot_m"][1].as_f64().unwrap();
+        let dy = pair[0]["at_m"][1].as_f64().unwrap() - pair[1]["slot_m"][1].as_f64().unwrap();
         assert!((dy - 3.0).abs() < 1e-9, "{pair:?}");
         assert_eq!(pair[1]["follows"], pair[0]["id"]);
+        assert!(pair[1]["slot_error_m"].as_f64().unwrap() < 1.0, "{pair:?}");
     }
-    assert!(vs.iter().all(|v| v["slot_error_m"].as_f64().unwrap() < 3.0), "{vs:?}");
+    assert!(vs[0]["slot_error_m"].as_f64().unwrap() < 3.0, "{vs:?}");
     let (code, text, _) = idcfd(&["where", case_b, "--at", "240"]);
     assert_eq!(code, 0);
     assert!(text.contains("leg 2 of 8 (straight)"), "{text}");
