@@ -32,8 +32,12 @@ fn the_rotation_index_matches_the_50_digit_one_and_selection_never_loops() {
         let k = usize::from(kind == "cusp");
         worst[k] = (worst[k].0.max(rel), worst[k].1.max(abs));
     }
-    println!("random: max relative error {:.1e}, max absolute {:.1e}", worst[0].0, worst[0].1);
-    println!("near-cusp: max relative error {:.1e}, max absolute {:.1e}", worst[1].0, worst[1].1);
+    // The figures of docs/model.md, printed for `--nocapture`.
+    #[allow(clippy::print_stdout)]
+    {
+        println!("random: max relative error {:.1e}, max absolute {:.1e}", worst[0].0, worst[0].1);
+        println!("near-cusp: max relative error {:.1e}, max absolute {:.1e}", worst[1].0, worst[1].1);
+    }
     // Measured: 1.4e-15 on random data; 2.5e-12 near a cusp, where w(t) passes within 1e-9 of 0
     // and q's roots and w's argument are ill-conditioned there.
     assert!(worst[0].0 < 1e-14 && worst[1].0 < 1e-11, "{worst:?}");
