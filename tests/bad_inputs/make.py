@@ -111,7 +111,7 @@ case("mission_truth_wrong_count", sub(M, "truth: [Empty, Unit, Decoy, Unit],", "
 case("mission_hit_unknown_formation", sub(M, "(at_s: 150.0, formation: 3),", "(at_s: 150.0, formation: 4),"))
 # One cause, named once (issue 19): a formation whose graph or reference is invalid is not laid out,
 # and the sections that name its vehicles (faults, monitors, links) say nothing more of them.
-faulted = sub(sub(B, "        network: (", "        faults: [(vehicle: 8, motor: 1, kind: Float, onset_s: 300.0)],\n        network: ("), "dafd: (threshold_m: 0.2989),", "dafd: (threshold_m: 0.2989), dnfd: (monitors: [8]),")
+faulted = sub(sub(B, "        network: (", "        faults: [(vehicle: 8, motor: 1, kind: Float, onset_s: 300.0)],\n        network: ("), "dafd: (threshold_m: 0.3057),", "dafd: (threshold_m: 0.3057), dnfd: (monitors: [8]),")
 case("edge_bad_no_follow_on", sub(faulted, "(follower: 9, leader: 8,", "(follower: 9, leader: 12,"))
 case("speed_unflyable_no_follow_on", sub(faulted, "speed_mps: 0.8,", "speed_mps: 3.0,"))
 # Enum values written the wrong way: the expected form and the variants.
