@@ -6,7 +6,7 @@
 //! Who watches whom (docs/detection.md): DAFD and DNFD run on a follower i and watch j, the
 //! vehicle i follows (its first edge); DNFD also needs k, j's own leader (or the reference when
 //! j leads), to send i its heading over the network. A vehicle nobody follows (a string's tail)
-//! is watched by nobody.
+//! is watched only by the vehicle it follows: its proximity check and DAFD (issue 16), not DNFD.
 
 use crate::detect::config::DetectionSpec;
 use crate::formation::Role;
@@ -57,23 +57,29 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
     // Followers of v; those that run a detector that flags an actuator fault (DAFD with a
     // threshold, or DNFD); every follower runs the proximity loss test when detection is on.
     let followers = |v: usize| -> Vec<usize> { (0..n).filter(|&i| j_of(i) == Some(v)).collect() };
+    // A tail is watched by the vehicle it follows, with DAFD (docs/detection.md).
     let flagged_by = |v: usize| -> Vec<usize> {
-        followers(v)
+        let mut by: Vec<usize> = followers(v)
             .into_iter()
             .filter(|&i| dafd_flags || monitors.get(i).copied().unwrap_or(false))
-            .collect()
+            .collect();
+        if followers(v).is_empty() && dafd_flags {
+            by.extend(j_of(v));
+        }
+        by
     };
     if let Some((d, _)) = det {
         let unwatched: Vec<String> =
             (0..n).filter(|&v| followers(v).is_empty()).map(|v| w.vehicles[v].id.to_string()).collect();
         if !unwatched.is_empty() {
-            let (s, them) = if unwatched.len() > 1 { ("s", "them") } else { ("", "it") };
+            let (s, them, it, s2) =
+                if unwatched.len() > 1 { ("s", "them", "each", "s") } else { ("", "it", "it", "s") };
             warn(
                 "unwatched_vehicles",
                 base,
                 format!(
-                    "no detector watches vehicle{s} {}: DAFD, DNFD and the proximity loss test run on the \
-                     vehicle that follows, and none follows {them} (a string's tail is watched by nobody)",
+                    "no vehicle follows vehicle{s} {}: DNFD never watches {them}; only the vehicle {it} \
+                     follow{s2} does, by its proximity check and DAFD (a string's tail)",
                     unwatched.join(", "),
                 ),
             );
@@ -99,7 +105,11 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
             .filter(|&&v| {
                 v < n
                     && (det.is_none()
-                        || if buoyancy { followers(v).is_empty() } else { flagged_by(v).is_empty() })
+                        || if buoyancy {
+                            followers(v).is_empty() && j_of(v).is_none()
+                        } else {
+                            flagged_by(v).is_empty()
+                        })
             })
             .map(|&v| w.vehicles[v].id.to_string())
             .collect();

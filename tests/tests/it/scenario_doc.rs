@@ -113,7 +113,7 @@ fn check_warns_about_detection_that_cannot_flag_and_vehicles_nobody_watches() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("detection.dafd.threshold_m: DAFD is on without a threshold"), "{out}");
     assert!(out.contains("idcfd calibrate"), "{out}");
-    assert!(out.contains("no detector watches vehicle 4"), "{out}");
+    assert!(out.contains("no vehicle follows vehicle 4: DNFD never watches it"), "{out}");
     assert!(out.contains("faults[0].onset_s: the onset 10 s is before the detectors start"), "{out}");
     let (code, out, _) = check_text("no_threshold", &text, &["--json"]);
     assert_eq!(code, 0);
@@ -141,7 +141,7 @@ fn check_warns_about_faults_nothing_sees_and_monitors_that_never_hear_k() {
             )
             .replace(old, new)
     };
-    // A fault on the tail, while the leader still holds, during an outage.
+    // A fault on the tail (DAFD of 3 sees it), while the leader still holds, during an outage.
     let text = with(
         "(vehicle: 2, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 10.0)",
         "(vehicle: 4, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 1.5)",
@@ -154,13 +154,7 @@ fn check_warns_about_faults_nothing_sees_and_monitors_that_never_hear_k() {
     assert_eq!(code, 0, "{err}");
     assert_eq!(
         codes(&out),
-        [
-            "unwatched_vehicles",
-            "fault_undetectable",
-            "fault_before_detection",
-            "fault_during_hold",
-            "fault_during_outage"
-        ]
+        ["unwatched_vehicles", "fault_before_detection", "fault_during_hold", "fault_during_outage"]
     );
     // The link from 2 (k) to 4 (monitor of 3) loses every packet: 4 never hears 2's heading.
     let text = with("loss: Bernoulli(prob: 0.1)", "loss_links: [(2, 4, Bernoulli(prob: 1.0))]");
