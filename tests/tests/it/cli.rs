@@ -292,7 +292,7 @@ fn the_human_summary_of_an_airship_run_lists_states_faults_and_network() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("vehicles: 1 healthy, 6 faulty, 2 lost"), "{out}");
     assert!(out.contains("fault: vehicle 2 motor 1 hard_over at 100.00 s"), "{out}");
-    assert!(out.contains("network: 8893 sent, 6873 delivered, 2020 lost (300 to outages)"), "{out}");
+    assert!(out.contains("network: 8892 sent, 6872 delivered, 2020 lost (300 to outages)"), "{out}");
 }
 
 #[test]

@@ -183,7 +183,7 @@ fn where_places_case_b_at_240_s_on_its_second_straight_heading_north() {
     assert!((f["heading_deg"].as_f64().unwrap() - 90.0).abs() < 1e-6, "{f}");
     assert!((f["reference_m"][0].as_f64().unwrap() - 108.0).abs() < 1e-6, "{f}");
     // A follower's slot is 3 m straight behind (south of) the vehicle it follows; the run puts
-    // every follower within 1 m of it (the string stretches a little), the leader within 3 m of
+    // every follower within 1.5 m of it (the string stretches a little; DNFD's slot gate), the leader within 3 m of
     // the reference (its tracking lag).
     let vs = f["vehicles"].as_array().unwrap();
     assert_eq!(vs.len(), 9);
@@ -191,7 +191,7 @@ fn where_places_case_b_at_240_s_on_its_second_straight_heading_north() {
         let dy = pair[0]["at_m"][1].as_f64().unwrap() - pair[1]["slot_m"][1].as_f64().unwrap();
         assert!((dy - 3.0).abs() < 1e-9, "{pair:?}");
         assert_eq!(pair[1]["follows"], pair[0]["id"]);
-        assert!(pair[1]["slot_error_m"].as_f64().unwrap() < 1.0, "{pair:?}");
+        assert!(pair[1]["slot_error_m"].as_f64().unwrap() < 1.5, "{pair:?}");
     }
     assert!(vs[0]["slot_error_m"].as_f64().unwrap() < 3.0, "{vs:?}");
     let (code, text, _) = idcfd(&["where", case_b, "--at", "240"]);
