@@ -36,20 +36,9 @@ import sys
 
 import mpmath as mp
 
+from ph_check import hermite_solutions
+
 mp.mp.dps = 50
-
-
-def hermite_solutions(p0, d0, p5, d5):
-    """The four (w0, w1, w2) of the quintic from p0 to p5 with r'(0) = d0, r'(1) = d5 (doubles)."""
-    out = []
-    for s0 in (1, -1):
-        for s2 in (1, -1):
-            w0 = s0 * cmath.sqrt(d0)
-            w2 = s2 * cmath.sqrt(d5)
-            w1 = -0.75 * (w0 + w2) + 0.25 * cmath.sqrt(120 * (p5 - p0) - 15 * (d0 + d5) + 10 * w0 * w2)
-            out.append((w0, w1, w2))
-    return out
-
 
 def mpc(z):
     return mp.mpc(mp.mpf(z.real), mp.mpf(z.imag))

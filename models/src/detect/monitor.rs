@@ -167,11 +167,17 @@ impl Detectors {
     /// `x_v / V` earlier (a string follows its leader's track), moved `y_v` to the side, with
     /// `(x_v, y_v)` its offset behind the reference point and V the cruise speed.
     fn slot_m(&self, v: u32, now_ns: u64, plan: &Reference) -> Vec2 {
+        let (r, psi) = self.slot_plan(v, now_ns, plan);
+        r.pos_m - self.slot_offsets[v as usize][1] * Vec2::new(-libm::sin(psi), libm::cos(psi))
+    }
+
+    /// The plan's sample and heading at vehicle `v`'s slot at `now_ns` (`x_v / V` earlier).
+    fn slot_plan(&self, v: u32, now_ns: u64, plan: &Reference) -> (crate::reference::RefSample, f64) {
         let d = self.slot_offsets[v as usize];
         let speed = self.rt.cruise_mps.get(v as usize).copied().unwrap_or(1.0).max(0.1);
         let r = plan.sample(now_ns as f64 * 1e-9 - d[0] / speed);
         let psi = self.plan_heading_of(&r, plan);
-        r.pos_m - d[1] * Vec2::new(-libm::sin(psi), libm::cos(psi))
+        (r, psi)
     }
 
     fn plan_heading_of(&self, r: &crate::reference::RefSample, plan: &Reference) -> f64 {
@@ -423,7 +429,7 @@ impl Detectors {
         let errors = match self.view.j(upper) {
             Some(w) => {
                 let Some(rel_w) = rel(w.vehicle) else { return false };
-                let psi = self.plan_heading(w.vehicle, now_ns, plan);
+                let psi = self.slot_plan(w.vehicle, now_ns, plan).1;
                 let (sn, cs) = libm::sincos(psi);
                 let error = |v: u32| {
                     let d = self.slot_offsets[v as usize] - self.slot_offsets[w.vehicle as usize];
@@ -439,14 +445,6 @@ impl Detectors {
             }
         };
         errors.is_some_and(|(e_s, e_me)| e_s >= n.slot_error_m && e_s >= e_me + n.slot_margin_m)
-    }
-
-    /// The planned heading at vehicle `v`'s slot at `now_ns`.
-    fn plan_heading(&self, v: u32, now_ns: u64, plan: &Reference) -> f64 {
-        let d = self.slot_offsets[v as usize];
-        let speed = self.rt.cruise_mps.get(v as usize).copied().unwrap_or(1.0).max(0.1);
-        let r = plan.sample(now_ns as f64 * 1e-9 - d[0] / speed);
-        self.plan_heading_of(&r, plan)
     }
 
     /// The first follower of this vehicle (by index) that nobody follows.
