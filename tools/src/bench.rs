@@ -61,6 +61,9 @@ pub struct TraceBenchArgs {
     /// The trace's `/tf` rate, Hz (as `idcfd run --trace-rate-hz`).
     #[arg(long)]
     pub trace_rate_hz: Option<f64>,
+    /// The trace's event log, `full` or `digest` (as `idcfd run --trace-events`).
+    #[arg(long, default_value = "full", value_parser = crate::run::parse_event_detail)]
+    pub trace_events: crate::trace::EventDetail,
 }
 
 /// Arguments of `idcfd bench check`.
@@ -452,7 +455,7 @@ fn trace(a: &TraceBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
     }
     let (name, text, scenario) = crate::run::load_with_text(a.scenario.as_ref())?;
     let seed = a.seed.unwrap_or(scenario.seed);
-    let options = crate::run::trace_options(a.trace_rate_hz);
+    let options = crate::run::trace_options(a.trace_rate_hz, a.trace_events);
     let (mut plain, mut traced, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
     let mut events = 0;
     for rep in 0..a.reps {
@@ -492,7 +495,8 @@ fn trace(a: &TraceBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
     let topics: Vec<String> = by_topic.iter().map(|(t, n)| format!("{t}={n}")).collect();
     writeln!(
         out,
-        "trace detail: reps={} untraced_s={:.4} traced_s={:.4} uncompressed_bytes={raw} chunks={} messages: {}",
+        "trace detail: trace_events={} reps={} untraced_s={:.4} traced_s={:.4} uncompressed_bytes={raw} chunks={} messages: {}",
+        a.trace_events.name(),
         a.reps,
         median(&plain),
         median(&traced),

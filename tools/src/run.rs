@@ -33,6 +33,11 @@ pub struct RunArgs {
     /// sample T_s. Messages fall on samples: a rate above 1/T_s gives one per sample.
     #[arg(long, requires = "trace", value_parser = parse_rate_hz)]
     pub trace_rate_hz: Option<f64>,
+    /// What the trace's event log keeps of each event: `full` (every byte) or `digest` (payloads
+    /// over 24 bytes as length and 64-bit digest: a third of the size; `replay` and `diff` find
+    /// the first divergent event all the same, but print such payloads only from a full side).
+    #[arg(long, requires = "trace", default_value = "full", value_parser = parse_event_detail)]
+    pub trace_events: crate::trace::EventDetail,
 }
 
 /// Arguments of `idcfd check`.
@@ -61,9 +66,18 @@ fn parse_rate_hz(s: &str) -> Result<f64, String> {
     Ok(hz)
 }
 
+/// `--trace-events`: `full` or `digest`.
+pub fn parse_event_detail(s: &str) -> Result<crate::trace::EventDetail, String> {
+    use crate::trace::EventDetail;
+    [EventDetail::Full, EventDetail::Digest]
+        .into_iter()
+        .find(|d| d.name() == s)
+        .ok_or_else(|| format!("`{s}`: the event log is `full` or `digest`"))
+}
+
 /// The trace settings of `idcfd run`'s flags.
-pub fn trace_options(rate_hz: Option<f64>) -> crate::trace::TraceOptions {
-    crate::trace::TraceOptions { tf_period_ns: rate_hz.map(|hz| libm::round(1e9 / hz) as u64) }
+pub fn trace_options(rate_hz: Option<f64>, events: crate::trace::EventDetail) -> crate::trace::TraceOptions {
+    crate::trace::TraceOptions { tf_period_ns: rate_hz.map(|hz| libm::round(1e9 / hz) as u64), events }
 }
 
 fn parse_seconds(s: &str) -> Result<SimTime, String> {
@@ -122,7 +136,13 @@ pub fn run(a: &RunArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> 
     let end = a.until.unwrap_or_else(|| built.end());
     let watch = Stopwatch::start();
     let result = match &a.trace {
-        Some(path) => crate::trace::run_traced(&mut built, &text, end, path, trace_options(a.trace_rate_hz))?,
+        Some(path) => crate::trace::run_traced(
+            &mut built,
+            &text,
+            end,
+            path,
+            trace_options(a.trace_rate_hz, a.trace_events),
+        )?,
         None => built.sim.run_until(end, &mut NoRecorder).map(|_| ()),
     };
     let wall_s = watch.seconds();

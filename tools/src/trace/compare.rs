@@ -1,8 +1,12 @@
 //! Comparing event logs: the first divergent event of two logs, `idcfd replay` (a trace against
 //! its re-simulation) and `idcfd diff` (two traces).
 //!
-//! Events compare by kind and canonical record bytes; a report names the first index that
-//! differs, each side's header fields and the first payload byte that differs.
+//! Events compare by kind and canonical record bytes ([`LoggedEvent::same_as`]); a report names
+//! the first index that differs, each side's header fields and the first payload byte that
+//! differs. A payload a trace kept as its digest (`--trace-events digest`) compares by length
+//! and digest: the first divergent event is found all the same, but its bytes can be printed
+//! only from a side that holds them (a full trace, or `replay`'s re-simulation); the other side
+//! shows its length and digest.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -22,7 +26,7 @@ pub fn first_divergence(
     name_of: &dyn Fn(u32) -> String,
 ) -> Option<String> {
     let n = expected.len().min(found.len());
-    let i = (0..n).find(|&i| expected[i].record != found[i].record || expected[i].kind != found[i].kind);
+    let i = (0..n).find(|&i| !expected[i].same_as(&found[i]));
     let describe = |e: &LoggedEvent| {
         format!(
             "seq {}, t={:.9} s, lane {}, target {} ({}), kind {}",
@@ -52,18 +56,28 @@ pub fn first_divergence(
                 fields.push(format!("kind: expected {}, found {}", a.kind, b.kind));
             }
             let (pa, pb) = (a.payload(), b.payload());
-            if let Some(k) = (0..pa.len().min(pb.len())).find(|&k| pa[k] != pb[k]) {
-                fields.push(format!("payload byte {k}: expected 0x{:02x}, found 0x{:02x}", pa[k], pb[k]));
-            } else if pa.len() != pb.len() {
-                fields.push(format!("payload length: expected {}, found {}", pa.len(), pb.len()));
+            let (da, db) = (a.payload_digest(), b.payload_digest());
+            if a.digest.is_none() && b.digest.is_none() {
+                if let Some(k) = (0..pa.len().min(pb.len())).find(|&k| pa[k] != pb[k]) {
+                    fields.push(format!("payload byte {k}: expected 0x{:02x}, found 0x{:02x}", pa[k], pb[k]));
+                } else if pa.len() != pb.len() {
+                    fields.push(format!("payload length: expected {}, found {}", pa.len(), pb.len()));
+                }
+            } else if da.len != db.len {
+                fields.push(format!("payload length: expected {}, found {}", da.len, db.len));
+            } else if da.xxh3 != db.xxh3 {
+                fields.push(format!(
+                    "payload digest: expected {:016x}, found {:016x} (bytes not stored)",
+                    da.xxh3, db.xxh3
+                ));
             }
             Some(format!(
                 "first divergent event: index {i}\n  expected: {}\n  found:    {}\n  differs: {}\n  expected payload: {}\n  found payload:    {}",
                 describe(a),
                 describe(b),
                 fields.join("; "),
-                hex(pa),
-                hex(pb)
+                shown(a),
+                shown(b)
             ))
         }
         None if expected.len() != found.len() => {
@@ -76,6 +90,16 @@ pub fn first_divergence(
             ))
         }
         None => None,
+    }
+}
+
+/// A payload as a report shows it: its bytes in hex, or its length and digest.
+fn shown(e: &LoggedEvent) -> String {
+    match e.digest {
+        Some(d) => {
+            format!("{} bytes, digest {:016x} (bytes not stored: --trace-events digest)", d.len, d.xxh3)
+        }
+        None => hex(e.payload()),
     }
 }
 
@@ -100,6 +124,7 @@ impl Recorder<Ev> for Collect {
             index: d.index,
             kind: d.event.kind().to_owned(),
             record: d.record.to_vec(),
+            digest: None,
         });
     }
 }

@@ -8,27 +8,47 @@
 //!
 //! ```text
 //! event   = kind:u8 [name_len:u8 name]   (the name follows the first use of each kind in a batch)
-//!           dt:varint lane:u8 dseq:zigzag-varint target:varint payload_len:varint payload
+//!           dt:varint lane:u8 dseq:zigzag-varint target:varint payload_len:varint
+//!           (payload | digest:u64le)     (digest when the kind byte's top bit is set)
 //! ```
 //!
-//! `dt` is the time in ns since the batch's previous event (the first: since 0), `dseq` the
-//! scheduling sequence number minus the previous event's (wrapping, zigzag), `target` the model
-//! id; `payload` is the event's own canonical encoding. Each batch stands alone (its own kind
-//! names, deltas from zero), so a reader needs nothing from an earlier message. Decoding gives
-//! back the record header (time u64, lane u8, seq u64, target u32, little-endian) and payload
-//! byte for byte: the fingerprint's record (engine `Fingerprint`).
+//! `kind` is the kind's index among the batch's names (below [`KINDS_MAX`]), its top bit set
+//! when the payload is kept as its digest (`--trace-events digest`, format.rs
+//! [`payload_digest`]); `dt` is the time in ns since the batch's previous event (the first:
+//! since 0), `dseq` the scheduling sequence number minus the previous event's (wrapping,
+//! zigzag), `target` the model id; `payload` is the event's own canonical encoding. Each batch
+//! stands alone (its own kind names, deltas from zero), so a reader needs nothing from an
+//! earlier message. Decoding gives back the record header (time u64, lane u8, seq u64, target
+//! u32, little-endian) and payload byte for byte, the fingerprint's record (engine
+//! `Fingerprint`), or the header and the payload's length and digest.
 //!
 //! Why: the old log (one MCAP message per event, the kind's name and the 21-byte header in full)
 //! was 74 % of a case B trace's messages and most of its writing time; a batch of about 50 events
 //! per sample costs one message record and one index entry (docs/benchmarks.md, "Traces").
 
-use super::format::{HEADER_BYTES, LoggedEvent};
+use super::format::{
+    DIGEST_PAYLOAD_BYTES_MIN, EventDetail, HEADER_BYTES, LoggedEvent, PayloadDigest, payload_digest,
+};
 
 /// The schema name of the event channel.
 pub const EVENT_BATCH_SCHEMA: &str = "idcfd.EventBatch";
 
 /// A batch is flushed once its records reach this many bytes (and at every sample).
 pub const BATCH_BYTES: usize = 64 * 1024;
+
+/// A batch is flushed once it names this many kinds: a kind index then fits in seven bits,
+/// the eighth marking a digest.
+pub const KINDS_MAX: usize = 127;
+
+/// The kind byte's digest mark.
+const DIGEST_BIT: u8 = 0x80;
+
+/// A payload as the log keeps it.
+#[derive(Clone, Copy, Debug)]
+enum Stored<'a> {
+    Bytes(&'a [u8]),
+    Digest(PayloadDigest),
+}
 
 /// `FileDescriptorSet { file: [FileDescriptorProto { name: "idcfd/EventBatch.proto", package:
 /// "idcfd", message_type: [DescriptorProto { name: "EventBatch", field: [FieldDescriptorProto {
@@ -78,29 +98,49 @@ pub struct BatchEncoder {
     prev_time_ns: u64,
     prev_seq: u64,
     first_time_ns: u64,
+    detail: EventDetail,
 }
 
 impl BatchEncoder {
-    /// Appends one delivered event: its kind and its canonical record (header, then payload).
-    pub fn push(&mut self, kind: &str, record: &[u8]) {
-        let (time, lane, seq, target) = split_header(record);
-        let k = match self.kinds.iter().position(|x| x == kind) {
-            Some(k) => k as u8,
-            None => {
-                self.kinds.push(kind.to_owned());
-                let k = (self.kinds.len() - 1) as u8;
-                self.records.push(k);
-                self.records.push(kind.len() as u8);
-                self.records.extend_from_slice(kind.as_bytes());
-                self.put_rest(time, lane, seq, target, record);
-                return;
-            }
-        };
-        self.records.push(k);
-        self.put_rest(time, lane, seq, target, record);
+    /// An encoder keeping payloads as `detail` says.
+    pub fn new(detail: EventDetail) -> BatchEncoder {
+        BatchEncoder { detail, ..BatchEncoder::default() }
     }
 
-    fn put_rest(&mut self, time: u64, lane: u8, seq: u64, target: u32, record: &[u8]) {
+    /// Appends one delivered event: its kind and its canonical record (header, then payload).
+    pub fn push(&mut self, kind: &str, record: &[u8]) {
+        let payload = record.get(HEADER_BYTES..).unwrap_or(&[]);
+        let stored = match self.detail {
+            EventDetail::Digest if payload.len() > DIGEST_PAYLOAD_BYTES_MIN => {
+                Stored::Digest(PayloadDigest { len: payload.len() as u64, xxh3: payload_digest(payload) })
+            }
+            EventDetail::Digest | EventDetail::Full => Stored::Bytes(payload),
+        };
+        self.put(kind, record, stored);
+    }
+
+    /// Appends one logged event as it is kept (a digest stays a digest).
+    pub fn push_logged(&mut self, e: &LoggedEvent) {
+        let stored = match e.digest {
+            Some(d) => Stored::Digest(d),
+            None => Stored::Bytes(e.payload()),
+        };
+        self.put(&e.kind, &e.record, stored);
+    }
+
+    fn put(&mut self, kind: &str, record: &[u8], stored: Stored<'_>) {
+        let (time, lane, seq, target) = split_header(record);
+        let mark = if matches!(stored, Stored::Digest(_)) { DIGEST_BIT } else { 0 };
+        match self.kinds.iter().position(|x| x == kind) {
+            Some(k) => self.records.push(k as u8 | mark),
+            None => {
+                assert!(self.kinds.len() < KINDS_MAX, "a batch names more than {KINDS_MAX} kinds");
+                self.kinds.push(kind.to_owned());
+                self.records.push((self.kinds.len() - 1) as u8 | mark);
+                self.records.push(kind.len() as u8);
+                self.records.extend_from_slice(kind.as_bytes());
+            }
+        }
         if self.events == 0 {
             self.first_time_ns = time;
         }
@@ -108,22 +148,30 @@ impl BatchEncoder {
         self.records.push(lane);
         put_varint(&mut self.records, zigzag(seq.wrapping_sub(self.prev_seq) as i64));
         put_varint(&mut self.records, u64::from(target));
-        let payload = record.get(HEADER_BYTES..).unwrap_or(&[]);
-        put_varint(&mut self.records, payload.len() as u64);
-        self.records.extend_from_slice(payload);
+        match stored {
+            Stored::Bytes(payload) => {
+                put_varint(&mut self.records, payload.len() as u64);
+                self.records.extend_from_slice(payload);
+            }
+            Stored::Digest(d) => {
+                put_varint(&mut self.records, d.len);
+                self.records.extend_from_slice(&d.xxh3.to_le_bytes());
+            }
+        }
         self.prev_time_ns = time;
         self.prev_seq = seq;
         self.events += 1;
     }
 
+    /// Whether the batch must be written before the next event: it holds [`BATCH_BYTES`] or
+    /// names [`KINDS_MAX`] kinds.
+    pub fn is_full(&self) -> bool {
+        self.records.len() >= BATCH_BYTES || self.kinds.len() >= KINDS_MAX
+    }
+
     /// Whether the batch holds no event.
     pub fn is_empty(&self) -> bool {
         self.events == 0
-    }
-
-    /// Bytes of records so far.
-    pub fn bytes(&self) -> usize {
-        self.records.len()
     }
 
     /// The time of the batch's first event, ns.
@@ -207,7 +255,8 @@ pub fn decode_batch(data: &[u8], out: &mut Vec<LoggedEvent>) -> Result<(), Strin
     let mut kinds: Vec<String> = Vec::new();
     let (mut time, mut seq) = (0u64, 0u64);
     while c.at < records.len() {
-        let k = c.byte()? as usize;
+        let byte = c.byte()?;
+        let k = usize::from(byte & !DIGEST_BIT);
         if k == kinds.len() {
             let len = c.byte()?;
             let name = c.bytes(u64::from(len))?;
@@ -219,23 +268,30 @@ pub fn decode_batch(data: &[u8], out: &mut Vec<LoggedEvent>) -> Result<(), Strin
         seq = seq.wrapping_add(unzigzag(c.varint()?) as u64);
         let target = u32::try_from(c.varint()?).map_err(|_| "a target beyond u32")?;
         let plen = c.varint()?;
-        let payload = c.bytes(plen)?;
+        let (payload, digest) = if byte & DIGEST_BIT != 0 {
+            let b = c.bytes(8)?;
+            let xxh3 = u64::from_le_bytes(b.try_into().map_err(|_| "a digest cut short")?);
+            (&[][..], Some(PayloadDigest { len: plen, xxh3 }))
+        } else {
+            (c.bytes(plen)?, None)
+        };
         let mut record = Vec::with_capacity(HEADER_BYTES + payload.len());
         record.extend_from_slice(&time.to_le_bytes());
         record.push(lane);
         record.extend_from_slice(&seq.to_le_bytes());
         record.extend_from_slice(&target.to_le_bytes());
         record.extend_from_slice(payload);
-        out.push(LoggedEvent { index: out.len() as u64, kind, record });
+        out.push(LoggedEvent { index: out.len() as u64, kind, record, digest });
     }
     Ok(())
 }
 
-/// Encodes `events` as one message (for tools that rewrite a trace, and the tests).
+/// Encodes `events` as one message, each payload kept as it is (bytes or digest), for tools
+/// that rewrite a trace, and the tests.
 pub fn encode_batch(events: &[LoggedEvent]) -> Vec<u8> {
     let mut e = BatchEncoder::default();
     for ev in events {
-        e.push(&ev.kind, &ev.record);
+        e.push_logged(ev);
     }
     let mut out = Vec::new();
     e.finish_into(&mut out);
@@ -271,7 +327,7 @@ mod tests {
         assert_eq!(e.events, 4);
         let mut msg = Vec::new();
         e.finish_into(&mut msg);
-        assert!(e.is_empty() && e.bytes() == 0);
+        assert!(e.is_empty() && e.records.is_empty());
         let mut out = Vec::new();
         decode_batch(&msg, &mut out).unwrap();
         assert_eq!(out.len(), 4);

@@ -3,7 +3,9 @@
 //!
 //! An event's record is the canonical bytes the fingerprint hashes: time ns u64, lane u8, seq
 //! u64, target u32 (little-endian), then the event's own encoding; `events.rs` packs them into
-//! the `/idcfd/events` messages.
+//! the `/idcfd/events` messages. A trace written with `--trace-events digest` keeps, for each
+//! payload longer than [`DIGEST_PAYLOAD_BYTES_MIN`], its length and its 64-bit digest
+//! ([`payload_digest`]) instead of its bytes ([`PayloadDigest`]).
 
 /// The private event log's topic.
 pub const EVENT_TOPIC: &str = "/idcfd/events";
@@ -34,6 +36,50 @@ pub const SCENARIO_ATTACHMENT: &str = "scenario.ron";
 /// field then fails as a typed error instead of asking for an impossible allocation.
 pub const RECORD_BYTES_MAX: usize = 64 << 20;
 
+/// How much of each event's payload the event log keeps (`--trace-events`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum EventDetail {
+    /// Every payload byte for byte.
+    #[default]
+    Full,
+    /// Payloads longer than [`DIGEST_PAYLOAD_BYTES_MIN`] as their length and 64-bit digest;
+    /// headers and shorter payloads byte for byte.
+    Digest,
+}
+
+impl EventDetail {
+    /// Its name in `--trace-events` and in the `idcfd.run` metadata `events_detail`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EventDetail::Full => "full",
+            EventDetail::Digest => "digest",
+        }
+    }
+}
+
+/// In [`EventDetail::Digest`], payloads of more bytes than this are kept as a digest: the noisy
+/// floats of `Measured` (109-169 bytes), `Command` (37) and the packets of `Send` and
+/// `Deliver` (58, 90), while the one-byte ticks, `FaultOnset` (5) and `Alarm` (18) stay whole.
+pub const DIGEST_PAYLOAD_BYTES_MIN: usize = 24;
+
+/// The digest of a payload: xxh3-64 with a fixed seed, the hash the engine's fingerprint
+/// chains (engine `Fingerprint`), so a digest is as strong as the fingerprint `replay` checks.
+pub fn payload_digest(payload: &[u8]) -> u64 {
+    xxhash_rust::xxh3::xxh3_64_with_seed(payload, DIGEST_SEED)
+}
+
+/// The seed of [`payload_digest`] (the bytes "idcfd pd" as a little-endian u64).
+const DIGEST_SEED: u64 = u64::from_le_bytes(*b"idcfd pd");
+
+/// A payload kept as its length and digest only.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PayloadDigest {
+    /// The payload's length, bytes.
+    pub len: u64,
+    /// [`payload_digest`] of its bytes.
+    pub xxh3: u64,
+}
+
 /// One logged event.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct LoggedEvent {
@@ -41,8 +87,10 @@ pub struct LoggedEvent {
     pub index: u64,
     /// Kind (the `Event::kind` name).
     pub kind: String,
-    /// The canonical record (header, then payload).
+    /// The canonical record (header, then payload; the header alone when `digest` is set).
     pub record: Vec<u8>,
+    /// The payload's digest, when the log kept it instead of the payload.
+    pub digest: Option<PayloadDigest>,
 }
 
 /// Bytes of the record header: time ns u64, lane u8, seq u64, target u32.
@@ -68,8 +116,30 @@ impl LoggedEvent {
     pub fn target(&self) -> u32 {
         self.record.get(17..21).map_or(0, |b| u32::from_le_bytes(b.try_into().unwrap_or([0; 4])))
     }
-    /// The event's own bytes.
+    /// The event's own bytes as stored (none when only its digest is).
     pub fn payload(&self) -> &[u8] {
         self.record.get(HEADER_BYTES..).unwrap_or(&[])
+    }
+    /// The record's header bytes.
+    pub fn header(&self) -> &[u8] {
+        &self.record[..HEADER_BYTES.min(self.record.len())]
+    }
+    /// The payload's length and digest, computed when the bytes are stored.
+    pub fn payload_digest(&self) -> PayloadDigest {
+        self.digest.unwrap_or_else(|| PayloadDigest {
+            len: self.payload().len() as u64,
+            xxh3: payload_digest(self.payload()),
+        })
+    }
+    /// Whether two logged events are the same event: the same kind and header, and the same
+    /// payload, compared byte for byte when both hold it, by length and digest otherwise.
+    pub fn same_as(&self, other: &LoggedEvent) -> bool {
+        if self.kind != other.kind || self.header() != other.header() {
+            return false;
+        }
+        match (self.digest, other.digest) {
+            (None, None) => self.payload() == other.payload(),
+            _ => self.payload_digest() == other.payload_digest(),
+        }
     }
 }

@@ -40,8 +40,8 @@ mod write;
 pub use compare::{diff, first_divergence, replay};
 pub use events::{EVENT_BATCH_DESCRIPTOR, EVENT_BATCH_SCHEMA, decode_batch, encode_batch};
 pub use format::{
-    CHECKPOINT_EVERY, CHUNK_BYTES, EVENT_ENCODING, EVENT_TOPIC, LoggedEvent, PATHS_TOPIC, RECORD_BYTES_MAX,
-    SCENE_NS,
+    CHECKPOINT_EVERY, CHUNK_BYTES, DIGEST_PAYLOAD_BYTES_MIN, EVENT_ENCODING, EVENT_TOPIC, EventDetail,
+    LoggedEvent, PATHS_TOPIC, PayloadDigest, RECORD_BYTES_MAX, SCENE_NS, payload_digest,
 };
 pub use foxglove::SCHEMAS;
 pub use read::{Trace, check_section_crcs, load_trace, read_trace};

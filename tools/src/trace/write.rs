@@ -22,7 +22,7 @@ use serde::Serialize;
 
 use super::events::{BATCH_BYTES, BatchEncoder, EVENT_BATCH_DESCRIPTOR, EVENT_BATCH_SCHEMA};
 use super::format::{
-    CHECKPOINT_EVERY, CHECKPOINT_TOPIC, CHUNK_BYTES, EVENT_ENCODING, EVENT_TOPIC, PATHS_TOPIC,
+    CHECKPOINT_EVERY, CHECKPOINT_TOPIC, CHUNK_BYTES, EVENT_ENCODING, EVENT_TOPIC, EventDetail, PATHS_TOPIC,
     RESULT_METADATA, RUN_METADATA, SCENARIO_ATTACHMENT, SCENE_NS, ZSTD_LEVEL,
 };
 use super::foxglove::{self, Level, Status};
@@ -35,6 +35,8 @@ pub struct TraceOptions {
     /// Simulated time between `/tf` messages, ns; `None`: every sample T_s. Frames fall on
     /// samples, so a period below T_s gives one per sample.
     pub tf_period_ns: Option<u64>,
+    /// How much of each payload the event log keeps (`--trace-events`).
+    pub events: EventDetail,
 }
 
 /// Messages held for one chunk of their own: chunks of one kind of content compress better
@@ -163,6 +165,7 @@ impl<W: Write + Seek> TraceWriter<W> {
             ("engine_version".to_owned(), crate::VERSION.to_owned()),
             ("scenario_name".to_owned(), built.scenario.name.clone()),
             ("until_ns".to_owned(), until.as_ns().to_string()),
+            ("events_detail".to_owned(), options.events.name().to_owned()),
         ]);
         w.write_metadata(&Metadata { name: RUN_METADATA.to_owned(), metadata: meta })?;
         w.attach(&Attachment {
@@ -220,7 +223,7 @@ impl<W: Write + Seek> TraceWriter<W> {
             log_ch,
             state,
             detector,
-            batch: BatchEncoder::default(),
+            batch: BatchEncoder::new(options.events),
             batch_first_index: 0,
             message: Vec::with_capacity(BATCH_BYTES + 16),
             lines: Vec::new(),
@@ -331,7 +334,7 @@ impl<W: Write + Seek> Recorder<Ev> for TraceWriter<W> {
             self.batch_first_index = d.index;
         }
         self.batch.push(d.event.kind(), d.record);
-        if self.batch.bytes() >= BATCH_BYTES {
+        if self.batch.is_full() {
             self.flush_events();
         }
         let t = d.at.as_ns();
