@@ -202,3 +202,42 @@ pub fn diff(a: &Path, b: &Path) -> Result<String> {
         None => Ok(format!("diff identical: events={}", ta.events.len())),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::trace::format::{HEADER_BYTES, PayloadDigest, payload_digest};
+
+    fn event(index: u64, payload: &[u8], digest: bool) -> LoggedEvent {
+        let mut record = vec![0u8; HEADER_BYTES];
+        record[0] = index as u8;
+        let d = PayloadDigest { len: payload.len() as u64, xxh3: payload_digest(payload) };
+        if !digest {
+            record.extend_from_slice(payload);
+        }
+        LoggedEvent { index, kind: "Measured".to_owned(), record, digest: digest.then_some(d) }
+    }
+
+    #[test]
+    fn a_digest_log_diverges_at_the_same_event_as_the_full_one_and_says_what_it_lacks() {
+        let names = |_| "m".to_owned();
+        let payloads: Vec<Vec<u8>> = (0..5u8).map(|i| vec![i; 40]).collect();
+        let full: Vec<LoggedEvent> =
+            payloads.iter().enumerate().map(|(i, p)| event(i as u64, p, false)).collect();
+        let digest: Vec<LoggedEvent> =
+            payloads.iter().enumerate().map(|(i, p)| event(i as u64, p, true)).collect();
+        assert_eq!(first_divergence(&full, &digest, &names), None);
+        let mut found = full.clone();
+        found[3] = event(3, &[9; 40], false);
+        for expected in [&full, &digest] {
+            let report = first_divergence(expected, &found, &names).unwrap();
+            assert!(report.starts_with("first divergent event: index 3\n"), "{report}");
+        }
+        let report = first_divergence(&digest, &found, &names).unwrap();
+        assert!(report.contains("payload digest: expected"), "{report}");
+        assert!(report.contains("40 bytes, digest"), "{report}");
+        assert!(report.contains(&hex(&[9; 40])), "the side with bytes prints them: {report}");
+        let report = first_divergence(&full, &found, &names).unwrap();
+        assert!(report.contains("payload byte 0: expected 0x03, found 0x09"), "{report}");
+    }
+}

@@ -348,6 +348,56 @@ mod tests {
     }
 
     #[test]
+    fn a_digest_batch_keeps_long_payloads_as_digests_that_still_tell_events_apart() {
+        let long: Vec<u8> = (0..=DIGEST_PAYLOAD_BYTES_MIN as u8).collect();
+        let short = [7u8; DIGEST_PAYLOAD_BYTES_MIN];
+        let events = [
+            ("Measured", record(100, 2, 7, 3, &long)),
+            ("Alarm", record(100, 4, 8, 3, &short)),
+            ("Measured", record(200, 2, 9, 4, &long[1..])),
+        ];
+        let encode = |detail: EventDetail| {
+            let mut e = BatchEncoder::new(detail);
+            for (k, r) in &events {
+                e.push(k, r);
+            }
+            let mut msg = Vec::new();
+            e.finish_into(&mut msg);
+            let mut out = Vec::new();
+            decode_batch(&msg, &mut out).unwrap();
+            (msg.len(), out)
+        };
+        let (full_len, full) = encode(EventDetail::Full);
+        let (digest_len, digest) = encode(EventDetail::Digest);
+        assert!(digest_len < full_len);
+        // Over the limit: header and digest; at it: byte for byte.
+        assert_eq!(digest[0].record, events[0].1[..HEADER_BYTES]);
+        assert_eq!(
+            digest[0].digest,
+            Some(PayloadDigest { len: long.len() as u64, xxh3: payload_digest(&long) })
+        );
+        assert_eq!((digest[1].digest, &digest[1].record), (None, &events[1].1));
+        assert_eq!((digest[2].digest, &digest[2].record), (None, &events[2].1), "exactly at the limit");
+        for (f, d) in full.iter().zip(&digest) {
+            assert!(f.same_as(d) && d.same_as(f) && d.same_as(d));
+        }
+        // One changed payload bit, or a changed header field, is a different event.
+        let mut changed = full[0].clone();
+        *changed.record.last_mut().unwrap() ^= 1;
+        assert!(!changed.same_as(&digest[0]) && !digest[0].same_as(&changed));
+        let mut later = digest[0].clone();
+        later.record[0] ^= 1;
+        assert!(!later.same_as(&full[0]));
+        let mut longer = digest[0].clone();
+        longer.digest = longer.digest.map(|d| PayloadDigest { len: d.len + 1, ..d });
+        assert!(!longer.same_as(&digest[0]) && !longer.same_as(&full[0]), "another length");
+        // A digest batch re-encodes to the same bytes (rewrites keep what they read).
+        let mut again = Vec::new();
+        decode_batch(&encode_batch(&digest), &mut again).unwrap();
+        assert_eq!(again, digest);
+    }
+
+    #[test]
     fn the_descriptor_lengths_add_up() {
         // Outer field: 0x0a then the file's length, which is the rest.
         assert_eq!(EVENT_BATCH_DESCRIPTOR[1] as usize, EVENT_BATCH_DESCRIPTOR.len() - 2);

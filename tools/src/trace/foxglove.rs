@@ -61,8 +61,8 @@ pub enum Level {
 /// A time stamp (also a `foxglove.Duration`).
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Stamp {
-    sec: u64,
-    nsec: u64,
+    pub(super) sec: u64,
+    pub(super) nsec: u64,
 }
 
 /// The stamp of `t_ns`.
@@ -70,13 +70,17 @@ pub fn stamp(t_ns: u64) -> Stamp {
     Stamp { sec: t_ns / 1_000_000_000, nsec: t_ns % 1_000_000_000 }
 }
 
-/// Lengths and speeds: steps of 0.1 mm (mm/s).
+/// Lengths and speeds: steps of 0.1 mm (mm/s), as decimals.
+pub const LENGTH_DECIMALS: usize = 4;
+/// Angles in degrees: steps of 1e-4°, as decimals.
+pub const DEGREE_DECIMALS: usize = 4;
+/// Quaternion components: steps of 1e-7, as decimals.
+pub const UNIT_DECIMALS: usize = 7;
+/// The DAFD residual and threshold: steps of 1 µm, as decimals.
+pub const RESIDUAL_DECIMALS: usize = 6;
 const LENGTH_STEPS: f64 = 1e4;
-/// Angles in degrees: steps of 1e-4°.
 const DEGREE_STEPS: f64 = 1e4;
-/// Quaternion components: steps of 1e-7.
 const UNIT_STEPS: f64 = 1e7;
-/// The DAFD residual and threshold: steps of 1 µm.
 const RESIDUAL_STEPS: f64 = 1e6;
 
 /// `x` rounded to a whole number of `1 / steps` (half away from zero).
@@ -106,10 +110,10 @@ pub struct Vec3 {
 /// A quaternion.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Quat {
-    x: f64,
-    y: f64,
-    z: f64,
-    w: f64,
+    pub(super) x: f64,
+    pub(super) y: f64,
+    pub(super) z: f64,
+    pub(super) w: f64,
 }
 
 const IDENTITY: Quat = Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
@@ -157,15 +161,15 @@ pub fn log_message<'a>(t_ns: u64, level: Level, name: &'a str, message: &'a str)
 /// `idcfd.AirshipState`.
 #[derive(Debug, Serialize)]
 pub struct AirshipState<'a> {
-    timestamp: Stamp,
-    x_m: f64,
-    y_m: f64,
-    altitude_m: f64,
-    speed_mps: f64,
-    yaw_deg: f64,
-    pitch_deg: f64,
-    roll_deg: f64,
-    status: &'a str,
+    pub(super) timestamp: Stamp,
+    pub(super) x_m: f64,
+    pub(super) y_m: f64,
+    pub(super) altitude_m: f64,
+    pub(super) speed_mps: f64,
+    pub(super) yaw_deg: f64,
+    pub(super) pitch_deg: f64,
+    pub(super) roll_deg: f64,
+    pub(super) status: &'a str,
 }
 
 /// An `/airship/{id}/state` message: position, altitude, ground speed, attitude and `status`
@@ -188,30 +192,30 @@ pub fn airship_state<'a>(t_ns: u64, v: &Vehicle, status: &'a str) -> AirshipStat
 /// `idcfd.DetectorState`: a field the detectors have not evaluated is left out.
 #[derive(Debug, Serialize)]
 pub struct DetectorState {
-    timestamp: Stamp,
+    pub(super) timestamp: Stamp,
     #[serde(skip_serializing_if = "Option::is_none")]
-    dafd_residual_m: Option<f64>,
+    pub(super) dafd_residual_m: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    dafd_threshold_m: Option<f64>,
+    pub(super) dafd_threshold_m: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    own_inside: Option<u64>,
+    pub(super) own_inside: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    own_samples: Option<u64>,
+    pub(super) own_samples: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    own_ns: Option<u64>,
+    pub(super) own_ns: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    own_nu_deg: Option<f64>,
+    pub(super) own_nu_deg: Option<f64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    own_changed: Option<bool>,
+    pub(super) own_changed: Option<bool>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    k_inside: Option<u64>,
+    pub(super) k_inside: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    k_samples: Option<u64>,
+    pub(super) k_samples: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    k_ns: Option<u64>,
+    pub(super) k_ns: Option<u64>,
     #[serde(skip_serializing_if = "Option::is_none")]
-    k_changed: Option<bool>,
-    f: bool,
+    pub(super) k_changed: Option<bool>,
+    pub(super) f: bool,
 }
 
 /// An `/airship/{id}/detector` message: the newest values of the vehicle's detectors, and DAFD's
@@ -248,17 +252,17 @@ pub struct Checkpoint {
 /// `foxglove.FrameTransform`.
 #[derive(Debug, Serialize)]
 pub struct FrameTransform<'a> {
-    timestamp: Stamp,
-    parent_frame_id: &'a str,
-    child_frame_id: &'a str,
-    translation: Vec3,
-    rotation: Quat,
+    pub(super) timestamp: Stamp,
+    pub(super) parent_frame_id: &'a str,
+    pub(super) child_frame_id: &'a str,
+    pub(super) translation: Vec3,
+    pub(super) rotation: Quat,
 }
 
 /// `foxglove.FrameTransforms`.
 #[derive(Debug, Serialize)]
 pub struct FrameTransforms<'a> {
-    transforms: &'a [FrameTransform<'a>],
+    pub(super) transforms: &'a [FrameTransform<'a>],
 }
 
 /// The drawn rotation of a body-to-world rotation (module docs: `M R M`).
@@ -414,20 +418,35 @@ const WHITE: Color = rgba(1.0, 1.0, 1.0, 1.0);
 const RED: Color = rgba(1.0, 0.1, 0.1, 1.0);
 
 /// An airship, in its own frame `frame` and locked to it (so it moves and turns with `/tf`, at
-/// `/tf`'s rate): an ellipsoid along the body's x axis coloured by status (blue healthy, orange
-/// faulty, grey lost), its id above it, and, once expelled from the formation, the word
-/// "expelled" in red with a red halo.
-pub fn airship_entity(t_ns: u64, id: u32, frame: &str, status: Status, expelled: bool) -> Entity<'_> {
+/// `/tf`'s rate): its envelope, a sphere of `radius_m` coloured by status (blue healthy, orange
+/// faulty, grey lost), a white nose on the body's x axis (so heading, pitch and roll show), its
+/// id above it, and, once expelled from the formation, the word "expelled" in red with a red
+/// halo.
+pub fn airship_entity<'a>(
+    t_ns: u64,
+    id: u32,
+    frame: &'a str,
+    radius_m: f64,
+    status: Status,
+    expelled: bool,
+) -> Entity<'a> {
     let color = match status {
         Status::Lost => rgba(0.5, 0.5, 0.5, 1.0),
         Status::Faulty => rgba(1.0, 0.5, 0.0, 1.0),
         Status::Healthy => rgba(0.2, 0.4, 1.0, 1.0),
     };
     let mut e = entity(t_ns, frame, format!("airship_{id}"), true);
-    e.spheres.push(Sphere { pose: at(0.0, 0.0, 0.0), size: Vec3 { x: 2.4, y: 1.0, z: 1.0 }, color });
+    let d = len(2.0 * radius_m);
+    e.spheres.push(Sphere { pose: at(0.0, 0.0, 0.0), size: Vec3 { x: d, y: d, z: d }, color });
+    let nose = len(0.3 * radius_m);
+    e.spheres.push(Sphere {
+        pose: at(len(radius_m), 0.0, 0.0),
+        size: Vec3 { x: nose, y: nose, z: nose },
+        color: WHITE,
+    });
     let (text, tcolor) = if expelled { (format!("{id} expelled"), RED) } else { (id.to_string(), WHITE) };
     e.texts.push(Text {
-        pose: at(0.0, 0.0, 1.2),
+        pose: at(0.0, 0.0, len(radius_m + 0.45)),
         billboard: true,
         font_size: 14.0,
         scale_invariant: true,
@@ -435,9 +454,10 @@ pub fn airship_entity(t_ns: u64, id: u32, frame: &str, status: Status, expelled:
         text,
     });
     if expelled {
+        let halo = len(3.2 * radius_m);
         e.spheres.push(Sphere {
             pose: at(0.0, 0.0, 0.0),
-            size: Vec3 { x: 3.2, y: 3.2, z: 3.2 },
+            size: Vec3 { x: halo, y: halo, z: halo },
             color: rgba(1.0, 0.1, 0.1, 0.25),
         });
     }

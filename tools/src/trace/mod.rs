@@ -25,6 +25,7 @@
 //!
 //! The files, by concern, each using only those above it: `format` (constants and the event
 //! record's layout), `events` (the compact event batches), `foxglove` (the JSON messages),
+//! `json` (the per-sample messages' JSON written by hand),
 //! `scene` (what the 3D panel shows), `log` (the `/log` lines), `write` (the writer and
 //! `run_traced`), `read` (the reader that stops at damage), `compare` (`replay`, `diff`).
 
@@ -32,6 +33,7 @@ mod compare;
 mod events;
 mod format;
 mod foxglove;
+mod json;
 mod log;
 mod read;
 mod scene;

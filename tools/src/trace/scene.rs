@@ -9,6 +9,7 @@
 //! entities: a lost leader's path goes, a promoted leader's path comes.
 
 use models::World;
+use models::airship::params::PlantParams;
 use models::formation::Role;
 use models::plant::{PlantCore, Status as PlantStatus};
 use models::reference::Reference;
@@ -31,6 +32,8 @@ pub struct CollisionMark {
 /// The scene's state.
 #[derive(Debug)]
 pub struct Scene {
+    /// The radius the airships are drawn with, m ([`envelope_radius_m`]).
+    pub envelope_radius_m: f64,
     /// Paper ids by vehicle index.
     pub ids: Vec<u32>,
     /// The `/tf` frame of each vehicle, `airship_{id}`.
@@ -54,6 +57,7 @@ impl Scene {
         let ids: Vec<u32> = plant.map_or(Vec::new(), |p| p.vehicles.iter().map(|v| v.id).collect());
         let n = ids.len();
         Scene {
+            envelope_radius_m: plant.map_or(0.0, |p| envelope_radius_m(&p.params)),
             frames: ids.iter().map(|id| format!("airship_{id}")).collect(),
             ids,
             status: vec![Status::Healthy; n],
@@ -115,7 +119,8 @@ impl Scene {
     pub fn entities<'a>(&'a self, built: &Built, t_ns: u64) -> Vec<Entity<'a>> {
         let mut out: Vec<Entity<'a>> = (0..self.ids.len())
             .map(|i| {
-                foxglove::airship_entity(t_ns, self.ids[i], &self.frames[i], self.status[i], self.expelled[i])
+                let (id, frame, r) = (self.ids[i], &self.frames[i], self.envelope_radius_m);
+                foxglove::airship_entity(t_ns, id, frame, r, self.status[i], self.expelled[i])
             })
             .collect();
         if let World::Airships(w) = &built.scenario.world {
@@ -200,9 +205,31 @@ impl Scene {
     }
 }
 
+/// The radius of an airship's envelope as drawn, m: that of a body whose yaw inertia is a
+/// disc's about its axis, `J_θ = M r² / 2`, so `r = √(2 J_θ / M)` (0.748 m with the defaults,
+/// an envelope 1.5 m across). The plant has no envelope size of its own yet; when it gets one,
+/// this is the one place to read it.
+pub fn envelope_radius_m(p: &PlantParams) -> f64 {
+    libm::sqrt(2.0 * p.inertia_yaw_kgm2 / p.mass_kg)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_default_envelope_is_1_5_m_across() {
+        let r = envelope_radius_m(&PlantParams::default());
+        assert!((r - 0.748_331).abs() < 1e-6, "{r}");
+        let e = foxglove::airship_entity(0, 3, "airship_3", r, Status::Healthy, false);
+        let v = serde_json::to_value(&e).unwrap();
+        let body = &v["spheres"][0]["size"];
+        for axis in ["x", "y", "z"] {
+            assert_eq!(body[axis].as_f64(), Some(1.4967), "{axis}");
+        }
+        // The nose sits on the envelope, on the body's x axis.
+        assert_eq!(v["spheres"][1]["pose"]["position"]["x"].as_f64(), Some(0.7483));
+    }
 
     #[test]
     fn an_expelled_vehicle_expels_nobody_and_is_expelled_once() {

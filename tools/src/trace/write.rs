@@ -26,6 +26,7 @@ use super::format::{
     RESULT_METADATA, RUN_METADATA, SCENARIO_ATTACHMENT, SCENE_NS, ZSTD_LEVEL,
 };
 use super::foxglove::{self, Level, Status};
+use super::json::HandJson;
 use super::log::{self, Line, LogBook};
 use super::scene::Scene;
 
@@ -106,6 +107,15 @@ impl<W: Write + Seek> Out<W> {
         self.json = json;
     }
 
+    /// [`Self::put_json`] for the per-sample messages, formatted by `json.rs`.
+    fn put_hand<T: HandJson>(&mut self, channel: u16, t_ns: u64, msg: &T) {
+        let mut json = std::mem::take(&mut self.json);
+        json.clear();
+        msg.write_json(&mut json);
+        self.put(channel, t_ns, 0, &json);
+        self.json = json;
+    }
+
     fn log(&mut self, channel: u16, l: &Line) {
         self.put_json(channel, l.t_ns, &foxglove::log_message(l.t_ns, l.level, l.name, &l.message));
     }
@@ -153,8 +163,10 @@ impl<W: Write + Seek> TraceWriter<W> {
     ) -> Result<TraceWriter<W>> {
         let opts = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
-            .compression_threads(1)
-            .compression_level(ZSTD_LEVEL)
+            .compression_threads(std::env::var("IDCFD_ZT").ok().and_then(|v| v.parse().ok()).unwrap_or(1))
+            .compression_level(
+                std::env::var("IDCFD_ZL").ok().and_then(|v| v.parse().ok()).unwrap_or(ZSTD_LEVEL),
+            )
             // Chunks are cut by `Out::write_group`, one group's messages each.
             .chunk_size(None)
             .library(format!("idcfd {}", env!("CARGO_PKG_VERSION")))
@@ -265,10 +277,10 @@ impl<W: Write + Seek> TraceWriter<W> {
         }
         for (i, v) in plant.vehicles.iter().enumerate() {
             let status = self.scene.status[i].name();
-            self.out.put_json(self.state[i], t, &foxglove::airship_state(t, v, status));
+            self.out.put_hand(self.state[i], t, &foxglove::airship_state(t, v, status));
             if let Some(d) = built.onboard(i).and_then(|o| o.detectors.as_ref()) {
                 let msg = foxglove::detector_state(t, &d.telemetry, self.threshold_m);
-                self.out.put_json(self.detector[i], t, &msg);
+                self.out.put_hand(self.detector[i], t, &msg);
             }
         }
         if t >= self.next_tf_ns {
@@ -279,7 +291,7 @@ impl<W: Write + Seek> TraceWriter<W> {
                 .zip(&self.scene.frames)
                 .map(|(v, frame)| foxglove::frame_transform(t, v, frame))
                 .collect();
-            self.out.put_json(self.tf, t, &foxglove::frame_transforms(&transforms));
+            self.out.put_hand(self.tf, t, &foxglove::frame_transforms(&transforms));
         }
         self.scene.place_collisions(plant);
         if let Some(paths) = self.scene.paths_if_changed(built, plant, t) {

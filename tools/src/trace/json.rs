@@ -1,0 +1,296 @@
+//! The per-sample JSON messages (`/airship/{id}/state`, `/airship/{id}/detector`, `/tf`) written
+//! by hand: the same JSON values serde gives for the structures of `foxglove.rs`, without its
+//! key escaping and shortest-float search (a third of the JSON time of a case B trace,
+//! docs/benchmarks.md, "Traces").
+//!
+//! Numbers: a value rounded to `1 / 10^k` (`foxglove.rs`, [`super::foxglove::round_to`]) is
+//! written as its integer count of steps with the decimal point put in (`123.4567`, trailing
+//! zeros dropped), which parses to the same f64: both the text and the value are the nearest
+//! double to the same rational `n / 10^k`. A value that is not such a multiple goes through
+//! serde_json unchanged; a value that is not finite is `null`, as serde_json writes it.
+
+use serde::Serialize;
+
+use super::foxglove::{
+    AirshipState, DEGREE_DECIMALS, DetectorState, FrameTransforms, LENGTH_DECIMALS, RESIDUAL_DECIMALS, Stamp,
+    UNIT_DECIMALS,
+};
+
+/// A message the writer formats by hand.
+pub trait HandJson {
+    /// Appends the message's JSON to `out`.
+    fn write_json(&self, out: &mut Vec<u8>);
+}
+
+/// Appends `n` in decimal.
+fn uint(out: &mut Vec<u8>, mut n: u64) {
+    let mut digits = [0u8; 20];
+    let mut at = digits.len();
+    loop {
+        at -= 1;
+        digits[at] = b'0' + (n % 10) as u8;
+        n /= 10;
+        if n == 0 {
+            break;
+        }
+    }
+    out.extend_from_slice(&digits[at..]);
+}
+
+/// Powers of ten up to the largest step count used.
+const TENS: [f64; 8] = [1.0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6, 1e7];
+
+/// Appends `x`, a multiple of `10^-decimals` if rounded by `foxglove.rs` (module docs).
+fn num(out: &mut Vec<u8>, x: f64, decimals: usize) {
+    let scale = TENS[decimals];
+    let steps = libm::round(x * scale);
+    if !x.is_finite() || steps.abs() >= 9.0e15 || steps / scale != x {
+        // serde_json writes what it always did (null when not finite).
+        let _ = serde_json::to_writer(&mut *out, &x);
+        return;
+    }
+    if steps < 0.0 || (steps == 0.0 && x.is_sign_negative()) {
+        out.push(b'-');
+    }
+    let n = steps.abs() as u64;
+    let unit = 10u64.pow(decimals as u32);
+    uint(out, n / unit);
+    out.push(b'.');
+    let mut frac = n % unit;
+    let mut width = decimals;
+    while width > 1 && frac % 10 == 0 {
+        frac /= 10;
+        width -= 1;
+    }
+    let mut digits = [b'0'; 8];
+    for d in digits[..width].iter_mut().rev() {
+        *d = b'0' + (frac % 10) as u8;
+        frac /= 10;
+    }
+    out.extend_from_slice(&digits[..width]);
+}
+
+fn stamp(out: &mut Vec<u8>, s: &Stamp) {
+    out.extend_from_slice(b"{\"sec\":");
+    uint(out, s.sec);
+    out.extend_from_slice(b",\"nsec\":");
+    uint(out, s.nsec);
+    out.push(b'}');
+}
+
+/// Appends a string through serde_json (statuses and frame names: short, escaped as serde does).
+fn text(out: &mut Vec<u8>, s: &str) {
+    let _ = s.serialize(&mut serde_json::Serializer::new(&mut *out));
+}
+
+fn bool(out: &mut Vec<u8>, b: bool) {
+    out.extend_from_slice(if b { b"true" } else { b"false" });
+}
+
+impl HandJson for AirshipState<'_> {
+    fn write_json(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(b"{\"timestamp\":");
+        stamp(out, &self.timestamp);
+        for (key, x, d) in [
+            (&b",\"x_m\":"[..], self.x_m, LENGTH_DECIMALS),
+            (b",\"y_m\":", self.y_m, LENGTH_DECIMALS),
+            (b",\"altitude_m\":", self.altitude_m, LENGTH_DECIMALS),
+            (b",\"speed_mps\":", self.speed_mps, LENGTH_DECIMALS),
+            (b",\"yaw_deg\":", self.yaw_deg, DEGREE_DECIMALS),
+            (b",\"pitch_deg\":", self.pitch_deg, DEGREE_DECIMALS),
+            (b",\"roll_deg\":", self.roll_deg, DEGREE_DECIMALS),
+        ] {
+            out.extend_from_slice(key);
+            num(out, x, d);
+        }
+        out.extend_from_slice(b",\"status\":");
+        text(out, self.status);
+        out.push(b'}');
+    }
+}
+
+impl HandJson for DetectorState {
+    fn write_json(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(b"{\"timestamp\":");
+        stamp(out, &self.timestamp);
+        let mut f = |key: &[u8], x: Option<f64>, d: usize| {
+            if let Some(x) = x {
+                out.extend_from_slice(key);
+                num(out, x, d);
+            }
+        };
+        f(b",\"dafd_residual_m\":", self.dafd_residual_m, RESIDUAL_DECIMALS);
+        f(b",\"dafd_threshold_m\":", self.dafd_threshold_m, RESIDUAL_DECIMALS);
+        let mut u = |key: &[u8], x: Option<u64>| {
+            if let Some(x) = x {
+                out.extend_from_slice(key);
+                uint(out, x);
+            }
+        };
+        u(b",\"own_inside\":", self.own_inside);
+        u(b",\"own_samples\":", self.own_samples);
+        u(b",\"own_ns\":", self.own_ns);
+        if let Some(x) = self.own_nu_deg {
+            out.extend_from_slice(b",\"own_nu_deg\":");
+            num(out, x, DEGREE_DECIMALS);
+        }
+        if let Some(b) = self.own_changed {
+            out.extend_from_slice(b",\"own_changed\":");
+            bool(out, b);
+        }
+        let mut u = |key: &[u8], x: Option<u64>| {
+            if let Some(x) = x {
+                out.extend_from_slice(key);
+                uint(out, x);
+            }
+        };
+        u(b",\"k_inside\":", self.k_inside);
+        u(b",\"k_samples\":", self.k_samples);
+        u(b",\"k_ns\":", self.k_ns);
+        if let Some(b) = self.k_changed {
+            out.extend_from_slice(b",\"k_changed\":");
+            bool(out, b);
+        }
+        out.extend_from_slice(b",\"f\":");
+        bool(out, self.f);
+        out.push(b'}');
+    }
+}
+
+impl HandJson for FrameTransforms<'_> {
+    fn write_json(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(b"{\"transforms\":[");
+        for (i, t) in self.transforms.iter().enumerate() {
+            if i > 0 {
+                out.push(b',');
+            }
+            out.extend_from_slice(b"{\"timestamp\":");
+            stamp(out, &t.timestamp);
+            out.extend_from_slice(b",\"parent_frame_id\":");
+            text(out, t.parent_frame_id);
+            out.extend_from_slice(b",\"child_frame_id\":");
+            text(out, t.child_frame_id);
+            let p = &t.translation;
+            let q = &t.rotation;
+            for (key, x, d) in [
+                (&b",\"translation\":{\"x\":"[..], p.x, LENGTH_DECIMALS),
+                (b",\"y\":", p.y, LENGTH_DECIMALS),
+                (b",\"z\":", p.z, LENGTH_DECIMALS),
+                (b"},\"rotation\":{\"x\":", q.x, UNIT_DECIMALS),
+                (b",\"y\":", q.y, UNIT_DECIMALS),
+                (b",\"z\":", q.z, UNIT_DECIMALS),
+                (b",\"w\":", q.w, UNIT_DECIMALS),
+            ] {
+                out.extend_from_slice(key);
+                num(out, x, d);
+            }
+            out.extend_from_slice(b"}}");
+        }
+        out.extend_from_slice(b"]}");
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn value_of(bytes: &[u8]) -> serde_json::Value {
+        serde_json::from_slice(bytes).unwrap_or_else(|e| panic!("{e}: {}", String::from_utf8_lossy(bytes)))
+    }
+
+    #[test]
+    fn a_rounded_number_reads_back_as_the_same_f64_and_others_as_serde_writes_them() {
+        let mut k = 0x9e37_79b9_7f4a_7c15u64;
+        let mut next = || {
+            k ^= k << 13;
+            k ^= k >> 7;
+            k ^= k << 17;
+            k
+        };
+        for d in [LENGTH_DECIMALS, DEGREE_DECIMALS, RESIDUAL_DECIMALS, UNIT_DECIMALS] {
+            for i in 0..20_000 {
+                let mag = TENS[(next() % 8) as usize] * 1e3;
+                let raw = (next() as f64 / u64::MAX as f64 - 0.5) * mag;
+                let x = if i % 2 == 0 { super::super::foxglove::round_to(raw, TENS[d]) } else { raw };
+                let mut out = Vec::new();
+                num(&mut out, x, d);
+                let back: f64 = serde_json::from_slice(&out).unwrap();
+                assert_eq!(back.to_bits(), x.to_bits(), "{x} as {}", String::from_utf8_lossy(&out));
+            }
+        }
+        for (x, want) in [
+            (0.0, "0.0"),
+            (-0.0, "-0.0"),
+            (2.0, "2.0"),
+            (-1.25, "-1.25"),
+            (1e-7, "0.0000001"),
+            (f64::NAN, "null"),
+            (f64::INFINITY, "null"),
+        ] {
+            let mut out = Vec::new();
+            num(&mut out, x, UNIT_DECIMALS);
+            assert_eq!(String::from_utf8(out).unwrap(), want);
+        }
+    }
+
+    #[test]
+    fn the_hand_written_messages_are_the_values_serde_writes() {
+        use models::detect::change::ChangeEval;
+        use models::detect::monitor::Telemetry;
+
+        use super::super::foxglove::{self, Quat, Vec3, stamp};
+        let state = AirshipState {
+            timestamp: stamp(1_234_500_000_001),
+            x_m: -12.3457,
+            y_m: f64::NAN,
+            altitude_m: 5.0,
+            speed_mps: 0.1 + 0.2,
+            yaw_deg: -179.9999,
+            pitch_deg: 57.0001,
+            roll_deg: -0.0,
+            status: "faulty",
+        };
+        let mut out = Vec::new();
+        state.write_json(&mut out);
+        assert_eq!(value_of(&out), serde_json::to_value(&state).unwrap());
+        let eval = ChangeEval { n: 20, m: 40, k: 3, ns: 17, nu_rad: 0.0123, changed: true };
+        for (tm, thr) in [
+            (Telemetry::default(), None),
+            (
+                Telemetry {
+                    dafd_residual_m: Some(0.012_345_678),
+                    own_test: Some(eval),
+                    k_test: None,
+                    f: true,
+                },
+                Some(0.3057),
+            ),
+            (Telemetry { dafd_residual_m: None, own_test: None, k_test: Some(eval), f: false }, None),
+        ] {
+            let msg = foxglove::detector_state(7, &tm, thr);
+            let mut out = Vec::new();
+            msg.write_json(&mut out);
+            assert_eq!(value_of(&out), serde_json::to_value(&msg).unwrap());
+        }
+        let tf = [
+            foxglove::FrameTransform {
+                timestamp: stamp(0),
+                parent_frame_id: "world",
+                child_frame_id: "airship_1",
+                translation: Vec3 { x: 108.0792, y: -36.7926, z: 5.0 },
+                rotation: Quat { x: -0.0787738, y: -0.0002823, z: 1e-7, w: 0.9968901 },
+            },
+            foxglove::FrameTransform {
+                timestamp: stamp(999_999_999),
+                parent_frame_id: "world",
+                child_frame_id: "airship_\"2\"",
+                translation: Vec3 { x: 0.0, y: 1.0 / 3.0, z: f64::INFINITY },
+                rotation: Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 },
+            },
+        ];
+        let msg = foxglove::frame_transforms(&tf);
+        let mut out = Vec::new();
+        msg.write_json(&mut out);
+        assert_eq!(value_of(&out), serde_json::to_value(&msg).unwrap());
+    }
+}
