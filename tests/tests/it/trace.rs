@@ -127,6 +127,66 @@ fn one_changed_payload_byte_is_named_by_replay_and_diff() {
     assert!(err.contains(&format!("first divergent event: index {target}")), "{err}");
 }
 
+/// case_b to 250 s as [`case_b_trace`], with `--trace-events digest`.
+fn case_b_digest_trace() -> PathBuf {
+    static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
+    ONCE.get_or_init(|| {
+        let p = dir().join("case_b_digest.mcap");
+        let scenario = format!("{}/../scenarios/case_b.ron", env!("CARGO_MANIFEST_DIR"));
+        let args =
+            ["run", &scenario, "--until", "250", "--trace", p.to_str().unwrap(), "--trace-events", "digest"];
+        let (code, _, err) = idcfd(&args);
+        assert_eq!(code, 0, "{err}");
+        p
+    })
+    .clone()
+}
+
+#[test]
+fn a_digest_trace_replays_and_diffs_as_exactly_as_a_full_one() {
+    let (full, digest) = (case_b_trace(), case_b_digest_trace());
+    let (f, d) = (
+        tools::trace::read_trace(&std::fs::read(&full).unwrap(), false),
+        tools::trace::read_trace(&std::fs::read(&digest).unwrap(), false),
+    );
+    assert_eq!((f.run["events_detail"].as_str(), d.run["events_detail"].as_str()), ("full", "digest"));
+    assert_eq!(f.result.as_ref().unwrap()["fingerprint"], d.result.as_ref().unwrap()["fingerprint"]);
+    assert_eq!(f.events.len(), d.events.len());
+    let kept = d.events.iter().filter(|e| e.digest.is_some()).count();
+    assert!(kept > d.events.len() / 3, "{kept} of {} payloads as digests", d.events.len());
+    assert!(f.events.iter().zip(&d.events).all(|(a, b)| a.same_as(b)));
+    let size = |p: &Path| std::fs::metadata(p).unwrap().len();
+    assert!(size(&digest) * 3 < size(&full) * 2, "{} against {}", size(&digest), size(&full));
+    let (code, out, err) = idcfd(&["replay", digest.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("replay identical: events="), "{out}");
+    let (code, out, err) = idcfd(&["diff", full.to_str().unwrap(), digest.to_str().unwrap()]);
+    assert_eq!(code, 0, "{err}");
+    assert!(out.starts_with("diff identical: events="), "{out}");
+    // One bit of a payload kept only as its digest: replay and diff name that event.
+    let target = d.events.iter().position(|e| e.digest.is_some() && e.index > 40_000).unwrap() as u64;
+    let bad = dir().join("one_bit_full.mcap");
+    rewrite(&full, &bad, |e| {
+        if e.index == target {
+            *e.record.last_mut().unwrap() ^= 0x01;
+        }
+    });
+    let (code, _, err) = idcfd(&["diff", digest.to_str().unwrap(), bad.to_str().unwrap()]);
+    assert_eq!(code, 5, "{err}");
+    assert!(err.contains(&format!("first divergent event: index {target}\n")), "{err}");
+    assert!(err.contains("payload digest: expected") && err.contains("bytes not stored"), "{err}");
+    // A changed digest in the digest trace itself: replay finds it against the re-simulation.
+    let bad = dir().join("one_bit_digest.mcap");
+    rewrite(&digest, &bad, |e| {
+        if let Some(d) = e.digest.as_mut().filter(|_| e.index == target) {
+            d.xxh3 ^= 1;
+        }
+    });
+    let (code, _, err) = idcfd(&["replay", bad.to_str().unwrap()]);
+    assert_eq!(code, 5, "{err}");
+    assert!(err.contains(&format!("first divergent event: index {target}\n")), "{err}");
+}
+
 #[test]
 fn a_trace_cut_in_half_reads_to_its_last_chunk_and_fails_clearly() {
     let p = case_b_trace();
