@@ -163,10 +163,11 @@ impl<W: Write + Seek> TraceWriter<W> {
     ) -> Result<TraceWriter<W>> {
         let opts = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
-            .compression_threads(std::env::var("IDCFD_ZT").ok().and_then(|v| v.parse().ok()).unwrap_or(1))
-            .compression_level(
-                std::env::var("IDCFD_ZL").ok().and_then(|v| v.parse().ok()).unwrap_or(ZSTD_LEVEL),
-            )
+            // zstd on this thread: a worker (1) only overlaps within a chunk, since each chunk's
+            // frame is closed before the next starts, and costs its hand-offs (3.5 % more CPU,
+            // docs/benchmarks.md, "Traces"); no thread, no question of ordering.
+            .compression_threads(0)
+            .compression_level(ZSTD_LEVEL)
             // Chunks are cut by `Out::write_group`, one group's messages each.
             .chunk_size(None)
             .library(format!("idcfd {}", env!("CARGO_PKG_VERSION")))
