@@ -107,7 +107,9 @@ function countEvents(records) {
   let kinds = 0;
   let n = 0;
   while (at < records.length) {
-    const k = byte();
+    // The top bit marks a payload kept as its 8-byte digest (`--trace-events digest`).
+    const first = byte();
+    const k = first & 0x7f;
     if (k === kinds) {
       const len = byte();
       at += len;
@@ -118,7 +120,7 @@ function countEvents(records) {
     varint(); // dseq
     varint(); // target
     const payload = Number(varint());
-    at += payload;
+    at += first & 0x80 ? 8 : payload;
     if (at > records.length) throw new Error("a payload past the batch's end");
     n += 1;
   }

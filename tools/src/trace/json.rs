@@ -71,7 +71,7 @@ fn num(out: &mut Vec<u8>, x: f64, decimals: usize) {
     out.push(b'.');
     let mut frac = n % unit;
     let mut width = decimals;
-    while width > 1 && frac % 10 == 0 {
+    while width > 1 && frac.is_multiple_of(10) {
         frac /= 10;
         width -= 1;
     }

@@ -1,14 +1,16 @@
 //! Traces: one MCAP file per run (DESIGN.md, "Traces"), and what reads them back.
 //!
 //! Layout of a trace, in file order:
-//! - metadata `idcfd.run`: `seed`, `engine_version`, `scenario_name`, `until_ns`; the attachment
+//! - metadata `idcfd.run`: `seed`, `engine_version`, `scenario_name`, `until_ns`,
+//!   `events_detail` (`full` or `digest`, `--trace-events`); the attachment
 //!   `scenario.ron` (the scenario text): enough to replay the run from the trace alone;
 //! - in zstd chunks of [`CHUNK_BYTES`], flushed to the file as they fill:
 //!   - `/idcfd/events` (for `replay` and `diff`; encoding `protobuf`, schema
 //!     `idcfd.EventBatch`, `events.rs`): the delivered events in batches, one message per
 //!     sample T_s (or per 64 KiB), each event's canonical record (the bytes the fingerprint
-//!     hashes) recoverable byte for byte; log time = the batch's first event time, sequence =
-//!     its index (mod 2³²);
+//!     hashes) recoverable byte for byte, or with `--trace-events digest` its header byte for
+//!     byte and a payload over 24 bytes as its length and xxh3-64 digest; log time = the
+//!     batch's first event time, sequence = its index (mod 2³²);
 //!   - `/idcfd/checkpoints` (JSON, `idcfd.Checkpoint`): `{index, time_s, fingerprint}` every
 //!     [`CHECKPOINT_EVERY`] events;
 //!   - Foxglove topics (JSON, `jsonschema` schemas with the well-known names, copied in
