@@ -100,22 +100,55 @@ fn bool(out: &mut Vec<u8>, b: bool) {
     out.extend_from_slice(if b { b"true" } else { b"false" });
 }
 
+/// Appends each `(key bytes, number, decimals)`: the key (with its comma and colon), then the
+/// number.
+fn numbers(out: &mut Vec<u8>, fields: &[(&[u8], f64, usize)]) {
+    for &(key, x, d) in fields {
+        out.extend_from_slice(key);
+        num(out, x, d);
+    }
+}
+
+/// Appends `key` and `x` when there is an `x`.
+fn some_num(out: &mut Vec<u8>, key: &[u8], x: Option<f64>, decimals: usize) {
+    if let Some(x) = x {
+        out.extend_from_slice(key);
+        num(out, x, decimals);
+    }
+}
+
+/// Appends `key` and `n` when there is an `n`.
+fn some_uint(out: &mut Vec<u8>, key: &[u8], n: Option<u64>) {
+    if let Some(n) = n {
+        out.extend_from_slice(key);
+        uint(out, n);
+    }
+}
+
+/// Appends `key` and `b` when there is a `b`.
+fn some_bool(out: &mut Vec<u8>, key: &[u8], b: Option<bool>) {
+    if let Some(b) = b {
+        out.extend_from_slice(key);
+        bool(out, b);
+    }
+}
+
 impl HandJson for AirshipState<'_> {
     fn write_json(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(b"{\"timestamp\":");
         stamp(out, &self.timestamp);
-        for (key, x, d) in [
-            (&b",\"x_m\":"[..], self.x_m, LENGTH_DECIMALS),
-            (b",\"y_m\":", self.y_m, LENGTH_DECIMALS),
-            (b",\"altitude_m\":", self.altitude_m, LENGTH_DECIMALS),
-            (b",\"speed_mps\":", self.speed_mps, LENGTH_DECIMALS),
-            (b",\"yaw_deg\":", self.yaw_deg, DEGREE_DECIMALS),
-            (b",\"pitch_deg\":", self.pitch_deg, DEGREE_DECIMALS),
-            (b",\"roll_deg\":", self.roll_deg, DEGREE_DECIMALS),
-        ] {
-            out.extend_from_slice(key);
-            num(out, x, d);
-        }
+        numbers(
+            out,
+            &[
+                (b",\"x_m\":", self.x_m, LENGTH_DECIMALS),
+                (b",\"y_m\":", self.y_m, LENGTH_DECIMALS),
+                (b",\"altitude_m\":", self.altitude_m, LENGTH_DECIMALS),
+                (b",\"speed_mps\":", self.speed_mps, LENGTH_DECIMALS),
+                (b",\"yaw_deg\":", self.yaw_deg, DEGREE_DECIMALS),
+                (b",\"pitch_deg\":", self.pitch_deg, DEGREE_DECIMALS),
+                (b",\"roll_deg\":", self.roll_deg, DEGREE_DECIMALS),
+            ],
+        );
         out.extend_from_slice(b",\"status\":");
         text(out, self.status);
         out.push(b'}');
@@ -126,44 +159,17 @@ impl HandJson for DetectorState {
     fn write_json(&self, out: &mut Vec<u8>) {
         out.extend_from_slice(b"{\"timestamp\":");
         stamp(out, &self.timestamp);
-        let mut f = |key: &[u8], x: Option<f64>, d: usize| {
-            if let Some(x) = x {
-                out.extend_from_slice(key);
-                num(out, x, d);
-            }
-        };
-        f(b",\"dafd_residual_m\":", self.dafd_residual_m, RESIDUAL_DECIMALS);
-        f(b",\"dafd_threshold_m\":", self.dafd_threshold_m, RESIDUAL_DECIMALS);
-        let mut u = |key: &[u8], x: Option<u64>| {
-            if let Some(x) = x {
-                out.extend_from_slice(key);
-                uint(out, x);
-            }
-        };
-        u(b",\"own_inside\":", self.own_inside);
-        u(b",\"own_samples\":", self.own_samples);
-        u(b",\"own_ns\":", self.own_ns);
-        if let Some(x) = self.own_nu_deg {
-            out.extend_from_slice(b",\"own_nu_deg\":");
-            num(out, x, DEGREE_DECIMALS);
-        }
-        if let Some(b) = self.own_changed {
-            out.extend_from_slice(b",\"own_changed\":");
-            bool(out, b);
-        }
-        let mut u = |key: &[u8], x: Option<u64>| {
-            if let Some(x) = x {
-                out.extend_from_slice(key);
-                uint(out, x);
-            }
-        };
-        u(b",\"k_inside\":", self.k_inside);
-        u(b",\"k_samples\":", self.k_samples);
-        u(b",\"k_ns\":", self.k_ns);
-        if let Some(b) = self.k_changed {
-            out.extend_from_slice(b",\"k_changed\":");
-            bool(out, b);
-        }
+        some_num(out, b",\"dafd_residual_m\":", self.dafd_residual_m, RESIDUAL_DECIMALS);
+        some_num(out, b",\"dafd_threshold_m\":", self.dafd_threshold_m, RESIDUAL_DECIMALS);
+        some_uint(out, b",\"own_inside\":", self.own_inside);
+        some_uint(out, b",\"own_samples\":", self.own_samples);
+        some_uint(out, b",\"own_ns\":", self.own_ns);
+        some_num(out, b",\"own_nu_deg\":", self.own_nu_deg, DEGREE_DECIMALS);
+        some_bool(out, b",\"own_changed\":", self.own_changed);
+        some_uint(out, b",\"k_inside\":", self.k_inside);
+        some_uint(out, b",\"k_samples\":", self.k_samples);
+        some_uint(out, b",\"k_ns\":", self.k_ns);
+        some_bool(out, b",\"k_changed\":", self.k_changed);
         out.extend_from_slice(b",\"f\":");
         bool(out, self.f);
         out.push(b'}');
@@ -183,20 +189,19 @@ impl HandJson for FrameTransforms<'_> {
             text(out, t.parent_frame_id);
             out.extend_from_slice(b",\"child_frame_id\":");
             text(out, t.child_frame_id);
-            let p = &t.translation;
-            let q = &t.rotation;
-            for (key, x, d) in [
-                (&b",\"translation\":{\"x\":"[..], p.x, LENGTH_DECIMALS),
-                (b",\"y\":", p.y, LENGTH_DECIMALS),
-                (b",\"z\":", p.z, LENGTH_DECIMALS),
-                (b"},\"rotation\":{\"x\":", q.x, UNIT_DECIMALS),
-                (b",\"y\":", q.y, UNIT_DECIMALS),
-                (b",\"z\":", q.z, UNIT_DECIMALS),
-                (b",\"w\":", q.w, UNIT_DECIMALS),
-            ] {
-                out.extend_from_slice(key);
-                num(out, x, d);
-            }
+            let (p, q) = (&t.translation, &t.rotation);
+            numbers(
+                out,
+                &[
+                    (b",\"translation\":{\"x\":", p.x, LENGTH_DECIMALS),
+                    (b",\"y\":", p.y, LENGTH_DECIMALS),
+                    (b",\"z\":", p.z, LENGTH_DECIMALS),
+                    (b"},\"rotation\":{\"x\":", q.x, UNIT_DECIMALS),
+                    (b",\"y\":", q.y, UNIT_DECIMALS),
+                    (b",\"z\":", q.z, UNIT_DECIMALS),
+                    (b",\"w\":", q.w, UNIT_DECIMALS),
+                ],
+            );
             out.extend_from_slice(b"}}");
         }
         out.extend_from_slice(b"]}");
