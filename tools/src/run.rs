@@ -34,7 +34,7 @@ pub struct RunArgs {
     #[arg(long, requires = "trace", value_parser = parse_rate_hz)]
     pub trace_rate_hz: Option<f64>,
     /// What the trace's event log keeps of each event: `full` (every byte) or `digest` (payloads
-    /// over 24 bytes as length and 64-bit digest: a third of the size; `replay` and `diff` find
+    /// over 24 bytes as length and 64-bit digest: about half the size; `replay` and `diff` find
     /// the first divergent event all the same, but print such payloads only from a full side).
     #[arg(long, requires = "trace", default_value = "full", value_parser = parse_event_detail)]
     pub trace_events: crate::trace::EventDetail,
