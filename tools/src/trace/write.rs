@@ -22,10 +22,11 @@ use serde::Serialize;
 
 use super::events::{BATCH_BYTES, BatchEncoder, EVENT_BATCH_DESCRIPTOR, EVENT_BATCH_SCHEMA};
 use super::format::{
-    CHECKPOINT_EVERY, CHECKPOINT_TOPIC, CHUNK_BYTES, EVENT_ENCODING, EVENT_TOPIC, PATHS_TOPIC,
+    CHECKPOINT_EVERY, CHECKPOINT_TOPIC, CHUNK_BYTES, EVENT_ENCODING, EVENT_TOPIC, EventDetail, PATHS_TOPIC,
     RESULT_METADATA, RUN_METADATA, SCENARIO_ATTACHMENT, SCENE_NS, ZSTD_LEVEL,
 };
 use super::foxglove::{self, Level, Status};
+use super::json::HandJson;
 use super::log::{self, Line, LogBook};
 use super::scene::Scene;
 
@@ -35,6 +36,8 @@ pub struct TraceOptions {
     /// Simulated time between `/tf` messages, ns; `None`: every sample T_s. Frames fall on
     /// samples, so a period below T_s gives one per sample.
     pub tf_period_ns: Option<u64>,
+    /// How much of each payload the event log keeps (`--trace-events`).
+    pub events: EventDetail,
 }
 
 /// Messages held for one chunk of their own: chunks of one kind of content compress better
@@ -104,6 +107,15 @@ impl<W: Write + Seek> Out<W> {
         self.json = json;
     }
 
+    /// [`Self::put_json`] for the per-sample messages, formatted by `json.rs`.
+    fn put_hand<T: HandJson>(&mut self, channel: u16, t_ns: u64, msg: &T) {
+        let mut json = std::mem::take(&mut self.json);
+        json.clear();
+        msg.write_json(&mut json);
+        self.put(channel, t_ns, 0, &json);
+        self.json = json;
+    }
+
     fn log(&mut self, channel: u16, l: &Line) {
         self.put_json(channel, l.t_ns, &foxglove::log_message(l.t_ns, l.level, l.name, &l.message));
     }
@@ -151,7 +163,10 @@ impl<W: Write + Seek> TraceWriter<W> {
     ) -> Result<TraceWriter<W>> {
         let opts = WriteOptions::new()
             .compression(Some(mcap::Compression::Zstd))
-            .compression_threads(1)
+            // zstd on this thread: a worker (1) only overlaps within a chunk, since each chunk's
+            // frame is closed before the next starts, and costs its hand-offs (3.5 % more CPU,
+            // docs/benchmarks.md, "Traces"); no thread, no question of ordering.
+            .compression_threads(0)
             .compression_level(ZSTD_LEVEL)
             // Chunks are cut by `Out::write_group`, one group's messages each.
             .chunk_size(None)
@@ -163,6 +178,7 @@ impl<W: Write + Seek> TraceWriter<W> {
             ("engine_version".to_owned(), crate::VERSION.to_owned()),
             ("scenario_name".to_owned(), built.scenario.name.clone()),
             ("until_ns".to_owned(), until.as_ns().to_string()),
+            ("events_detail".to_owned(), options.events.name().to_owned()),
         ]);
         w.write_metadata(&Metadata { name: RUN_METADATA.to_owned(), metadata: meta })?;
         w.attach(&Attachment {
@@ -220,7 +236,7 @@ impl<W: Write + Seek> TraceWriter<W> {
             log_ch,
             state,
             detector,
-            batch: BatchEncoder::default(),
+            batch: BatchEncoder::new(options.events),
             batch_first_index: 0,
             message: Vec::with_capacity(BATCH_BYTES + 16),
             lines: Vec::new(),
@@ -262,10 +278,10 @@ impl<W: Write + Seek> TraceWriter<W> {
         }
         for (i, v) in plant.vehicles.iter().enumerate() {
             let status = self.scene.status[i].name();
-            self.out.put_json(self.state[i], t, &foxglove::airship_state(t, v, status));
+            self.out.put_hand(self.state[i], t, &foxglove::airship_state(t, v, status));
             if let Some(d) = built.onboard(i).and_then(|o| o.detectors.as_ref()) {
                 let msg = foxglove::detector_state(t, &d.telemetry, self.threshold_m);
-                self.out.put_json(self.detector[i], t, &msg);
+                self.out.put_hand(self.detector[i], t, &msg);
             }
         }
         if t >= self.next_tf_ns {
@@ -276,7 +292,7 @@ impl<W: Write + Seek> TraceWriter<W> {
                 .zip(&self.scene.frames)
                 .map(|(v, frame)| foxglove::frame_transform(t, v, frame))
                 .collect();
-            self.out.put_json(self.tf, t, &foxglove::frame_transforms(&transforms));
+            self.out.put_hand(self.tf, t, &foxglove::frame_transforms(&transforms));
         }
         self.scene.place_collisions(plant);
         if let Some(paths) = self.scene.paths_if_changed(built, plant, t) {
@@ -331,7 +347,7 @@ impl<W: Write + Seek> Recorder<Ev> for TraceWriter<W> {
             self.batch_first_index = d.index;
         }
         self.batch.push(d.event.kind(), d.record);
-        if self.batch.bytes() >= BATCH_BYTES {
+        if self.batch.is_full() {
             self.flush_events();
         }
         let t = d.at.as_ns();
