@@ -1,6 +1,7 @@
 //! `idcfd bench phold`: the engine against a bare `BinaryHeap` loop, in one process; also
 //! `idcfd bench airship` (engine against a plain loop), `idcfd bench check` (validation) and
-//! `idcfd bench trace` (a run with its trace against the same run without).
+//! `idcfd bench trace` (a run with its trace against the same run without) and `idcfd bench game`
+//! (the game's DP, in [`game`]).
 //!
 //! Both sides run the same PHOLD: the same LP streams (`phold/lp/{i}` under the seed), the same
 //! sampler calls in the same order ([`models::phold::next_hop`]), the same tie order (time, then
@@ -31,6 +32,8 @@ use models::{Built, Ev, Scenario, World};
 
 use crate::clock::Stopwatch;
 
+mod game;
+
 /// `idcfd bench ...`.
 #[derive(Debug, Subcommand)]
 pub enum BenchCommand {
@@ -42,6 +45,8 @@ pub enum BenchCommand {
     Check(CheckBenchArgs),
     /// A run with its trace against the same run without, paired, and the trace's size.
     Trace(TraceBenchArgs),
+    /// The game's exact DP on case A and on a larger generated route graph.
+    Game(game::GameBenchArgs),
 }
 
 /// Arguments of `idcfd bench trace`.
@@ -135,6 +140,7 @@ pub fn bench(cmd: &BenchCommand, out: &mut dyn Write, err: &mut dyn Write) -> Re
         BenchCommand::Airship(a) => airship(a, out, err),
         BenchCommand::Check(a) => check(a, out, err),
         BenchCommand::Trace(a) => trace(a, out, err),
+        BenchCommand::Game(a) => game::game(a, out, err),
     }
 }
 

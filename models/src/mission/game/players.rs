@@ -237,6 +237,21 @@ impl Player {
         self.solvers.get(&self.game.unit_mask(self.worst)).map_or(0, Solver::states)
     }
 
+    /// Unit placements solved (one table each).
+    pub fn placements(&self) -> usize {
+        self.solvers.len()
+    }
+
+    /// States in every placement's table.
+    pub fn solved_states(&self) -> usize {
+        self.solvers.values().map(Solver::states).sum()
+    }
+
+    /// Bytes the tables hold (None: not countable from `BTreeMap`s).
+    pub fn table_bytes(&self) -> Option<usize> {
+        None
+    }
+
     fn best_of(&mut self, mask: u8, x: &State) -> Option<Action> {
         let mut s = self.solvers.remove(&mask).unwrap_or_else(|| Solver::new(mask));
         let a = s.best(&self.game, x);

@@ -23,6 +23,11 @@ impl Solver {
         self.memo.len()
     }
 
+    /// Every state of the table with its value, in key order (for comparing tables bit for bit).
+    pub fn entries(&self) -> Vec<(u128, f64)> {
+        self.memo.iter().map(|(k, v)| (*k, *v)).collect()
+    }
+
     /// V(x): the munitions delivered in expectation from x under optimal play by both sides.
     pub fn value(&mut self, game: &Game, x: &State) -> f64 {
         let key = x.key();
@@ -66,6 +71,7 @@ pub(super) fn argmax(actions: Vec<Action>, mut score: impl FnMut(&Action) -> f64
 #[cfg(test)]
 mod tests {
     use super::super::def::tests::def;
+    use super::super::def::{Group, Move};
     use super::super::rules::red_options;
     use super::*;
 
@@ -188,6 +194,75 @@ mod tests {
                 assert!(pairs > 100, "{name}: only {pairs} policy pairs enumerated");
             }
         }
+    }
+
+    /// The state of a packed key ([`State::key`]) of a game with `zones` zones.
+    fn state_of_key(mut k: u128, zones: usize) -> State {
+        let mut shots = vec![0u8; zones];
+        for s in shots.iter_mut().rev() {
+            *s = (k & 0b11) as u8;
+            k >>= 2;
+        }
+        let mut groups = Vec::new();
+        while k >> 11 != 0 {
+            let b = (k & 0x7ff) as u16;
+            groups.push(Group {
+                formation: (b >> 9) as u8,
+                node: ((b >> 4) & 0x1f) as u8,
+                n: ((b >> 1) & 0b111) as u8,
+                moved: b & 1 == 1,
+            });
+            k >>= 11;
+        }
+        assert_eq!(k as usize, groups.len(), "the group count heads the key");
+        groups.reverse();
+        State { groups, shots }
+    }
+
+    /// FNV-1a over every unit placement's table of case A: each state's key, the bits of its
+    /// value and the table's action there.
+    fn case_a_digest() -> (u64, usize) {
+        let text = include_str!("../../../../scenarios/case_a.ron");
+        let scenario = crate::Scenario::parse(text, "case_a.ron").unwrap();
+        let crate::World::Airships(w) = &scenario.world else { panic!("case A is an airship world") };
+        let g = w.mission.as_ref().unwrap().game.clone();
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+            }
+        };
+        let masks: std::collections::BTreeSet<u8> = (0..g.configs.len()).map(|c| g.unit_mask(c)).collect();
+        let mut states = 0;
+        for m in masks {
+            let mut s = Solver::new(m);
+            eat(s.value(&g, &g.initial()).to_bits());
+            let entries = s.entries();
+            states += entries.len();
+            for (k, v) in entries {
+                let x = state_of_key(k, g.def.zones.len());
+                assert_eq!(x.key(), k);
+                eat(k as u64);
+                eat((k >> 64) as u64);
+                eat(v.to_bits());
+                let code = |mv: &Move| (mv.edge as u64) << 8 | u64::from(mv.n) << 1 | u64::from(mv.fire);
+                match s.best(&g, &x) {
+                    None => eat(u64::MAX),
+                    Some(a) => {
+                        eat(code(&a.head));
+                        eat(a.tail.as_ref().map_or(u64::MAX - 1, code));
+                    }
+                }
+            }
+        }
+        (h, states)
+    }
+
+    #[test]
+    fn case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver() {
+        // The digest of main's BTreeMap solver (b1635ff) over case A's six unit placements.
+        let (h, states) = case_a_digest();
+        assert_eq!((h, states), (0x074b_79a5_c858_4962, 199_590), "{h:#x}");
     }
 
     #[test]
