@@ -110,13 +110,13 @@ fn case(name: &str, game: Game, out: &mut dyn Write) -> Result<()> {
         (Some(h), Some(b)) => format!("{:.1}", h.saturating_sub(b) as f64 / n),
         _ => "na".to_owned(),
     };
-    let heap = player.table_bytes().map_or("na".to_owned(), |b| format!("{:.1}", b as f64 / n));
     writeln!(
         out,
-        "game case={name} placements={} states={states} table_states={} seconds={secs:.3} us_per_state={:.3} heap_bytes_per_state={heap} rss_bytes_per_state={rss}",
+        "game case={name} placements={} states={states} table_states={} seconds={secs:.3} us_per_state={:.3} heap_bytes_per_state={:.1} rss_bytes_per_state={rss}",
         player.placements(),
         player.table_states(),
         secs / n * 1e6,
+        player.table_bytes() as f64 / n,
     )?;
     Ok(())
 }

@@ -149,26 +149,111 @@ pub struct State {
     pub shots: Vec<u8>,
 }
 
+/// A packed key of groups and shots: 4 bits for the group count, then 11 bits per group
+/// (formation 2, node 5, vehicles 3, moved 1), then 2 bits per zone; at most 4 + 9 · 11 + 8 · 2
+/// = 119 bits, so bit 127 is never set (the solver's table marks empty slots with it).
+fn key_of(groups: &[Group], shots: &[u8]) -> u128 {
+    let mut k: u128 = groups.len() as u128;
+    for g in groups {
+        k = (k << 11)
+            | (u128::from(g.formation) << 9)
+            | (u128::from(g.node) << 4)
+            | (u128::from(g.n) << 1)
+            | u128::from(g.moved);
+    }
+    for &s in shots {
+        k = (k << 2) | u128::from(s);
+    }
+    k
+}
+
 impl State {
-    /// A packed key: 11 bits per group, 2 per zone, 4 for the group count.
+    /// The packed key ([`key_of`]).
     pub(super) fn key(&self) -> u128 {
-        let mut k: u128 = self.groups.len() as u128;
-        for g in &self.groups {
-            k = (k << 11)
-                | (u128::from(g.formation) << 9)
-                | (u128::from(g.node) << 4)
-                | (u128::from(g.n) << 1)
-                | u128::from(g.moved);
-        }
-        for &s in &self.shots {
-            k = (k << 2) | u128::from(s);
-        }
-        k
+        key_of(&self.groups, &self.shots)
     }
 
     /// Healthy vehicles in all.
     pub fn survivors(&self) -> u32 {
         self.groups.iter().map(|g| u32::from(g.n)).sum()
+    }
+}
+
+/// Most groups of a state: every group has a vehicle.
+const MAX_GROUPS: usize = MAX_VEHICLES as usize;
+
+/// A blue state in fixed-size form: the solver's working copy of a [`State`], the same groups
+/// and shots without an allocation (it is `Copy`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Packed {
+    groups: [Group; MAX_GROUPS],
+    len: u8,
+    shots: [u8; MAX_ZONES],
+    zones: u8,
+}
+
+impl Packed {
+    /// The groups and shots given (at most [`MAX_GROUPS`] and [`MAX_ZONES`]: a game's states
+    /// never hold more).
+    pub(super) fn new(groups: &[Group], shots: &[u8]) -> Packed {
+        assert!(groups.len() <= MAX_GROUPS, "{} groups: a state holds at most {MAX_GROUPS}", groups.len());
+        assert!(shots.len() <= MAX_ZONES, "{} zones: a state holds at most {MAX_ZONES}", shots.len());
+        let none = Group { formation: 0, node: 0, n: 0, moved: false };
+        let mut p = Packed { groups: [none; MAX_GROUPS], len: 0, shots: [0; MAX_ZONES], zones: 0 };
+        p.groups[..groups.len()].copy_from_slice(groups);
+        p.shots[..shots.len()].copy_from_slice(shots);
+        (p.len, p.zones) = (groups.len() as u8, shots.len() as u8);
+        p
+    }
+
+    /// The packed form of `x`.
+    pub(super) fn of(x: &State) -> Packed {
+        Packed::new(&x.groups, &x.shots)
+    }
+
+    /// The [`State`] it holds.
+    pub(super) fn state(&self) -> State {
+        State { groups: self.groups().to_vec(), shots: self.shots().to_vec() }
+    }
+
+    /// The groups, in turn order.
+    pub(super) fn groups(&self) -> &[Group] {
+        &self.groups[..usize::from(self.len)]
+    }
+
+    /// Shots left in each zone.
+    pub(super) fn shots(&self) -> &[u8] {
+        &self.shots[..usize::from(self.zones)]
+    }
+
+    /// The same key as [`State::key`].
+    pub(super) fn key(&self) -> u128 {
+        key_of(self.groups(), self.shots())
+    }
+
+    /// Healthy vehicles in all.
+    pub(super) fn survivors(&self) -> u32 {
+        self.groups().iter().map(|g| u32::from(g.n)).sum()
+    }
+
+    /// Removes group `i` and puts `parts` in its place (turn order kept); `shots` replaces the
+    /// shots.
+    pub(super) fn replace(&self, i: usize, parts: &[Group], shots: &[u8]) -> Packed {
+        let g = self.groups();
+        let mut out = [g[0]; MAX_GROUPS + 1];
+        let mut n = 0;
+        for part in g[..i].iter().chain(parts).chain(&g[i + 1..]) {
+            out[n] = *part;
+            n += 1;
+        }
+        Packed::new(&out[..n], shots)
+    }
+
+    /// Clears every group's moved flag (a new round).
+    pub(super) fn new_round(&mut self) {
+        for g in &mut self.groups[..usize::from(self.len)] {
+            g.moved = false;
+        }
     }
 }
 

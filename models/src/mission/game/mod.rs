@@ -29,6 +29,7 @@
 //! under the four policies of `idcfd game`.
 
 mod def;
+mod memo;
 mod players;
 mod rules;
 mod solver;

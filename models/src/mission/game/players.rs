@@ -247,16 +247,13 @@ impl Player {
         self.solvers.values().map(Solver::states).sum()
     }
 
-    /// Bytes the tables hold (None: not countable from `BTreeMap`s).
-    pub fn table_bytes(&self) -> Option<usize> {
-        None
+    /// Bytes the placements' tables hold (their allocated capacities).
+    pub fn table_bytes(&self) -> usize {
+        self.solvers.values().map(Solver::bytes).sum()
     }
 
     fn best_of(&mut self, mask: u8, x: &State) -> Option<Action> {
-        let mut s = self.solvers.remove(&mask).unwrap_or_else(|| Solver::new(mask));
-        let a = s.best(&self.game, x);
-        self.solvers.insert(mask, s);
-        a
+        self.solvers.entry(mask).or_insert_with(|| Solver::new(mask)).best(&self.game, x)
     }
 
     /// The table's action at x (optimal against c*), memoised.
@@ -278,14 +275,8 @@ impl Player {
         shots: &[u8],
         mask: u8,
     ) -> ([Option<usize>; 2], [bool; 2]) {
-        let threats = self.game.threats(a, mask, shots);
-        if threats == [None, None] {
-            return (threats, [false, false]);
-        }
-        let mut red = self.solvers.remove(&mask).unwrap_or_else(|| Solver::new(mask));
-        let (_, e) = self.game.red_min(x, a, shots, threats, &mut |y| red.value(&self.game, y));
-        self.solvers.insert(mask, red);
-        (threats, e)
+        let red = self.solvers.entry(mask).or_insert_with(|| Solver::new(mask));
+        red.red_answer(&self.game, x, a, shots)
     }
 
     /// Expected delivery of action `a` at x under unit mask `mask` against red's fixed answer,

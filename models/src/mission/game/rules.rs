@@ -1,14 +1,15 @@
 //! The game's rules: the start, whose turn it is, blue's actions, suppression, red's feasible
 //! engagements, Markov attrition and the transitions, Q of one action.
 
-use super::def::{Action, Content, Game, Group, Move, State};
+use super::def::{Action, Content, Game, Group, MAX_FORMATION_SIZE, MAX_ZONES, Move, Packed, State};
 
-/// P(L = k) for k = 0..=n of L ~ Binomial(n, p): the losses of a group of n that a unit engages.
-fn binomial_pmf(n: u8, p: f64) -> Vec<f64> {
+/// P(L = k) for k = 0..=n of L ~ Binomial(n, p): the losses of a group of n that a unit engages
+/// (entries 0..=n of the array; n ≤ 7).
+fn binomial_pmf(n: u8, p: f64) -> [f64; MAX_FORMATION_SIZE as usize + 1] {
     let n = usize::from(n);
-    let mut out = vec![0.0; n + 1];
+    let mut out = [0.0; MAX_FORMATION_SIZE as usize + 1];
     let mut c = 1.0;
-    for (k, o) in out.iter_mut().enumerate() {
+    for (k, o) in out[..=n].iter_mut().enumerate() {
         let mut pk = c;
         for _ in 0..k {
             pk *= p;
@@ -24,11 +25,26 @@ fn binomial_pmf(n: u8, p: f64) -> Vec<f64> {
 
 /// Red's feasible engagement choices, fewest engagements first (the order of red's tie-break):
 /// a move can be engaged only if a unit with shots left is on its edge.
-pub(super) fn red_options(threats: [Option<usize>; 2]) -> Vec<[bool; 2]> {
+pub(super) fn red_options(threats: [Option<usize>; 2]) -> impl Iterator<Item = [bool; 2]> + Clone {
     [[false, false], [true, false], [false, true], [true, true]]
         .into_iter()
-        .filter(|e| (!e[0] || threats[0].is_some()) && (!e[1] || threats[1].is_some()))
-        .collect()
+        .filter(move |e| (!e[0] || threats[0].is_some()) && (!e[1] || threats[1].is_some()))
+}
+
+/// The suppression outcomes of an action, (probability, shots after), in a fixed-size list: at
+/// most two munitions, so at most four outcomes.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Suppressed {
+    len: usize,
+    outcomes: [(f64, [u8; MAX_ZONES]); 4],
+    zones: usize,
+}
+
+impl Suppressed {
+    /// The outcomes in order: (probability, shots after).
+    pub(super) fn iter(&self) -> impl Iterator<Item = (f64, &[u8])> {
+        self.outcomes[..self.len].iter().map(|(p, s)| (*p, &s[..self.zones]))
+    }
 }
 
 impl Game {
@@ -64,9 +80,14 @@ impl Game {
         g.n == 0 || usize::from(g.node) == self.def.formations[usize::from(g.formation)].target
     }
 
+    /// The group whose turn it is among `groups` (None: every group is at its target).
+    pub(super) fn mover_in(&self, groups: &[Group]) -> Option<usize> {
+        groups.iter().position(|g| !g.moved && !self.finished(g))
+    }
+
     /// The group whose turn it is (None: every group is at its target).
     pub fn mover(&self, x: &State) -> Option<usize> {
-        x.groups.iter().position(|g| !g.moved && !self.finished(g))
+        self.mover_in(&x.groups)
     }
 
     /// The zone on an edge.
@@ -77,34 +98,36 @@ impl Game {
     /// The actions of the moving group, in a fixed order (edges in definition order, no fire
     /// before fire, whole group before splits by tail size): the tie-break of every argmax.
     pub fn actions(&self, x: &State) -> Vec<Action> {
-        let Some(i) = self.mover(x) else { return Vec::new() };
-        let g = x.groups[i];
-        let edges: Vec<usize> = self.out[usize::from(g.node)]
-            .iter()
-            .copied()
-            .filter(|&e| self.useful[usize::from(g.formation)][e])
-            .collect();
-        let fires = |e: usize| -> Vec<bool> {
+        self.actions_in(&x.groups, &x.shots)
+    }
+
+    /// [`Game::actions`] of the groups and shots given.
+    pub(super) fn actions_in(&self, groups: &[Group], shots: &[u8]) -> Vec<Action> {
+        let Some(i) = self.mover_in(groups) else { return Vec::new() };
+        let g = groups[i];
+        let useful = &self.useful[usize::from(g.formation)];
+        let edges = || self.out[usize::from(g.node)].iter().copied().filter(|&e| useful[e]);
+        let fires = |e: usize| -> &'static [bool] {
             match self.zone_of_edge[e] {
-                Some(z) if x.shots[z] > 0 => vec![false, true],
-                Some(_) | None => vec![false],
+                Some(z) if shots[z] > 0 => &[false, true],
+                Some(_) | None => &[false],
             }
         };
         let mut out = Vec::new();
-        for &e in &edges {
-            for fire in fires(e) {
+        for e in edges() {
+            for &fire in fires(e) {
                 out.push(Action { head: Move { edge: e, n: g.n, fire }, tail: None });
             }
         }
         if self.def.splits && usize::from(g.n) >= 2 {
             for t in 1..g.n {
-                for &e1 in &edges {
-                    for &e2 in &edges {
+                for e1 in edges() {
+                    for e2 in edges() {
                         if e1 == e2 {
                             continue;
                         }
-                        for f1 in fires(e1) {
-                            for f2 in fires(e2) {
+                        for &f1 in fires(e1) {
+                            for &f2 in fires(e2) {
                                 out.push(Action {
                                     head: Move { edge: e1, n: g.n - t, fire: f1 },
                                     tail: Some(Move { edge: e2, n: t, fire: f2 }),
@@ -120,16 +143,26 @@ impl Game {
 
     /// The suppression outcomes of an action: (probability, shots after).
     pub(super) fn suppression(&self, x: &State, a: &Action) -> Vec<(f64, Vec<u8>)> {
-        let mut out = vec![(1.0, x.shots.clone())];
+        self.suppressed(&x.shots, a).iter().map(|(p, s)| (p, s.to_vec())).collect()
+    }
+
+    /// [`Game::suppression`] from the shots `shots`, without an allocation.
+    pub(super) fn suppressed(&self, shots: &[u8], a: &Action) -> Suppressed {
+        let zones = shots.len();
+        let mut first = [0; MAX_ZONES];
+        first[..zones].copy_from_slice(shots);
+        let mut out = Suppressed { len: 1, outcomes: [(1.0, first); 4], zones };
         for m in a.moves().filter(|m| m.fire) {
             let Some(z) = self.zone_of_edge[m.edge] else { continue };
             let p = self.def.p_suppress;
-            let mut next = Vec::with_capacity(out.len() * 2);
-            for (q, s) in out {
-                let mut cleared = s.clone();
+            let mut next = out;
+            next.len = 0;
+            for &(q, s) in &out.outcomes[..out.len] {
+                let mut cleared = s;
                 cleared[z] = 0;
-                next.push((q * p, cleared));
-                next.push((q * (1.0 - p), s));
+                next.outcomes[next.len] = (q * p, cleared);
+                next.outcomes[next.len + 1] = (q * (1.0 - p), s);
+                next.len += 2;
             }
             out = next;
         }
@@ -153,10 +186,18 @@ impl Game {
         engaged: [bool; 2],
         lost: [u8; 2],
     ) -> State {
-        let i = self.mover(x).unwrap_or(0);
-        let g = x.groups[i];
-        let mut s = shots.to_vec();
-        let mut parts = Vec::with_capacity(2);
+        self.next_packed(&Packed::of(x), a, shots, engaged, lost).state()
+    }
+
+    /// [`Game::next`] in packed form.
+    fn next_packed(&self, x: &Packed, a: &Action, shots: &[u8], engaged: [bool; 2], lost: [u8; 2]) -> Packed {
+        let i = self.mover_in(x.groups()).unwrap_or(0);
+        let g = x.groups()[i];
+        let mut s = [0; MAX_ZONES];
+        let s = &mut s[..shots.len()];
+        s.copy_from_slice(shots);
+        let mut parts = [g; 2];
+        let mut len = 0;
         for (k, m) in a.moves().enumerate() {
             if engaged[k]
                 && let Some(z) = self.zone_of_edge[m.edge]
@@ -166,30 +207,31 @@ impl Game {
             let n = m.n - lost[k];
             if n > 0 {
                 let node = self.def.edges[m.edge].1 as u8;
-                parts.push(Group { formation: g.formation, node, n, moved: true });
+                parts[len] = Group { formation: g.formation, node, n, moved: true };
+                len += 1;
             }
         }
-        let mut groups = Vec::with_capacity(x.groups.len() + 1);
-        groups.extend_from_slice(&x.groups[..i]);
-        groups.extend(parts);
-        groups.extend_from_slice(&x.groups[i + 1..]);
-        let mut y = State { groups, shots: s };
-        if self.mover(&y).is_none() {
+        let mut y = x.replace(i, &parts[..len], s);
+        if self.mover_in(y.groups()).is_none() {
             // A new round, unless every group is done.
-            for g in &mut y.groups {
-                g.moved = false;
-            }
+            y.new_round();
         }
         y
     }
 
     /// Q(x, a) under the units `units`: −U₂ + Σ_supp P · min_red Σ_losses P · value(x'). Red
     /// minimises after seeing the suppression outcome; `value` scores the next states.
-    pub fn q(&self, x: &State, a: &Action, units: u8, value: &mut dyn FnMut(&State) -> f64) -> f64 {
+    pub(super) fn q_packed(
+        &self,
+        x: &Packed,
+        a: &Action,
+        units: u8,
+        value: &mut dyn FnMut(&Packed) -> f64,
+    ) -> f64 {
         let mut total = -f64::from(a.fired());
-        for (ps, shots) in self.suppression(x, a) {
-            let threats = self.threats(a, units, &shots);
-            total += ps * self.red_min(x, a, &shots, threats, value).0;
+        for (ps, shots) in self.suppressed(x.shots(), a).iter() {
+            let threats = self.threats(a, units, shots);
+            total += ps * self.red_min_packed(x, a, shots, threats, value).0;
         }
         total
     }
@@ -204,27 +246,45 @@ impl Game {
         threats: [Option<usize>; 2],
         e: [bool; 2],
     ) -> Vec<(f64, State)> {
+        let mut out = Vec::new();
+        self.for_branches(&Packed::of(x), a, shots, threats, e, &mut |p, y| out.push((p, y.state())));
+        out
+    }
+
+    /// Calls `f` with every next state of [`Game::branches`] and its probability, in order.
+    fn for_branches(
+        &self,
+        x: &Packed,
+        a: &Action,
+        shots: &[u8],
+        threats: [Option<usize>; 2],
+        e: [bool; 2],
+        f: &mut dyn FnMut(f64, &Packed),
+    ) {
         let moves = [Some(a.head), a.tail];
-        let pmf = |k: usize| -> Vec<f64> {
+        let pmf = |k: usize| -> ([f64; MAX_FORMATION_SIZE as usize + 1], usize) {
             match (threats[k], moves[k]) {
-                (Some(z), Some(m)) if e[k] => binomial_pmf(m.n, self.def.zones[z].p_kill),
-                (Some(_) | None, _) => vec![1.0],
+                (Some(z), Some(m)) if e[k] => (binomial_pmf(m.n, self.def.zones[z].p_kill), usize::from(m.n) + 1),
+                (Some(_) | None, _) => {
+                    let mut one = [0.0; MAX_FORMATION_SIZE as usize + 1];
+                    one[0] = 1.0;
+                    (one, 1)
+                }
             }
         };
-        let (p0, p1) = (pmf(0), pmf(1));
-        let mut out = Vec::with_capacity(p0.len() * p1.len());
-        for (l0, q0) in p0.iter().enumerate() {
-            for (l1, q1) in p1.iter().enumerate() {
+        let ((p0, n0), (p1, n1)) = (pmf(0), pmf(1));
+        for (l0, q0) in p0[..n0].iter().enumerate() {
+            for (l1, q1) in p1[..n1].iter().enumerate() {
                 if q0 * q1 > 0.0 {
-                    out.push((q0 * q1, self.next(x, a, shots, e, [l0 as u8, l1 as u8])));
+                    f(q0 * q1, &self.next_packed(x, a, shots, e, [l0 as u8, l1 as u8]));
                 }
             }
         }
-        out
     }
 
     /// Red's best answer (lowest expected value; ties go to fewer engagements, then to the
     /// head): (value, engagements).
+    #[cfg(test)]
     pub(super) fn red_min(
         &self,
         x: &State,
@@ -233,9 +293,24 @@ impl Game {
         threats: [Option<usize>; 2],
         value: &mut dyn FnMut(&State) -> f64,
     ) -> (f64, [bool; 2]) {
+        self.red_min_packed(&Packed::of(x), a, shots, threats, &mut |y| value(&y.state()))
+    }
+
+    /// [`Game::red_min`] in packed form. The expectation over the loss draws adds the terms in
+    /// branch order from −0.0, as `Iterator::sum` of the terms does (so the values are those of
+    /// the summed list, bit for bit).
+    pub(super) fn red_min_packed(
+        &self,
+        x: &Packed,
+        a: &Action,
+        shots: &[u8],
+        threats: [Option<usize>; 2],
+        value: &mut dyn FnMut(&Packed) -> f64,
+    ) -> (f64, [bool; 2]) {
         let mut best = (f64::INFINITY, [false, false]);
         for e in red_options(threats) {
-            let v: f64 = self.branches(x, a, shots, threats, e).iter().map(|(p, y)| p * value(y)).sum();
+            let mut v = -0.0;
+            self.for_branches(x, a, shots, threats, e, &mut |p, y| v += p * value(y));
             if v < best.0 - 1e-12 {
                 best = (v, e);
             }
@@ -247,6 +322,11 @@ impl Game {
     pub fn terminal_value(&self, x: &State) -> f64 {
         f64::from(self.def.munitions_per_vehicle * x.survivors())
     }
+
+    /// [`Game::terminal_value`] in packed form.
+    pub(super) fn terminal_packed(&self, x: &Packed) -> f64 {
+        f64::from(self.def.munitions_per_vehicle * x.survivors())
+    }
 }
 
 #[cfg(test)]
@@ -256,9 +336,9 @@ mod tests {
     #[test]
     fn the_binomial_pmf_sums_to_one_and_is_exact_at_one_half() {
         for n in 0..=7u8 {
-            let s: f64 = binomial_pmf(n, 0.25).iter().sum();
+            let s: f64 = binomial_pmf(n, 0.25)[..=usize::from(n)].iter().sum();
             assert!((s - 1.0).abs() < 1e-12);
         }
-        assert_eq!(binomial_pmf(2, 0.5), vec![0.25, 0.5, 0.25]);
+        assert_eq!(binomial_pmf(2, 0.5)[..3], [0.25, 0.5, 0.25]);
     }
 }

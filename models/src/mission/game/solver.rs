@@ -1,21 +1,25 @@
 //! The exact dynamic programme of one red configuration, memoised over states.
+//!
+//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by the packed state, and the
+//! recursion runs on [`Packed`] states (fixed size, no allocation per transition): the same
+//! values, operation for operation, as the `BTreeMap` memo over `State`s it replaced (the
+//! test `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` pins them).
 
-use std::collections::BTreeMap;
-
-use super::def::{Action, Game, State};
+use super::def::{Action, Game, Packed, State};
+use super::memo::Memo;
 
 /// The exact dynamic programme of one configuration (its unit mask), memoised over states:
 /// V(x) = max_a Q(x, a), V(terminal) = m_p · survivors.
 #[derive(Clone, Debug, Default)]
 pub struct Solver {
     units: u8,
-    memo: BTreeMap<u128, f64>,
+    memo: Memo,
 }
 
 impl Solver {
     /// A solver for the units `units`.
     pub fn new(units: u8) -> Solver {
-        Solver { units, memo: BTreeMap::new() }
+        Solver { units, memo: Memo::default() }
     }
 
     /// States solved so far (the size of the table).
@@ -23,24 +27,33 @@ impl Solver {
         self.memo.len()
     }
 
+    /// Bytes the table holds (its allocated capacity).
+    pub fn bytes(&self) -> usize {
+        self.memo.bytes()
+    }
+
     /// Every state of the table with its value, in key order (for comparing tables bit for bit).
     pub fn entries(&self) -> Vec<(u128, f64)> {
-        self.memo.iter().map(|(k, v)| (*k, *v)).collect()
+        self.memo.entries()
     }
 
     /// V(x): the munitions delivered in expectation from x under optimal play by both sides.
     pub fn value(&mut self, game: &Game, x: &State) -> f64 {
+        self.value_packed(game, &Packed::of(x))
+    }
+
+    fn value_packed(&mut self, game: &Game, x: &Packed) -> f64 {
         let key = x.key();
-        if let Some(v) = self.memo.get(&key) {
-            return *v;
+        if let Some(v) = self.memo.get(key) {
+            return v;
         }
-        let v = if game.mover(x).is_none() {
-            game.terminal_value(x)
+        let v = if game.mover_in(x.groups()).is_none() {
+            game.terminal_packed(x)
         } else {
             let units = self.units;
             let mut best = f64::NEG_INFINITY;
-            for a in game.actions(x) {
-                let q = game.q(x, &a, units, &mut |y| self.value(game, y));
+            for a in game.actions_in(x.groups(), x.shots()) {
+                let q = game.q_packed(x, &a, units, &mut |y| self.value_packed(game, y));
                 best = best.max(q);
             }
             best
@@ -51,8 +64,26 @@ impl Solver {
 
     /// The table's action at x: the first action of [`Game::actions`] with the highest Q.
     pub fn best(&mut self, game: &Game, x: &State) -> Option<Action> {
-        let units = self.units;
-        argmax(game.actions(x), |a| game.q(x, a, units, &mut |y| self.value(game, y)))
+        let (units, p) = (self.units, Packed::of(x));
+        argmax(game.actions(x), |a| game.q_packed(&p, a, units, &mut |y| self.value_packed(game, y)))
+    }
+
+    /// Red's best answer to `a` at x after the suppression outcome `shots`, under this
+    /// solver's units: (the zones that could engage each move, the engagements).
+    pub(super) fn red_answer(
+        &mut self,
+        game: &Game,
+        x: &State,
+        a: &Action,
+        shots: &[u8],
+    ) -> ([Option<usize>; 2], [bool; 2]) {
+        let threats = game.threats(a, self.units, shots);
+        if threats == [None, None] {
+            return (threats, [false, false]);
+        }
+        let p = Packed::of(x);
+        let (_, e) = game.red_min_packed(&p, a, shots, threats, &mut |y| self.value_packed(game, y));
+        (threats, e)
     }
 }
 
@@ -128,7 +159,7 @@ mod tests {
             } else {
                 let k =
                     red.iter().position(|(rx, ra, rs)| rx == x && *ra == a && *rs == shots).expect("point");
-                red_options(threats)[rho[k]]
+                red_options(threats).nth(rho[k]).expect("option")
             };
             for (p, y) in g.branches(x, &a, &shots, threats, e) {
                 v += ps * p * evaluate(g, units, &y, pi, blue, rho, red);
@@ -154,7 +185,7 @@ mod tests {
         let (blue, red) = reachable(g, units);
         let blue_radix: Vec<usize> = blue.iter().map(|x| g.actions(x).len()).collect();
         let red_radix: Vec<usize> =
-            red.iter().map(|(_, a, s)| red_options(g.threats(a, units, s)).len()).collect();
+            red.iter().map(|(_, a, s)| red_options(g.threats(a, units, s)).count()).collect();
         let (mut best, mut count) = (f64::NEG_INFINITY, 0u64);
         let mut pi = vec![0; blue.len()];
         loop {
