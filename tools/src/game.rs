@@ -88,7 +88,7 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
         "worst": worst,
         "worst_value": player.config_values[player.worst],
         "tied_unit_placements": player.worst_ties,
-        "states": player.table_states(),
+        "states": player.solved_states(),
     });
     if let Some((pa, pb)) = a.compare {
         let ra = play(&mut player, pa, info, a.seed, a.episodes)?;

@@ -112,11 +112,12 @@ fn case(name: &str, game: Game, out: &mut dyn Write) -> Result<()> {
     };
     writeln!(
         out,
-        "game case={name} placements={} states={states} table_states={} seconds={secs:.3} us_per_state={:.3} heap_bytes_per_state={:.1} rss_bytes_per_state={rss}",
+        "game case={name} placements={} states={states} seconds={secs:.3} us_per_state={:.3} heap_bytes_per_state={:.1} rss_bytes_per_state={rss} worst={} worst_value={}",
         player.placements(),
-        player.table_states(),
         secs / n * 1e6,
         player.table_bytes() as f64 / n,
+        player.worst,
+        player.config_values[player.worst],
     )?;
     Ok(())
 }

@@ -151,7 +151,7 @@ pub struct State {
 
 /// A packed key of groups and shots: 4 bits for the group count, then 11 bits per group
 /// (formation 2, node 5, vehicles 3, moved 1), then 2 bits per zone; at most 4 + 9 · 11 + 8 · 2
-/// = 119 bits, so bit 127 is never set (the solver's table marks empty slots with it).
+/// = 119 bits (the solver appends 8 bits of live units: still short of 128).
 fn key_of(groups: &[Group], shots: &[u8]) -> u128 {
     let mut k: u128 = groups.len() as u128;
     for g in groups {
@@ -299,6 +299,9 @@ pub struct Game {
     pub(super) zone_of_edge: Vec<Option<usize>>,
     /// useful[f][e]: edge e leads (or is on the way) to formation f's target.
     pub(super) useful: Vec<Vec<bool>>,
+    /// ahead[f][n]: the zones (a mask) on the useful edges a group of formation f at node n
+    /// can still take, on its way or later.
+    pub(super) ahead: Vec<Vec<u8>>,
     pub(super) report_likelihoods: Vec<Likelihood>,
     pub(super) engaged_likelihoods: Vec<Likelihood>,
 }
@@ -403,6 +406,29 @@ impl Game {
             }
             useful.push(def.edges.iter().map(|&(a, b)| reaches[b] && a != f.target).collect());
         }
+        let ahead = useful
+            .iter()
+            .map(|u: &Vec<bool>| {
+                let mut ahead = vec![0u8; def.nodes];
+                // The graph is acyclic: a fixed point after at most `nodes` sweeps.
+                loop {
+                    let mut changed = false;
+                    for (e, &(a, b)) in def.edges.iter().enumerate() {
+                        if !u[e] {
+                            continue;
+                        }
+                        let here = zone_of_edge[e].map_or(0, |z: usize| 1u8 << z) | ahead[b];
+                        if ahead[a] | here != ahead[a] {
+                            ahead[a] |= here;
+                            changed = true;
+                        }
+                    }
+                    if !changed {
+                        break ahead;
+                    }
+                }
+            })
+            .collect();
         let k = def.zones.len();
         let mut configs = Vec::new();
         let mut c = vec![Content::Empty; k];
@@ -437,7 +463,7 @@ impl Game {
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| GameError::Probability("engagement", f64::NAN))?;
-        Ok(Game { def, configs, out, zone_of_edge, useful, report_likelihoods, engaged_likelihoods })
+        Ok(Game { def, configs, out, zone_of_edge, useful, ahead, report_likelihoods, engaged_likelihoods })
     }
 }
 

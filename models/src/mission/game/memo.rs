@@ -3,8 +3,8 @@
 //! Linear probing over a power-of-two array of 24-byte slots (key in two words, value), grown by
 //! doubling when three quarters full, so it holds a state in 32 to 64 bytes. The hash is a fixed
 //! multiply–xorshift of the key (no random state): the table, its probe order and its growth
-//! are the same in every run. Nothing is ever removed. A key has at most 119 bits
-//! ([`super::def::Packed::key`]), so a slot whose high word has its top bit set is empty.
+//! are the same in every run. Nothing is ever removed. A key has at most 127 bits (the
+//! solver's: a packed state and its live units), so a slot whose high word is all ones is empty.
 
 /// One slot: the key's low and high words and the value.
 #[derive(Clone, Copy, Debug)]
@@ -73,7 +73,7 @@ impl Memo {
 
     /// Holds `value` for `key`, which must not be held yet.
     pub(super) fn insert(&mut self, key: u128, value: f64) {
-        assert!(key >> 127 == 0, "state key {key:#x} has its top bit set");
+        assert!(key >> 64 != u128::from(u64::MAX), "state key {key:#x} is the empty mark");
         if (self.len + 1) * 4 > self.slots.len() * 3 {
             self.grow();
         }
@@ -101,18 +101,6 @@ impl Memo {
             self.place(s);
         }
     }
-
-    /// Every key with its value, in key order.
-    pub(super) fn entries(&self) -> Vec<(u128, f64)> {
-        let mut out: Vec<(u128, f64)> = self
-            .slots
-            .iter()
-            .filter(|s| s.hi != u64::MAX)
-            .map(|s| (u128::from(s.hi) << 64 | u128::from(s.lo), s.value))
-            .collect();
-        out.sort_by_key(|e| e.0);
-        out
-    }
 }
 
 #[cfg(test)]
@@ -120,7 +108,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_inserted_key_reads_back_across_growth_and_others_are_absent() {
+    fn every_inserted_key_reads_back_across_growth_and_no_other_is_found() {
         let mut m = Memo::default();
         let key = |i: u128| i.wrapping_mul(0x1234_5678_9abc_def1) & (u128::MAX >> 9);
         for i in 0..5000u128 {
@@ -133,8 +121,5 @@ mod tests {
             assert_eq!(m.get(key(i)), Some(i as f64));
         }
         assert_eq!(m.get(key(5000)), None);
-        let e = m.entries();
-        assert_eq!(e.len(), 5000);
-        assert!(e.windows(2).all(|w| w[0].0 < w[1].0));
     }
 }

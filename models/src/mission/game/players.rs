@@ -176,8 +176,8 @@ struct EpisodeStreams {
     losses: Stream,
 }
 
-/// The offline table, the solvers of every unit mask and the evaluations of the table's
-/// policy, shared by every episode.
+/// The offline table, the solver of every unit mask (one [`Solver`] table shared by the
+/// placements) and the evaluations of the table's policy, shared by every episode.
 ///
 /// Red's behaviour is fixed: at every crossing it plays the best answer of its own
 /// configuration's DP ([`Solver`] of the true units), as if blue were the oracle. The rollout
@@ -195,7 +195,8 @@ pub struct Player {
     /// Distinct unit placements within 1e-9 of the worst value (1 = no tie: configurations
     /// that differ only in where the decoy is have the same table).
     pub worst_ties: usize,
-    solvers: BTreeMap<u8, Solver>,
+    solver: Solver,
+    placements: usize,
     table_actions: BTreeMap<u128, Option<Action>>,
     base_values: BTreeMap<(u8, u128), f64>,
 }
@@ -203,14 +204,12 @@ pub struct Player {
 impl Player {
     /// Solves every configuration from the start and picks c*.
     pub fn new(game: Game) -> Player {
-        let mut solvers = BTreeMap::new();
+        let mut solver = Solver::new();
         let x0 = game.initial();
-        let mut config_values = Vec::with_capacity(game.configs.len());
-        for c in 0..game.configs.len() {
-            let m = game.unit_mask(c);
-            let s = solvers.entry(m).or_insert_with(|| Solver::new(m));
-            config_values.push(s.value(&game, &x0));
-        }
+        let config_values: Vec<f64> =
+            (0..game.configs.len()).map(|c| solver.value(&game, game.unit_mask(c), &x0)).collect();
+        let placements =
+            (0..game.configs.len()).map(|c| game.unit_mask(c)).collect::<std::collections::BTreeSet<u8>>().len();
         let (mut worst, mut low) = (0, f64::INFINITY);
         for (c, &v) in config_values.iter().enumerate() {
             if v < low - 1e-9 {
@@ -226,34 +225,30 @@ impl Player {
             config_values,
             worst,
             worst_ties: tied.len(),
-            solvers,
+            solver,
+            placements,
             table_actions: BTreeMap::new(),
             base_values: BTreeMap::new(),
         }
     }
 
-    /// States in the offline table (the solver of c*).
-    pub fn table_states(&self) -> usize {
-        self.solvers.get(&self.game.unit_mask(self.worst)).map_or(0, Solver::states)
-    }
-
-    /// Unit placements solved (one table each).
+    /// Distinct unit placements solved.
     pub fn placements(&self) -> usize {
-        self.solvers.len()
+        self.placements
     }
 
-    /// States in every placement's table.
+    /// Entries of the table, (state, live units), over every placement ([`Solver::states`]).
     pub fn solved_states(&self) -> usize {
-        self.solvers.values().map(Solver::states).sum()
+        self.solver.states()
     }
 
-    /// Bytes the placements' tables hold (their allocated capacities).
+    /// Bytes the table holds (its allocated capacity).
     pub fn table_bytes(&self) -> usize {
-        self.solvers.values().map(Solver::bytes).sum()
+        self.solver.bytes()
     }
 
     fn best_of(&mut self, mask: u8, x: &State) -> Option<Action> {
-        self.solvers.entry(mask).or_insert_with(|| Solver::new(mask)).best(&self.game, x)
+        self.solver.best(&self.game, mask, x)
     }
 
     /// The table's action at x (optimal against c*), memoised.
@@ -275,8 +270,7 @@ impl Player {
         shots: &[u8],
         mask: u8,
     ) -> ([Option<usize>; 2], [bool; 2]) {
-        let red = self.solvers.entry(mask).or_insert_with(|| Solver::new(mask));
-        red.red_answer(&self.game, x, a, shots)
+        self.solver.red_answer(&self.game, mask, x, a, shots)
     }
 
     /// Expected delivery of action `a` at x under unit mask `mask` against red's fixed answer,

@@ -90,6 +90,22 @@ impl Game {
         self.mover_in(&x.groups)
     }
 
+    /// The units of `units` that can still engage from x: those in a zone with shots left on
+    /// an edge some group can still take. The game from x is the same under `units` and under
+    /// this subset (the same actions, threats, red options and transitions at every later
+    /// state: shots never come back and groups only move ahead), so its values are the same
+    /// bit for bit, and every placement with the same subset shares one table entry.
+    pub(super) fn live_units(&self, x: &Packed, units: u8) -> u8 {
+        let shots = x.shots();
+        let loaded = (0..shots.len()).filter(|&z| shots[z] > 0).fold(0u8, |m, z| m | 1 << z);
+        let ahead = x
+            .groups()
+            .iter()
+            .filter(|g| !self.finished(g))
+            .fold(0u8, |m, g| m | self.ahead[usize::from(g.formation)][usize::from(g.node)]);
+        units & loaded & ahead
+    }
+
     /// The zone on an edge.
     pub fn zone_on(&self, edge: usize) -> Option<usize> {
         self.zone_of_edge[edge]

@@ -1,28 +1,30 @@
-//! The exact dynamic programme of one red configuration, memoised over states.
+//! The exact dynamic programme of the red configurations, memoised over states, one table for
+//! every unit placement.
 //!
-//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by the packed state, and the
-//! recursion runs on [`Packed`] states (fixed size, no allocation per transition): the same
-//! values, operation for operation, as the `BTreeMap` memo over `State`s it replaced (the
-//! test `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` pins them).
+//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by the packed state and the units
+//! that can still engage from it ([`Game::live_units`]): placements that differ only in zones
+//! that are spent, cleared or behind every group share their entries. The recursion runs on
+//! [`Packed`] states (fixed size, no allocation per transition). The values are those of the
+//! per-placement `BTreeMap` memo over `State`s it replaced, operation for operation (the test
+//! `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` pins them).
 
 use super::def::{Action, Game, Packed, State};
 use super::memo::Memo;
 
-/// The exact dynamic programme of one configuration (its unit mask), memoised over states:
-/// V(x) = max_a Q(x, a), V(terminal) = m_p · survivors.
+/// The exact dynamic programme of every configuration (by its unit mask), memoised over
+/// (state, live units): V(x) = max_a Q(x, a), V(terminal) = m_p · survivors.
 #[derive(Clone, Debug, Default)]
 pub struct Solver {
-    units: u8,
     memo: Memo,
 }
 
 impl Solver {
-    /// A solver for the units `units`.
-    pub fn new(units: u8) -> Solver {
-        Solver { units, memo: Memo::default() }
+    /// An empty solver.
+    pub fn new() -> Solver {
+        Solver::default()
     }
 
-    /// States solved so far (the size of the table).
+    /// (State, live units) entries solved so far (the size of the table).
     pub fn states(&self) -> usize {
         self.memo.len()
     }
@@ -32,28 +34,25 @@ impl Solver {
         self.memo.bytes()
     }
 
-    /// Every state of the table with its value, in key order (for comparing tables bit for bit).
-    pub fn entries(&self) -> Vec<(u128, f64)> {
-        self.memo.entries()
+    /// V(x) under the units `units`: the munitions delivered in expectation from x under
+    /// optimal play by both sides.
+    pub fn value(&mut self, game: &Game, units: u8, x: &State) -> f64 {
+        self.value_packed(game, units, &Packed::of(x))
     }
 
-    /// V(x): the munitions delivered in expectation from x under optimal play by both sides.
-    pub fn value(&mut self, game: &Game, x: &State) -> f64 {
-        self.value_packed(game, &Packed::of(x))
-    }
-
-    fn value_packed(&mut self, game: &Game, x: &Packed) -> f64 {
-        let key = x.key();
+    fn value_packed(&mut self, game: &Game, units: u8, x: &Packed) -> f64 {
+        let units = game.live_units(x, units);
+        // At most 119 bits of state and 8 of units: bit 127 stays clear.
+        let key = x.key() << 8 | u128::from(units);
         if let Some(v) = self.memo.get(key) {
             return v;
         }
         let v = if game.mover_in(x.groups()).is_none() {
             game.terminal_packed(x)
         } else {
-            let units = self.units;
             let mut best = f64::NEG_INFINITY;
             for a in game.actions_in(x.groups(), x.shots()) {
-                let q = game.q_packed(x, &a, units, &mut |y| self.value_packed(game, y));
+                let q = game.q_packed(x, &a, units, &mut |y| self.value_packed(game, units, y));
                 best = best.max(q);
             }
             best
@@ -62,27 +61,29 @@ impl Solver {
         v
     }
 
-    /// The table's action at x: the first action of [`Game::actions`] with the highest Q.
-    pub fn best(&mut self, game: &Game, x: &State) -> Option<Action> {
-        let (units, p) = (self.units, Packed::of(x));
-        argmax(game.actions(x), |a| game.q_packed(&p, a, units, &mut |y| self.value_packed(game, y)))
+    /// The table's action at x under `units`: the first action of [`Game::actions`] with the
+    /// highest Q.
+    pub fn best(&mut self, game: &Game, units: u8, x: &State) -> Option<Action> {
+        let p = Packed::of(x);
+        argmax(game.actions(x), |a| game.q_packed(&p, a, units, &mut |y| self.value_packed(game, units, y)))
     }
 
-    /// Red's best answer to `a` at x after the suppression outcome `shots`, under this
-    /// solver's units: (the zones that could engage each move, the engagements).
+    /// Red's best answer to `a` at x after the suppression outcome `shots` under `units`:
+    /// (the zones that could engage each move, the engagements).
     pub(super) fn red_answer(
         &mut self,
         game: &Game,
+        units: u8,
         x: &State,
         a: &Action,
         shots: &[u8],
     ) -> ([Option<usize>; 2], [bool; 2]) {
-        let threats = game.threats(a, self.units, shots);
+        let threats = game.threats(a, units, shots);
         if threats == [None, None] {
             return (threats, [false, false]);
         }
         let p = Packed::of(x);
-        let (_, e) = game.red_min_packed(&p, a, shots, threats, &mut |y| self.value_packed(game, y));
+        let (_, e) = game.red_min_packed(&p, a, shots, threats, &mut |y| self.value_packed(game, units, y));
         (threats, e)
     }
 }
@@ -219,7 +220,7 @@ mod tests {
         for (name, g) in [("one", &one), ("two", &two)] {
             for c in 0..g.configs.len() {
                 let m = g.unit_mask(c);
-                let dp = Solver::new(m).value(g, &g.initial());
+                let dp = Solver::new().value(g, m, &g.initial());
                 let (bf, pairs) = brute_force(g, m);
                 assert!((dp - bf).abs() < 1e-12, "{name}, units {m:#b}: DP {dp} vs brute force {bf}");
                 assert!(pairs > 100, "{name}: only {pairs} policy pairs enumerated");
@@ -250,8 +251,9 @@ mod tests {
         State { groups, shots }
     }
 
-    /// FNV-1a over every unit placement's table of case A: each state's key, the bits of its
-    /// value and the table's action there.
+    /// FNV-1a over every unit placement's table of case A as the per-placement solver held it
+    /// (every state reachable under the placement, in key order): each state's key, the bits of
+    /// its value and the table's action there.
     fn case_a_digest() -> (u64, usize) {
         let text = include_str!("../../../../scenarios/case_a.ron");
         let scenario = crate::Scenario::parse(text, "case_a.ron").unwrap();
@@ -264,20 +266,35 @@ mod tests {
             }
         };
         let masks: std::collections::BTreeSet<u8> = (0..g.configs.len()).map(|c| g.unit_mask(c)).collect();
+        let mut s = Solver::new();
         let mut states = 0;
         for m in masks {
-            let mut s = Solver::new(m);
-            eat(s.value(&g, &g.initial()).to_bits());
-            let entries = s.entries();
-            states += entries.len();
-            for (k, v) in entries {
+            eat(s.value(&g, m, &g.initial()).to_bits());
+            // The keys of the old per-placement table: every state reachable under m.
+            let mut seen = std::collections::BTreeSet::new();
+            let mut todo = vec![g.initial()];
+            while let Some(x) = todo.pop() {
+                if !seen.insert(x.key()) {
+                    continue;
+                }
+                for a in g.actions(&x) {
+                    for (_, shots) in g.suppression(&x, &a) {
+                        let threats = g.threats(&a, m, &shots);
+                        for e in red_options(threats) {
+                            todo.extend(g.branches(&x, &a, &shots, threats, e).into_iter().map(|(_, y)| y));
+                        }
+                    }
+                }
+            }
+            states += seen.len();
+            for k in seen {
                 let x = state_of_key(k, g.def.zones.len());
                 assert_eq!(x.key(), k);
                 eat(k as u64);
                 eat((k >> 64) as u64);
-                eat(v.to_bits());
+                eat(s.value(&g, m, &x).to_bits());
                 let code = |mv: &Move| (mv.edge as u64) << 8 | u64::from(mv.n) << 1 | u64::from(mv.fire);
-                match s.best(&g, &x) {
+                match s.best(&g, m, &x) {
                     None => eat(u64::MAX),
                     Some(a) => {
                         eat(code(&a.head));
@@ -303,7 +320,7 @@ mod tests {
         d.splits = false;
         d.p_suppress = 0.0;
         let g = Game::new(d).unwrap();
-        let mut s = Solver::new(0b1);
+        let mut s = Solver::new();
         // Both groups reach node 1 first; then the single vehicle crosses the zone.
         let mut x = g.initial();
         for _ in 0..2 {
@@ -313,14 +330,14 @@ mod tests {
         let a = g.actions(&x)[0];
         assert_eq!(a.head.n, 1);
         let threats = g.threats(&a, 0b1, &x.shots);
-        let (_, e) = g.red_min(&x, &a, &x.shots, threats, &mut |y| s.value(&g, y));
+        let (_, e) = g.red_min(&x, &a, &x.shots, threats, &mut |y| s.value(&g, 0b1, y));
         assert_eq!(e, [false, false], "red should hold for the pair");
         // Red then engages the pair: 2 × (1 + 2 − 2 · 0.5) = 4 munitions delivered.
-        assert!((s.value(&g, &g.initial()) - 4.0).abs() < 1e-12, "{}", s.value(&g, &g.initial()));
+        assert!((s.value(&g, 0b1, &g.initial()) - 4.0).abs() < 1e-12, "{}", s.value(&g, 0b1, &g.initial()));
         // With a second shot red engages both: 2 × (3 − 0.5 − 1) = 3.
         let mut d2 = g.def.clone();
         d2.shots_per_unit = 2;
         let g2 = Game::new(d2).unwrap();
-        assert!((Solver::new(0b1).value(&g2, &g2.initial()) - 3.0).abs() < 1e-12);
+        assert!((Solver::new().value(&g2, 0b1, &g2.initial()) - 3.0).abs() < 1e-12);
     }
 }
