@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::Args;
 use models::World;
-use models::mission::game::{Info, Player, Policy};
+use models::mission::game::{Content, Info, Player, Policy};
 use serde_json::json;
 
 use crate::exit::BadInput;
@@ -143,8 +143,11 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
         )?;
         writeln!(
             out,
-            "table: most dangerous configuration {:?} (value {:.4}; {} tied unit placement(s)), {} states",
-            table["worst"], table["worst_value"], table["tied_unit_placements"], table["states"]
+            "table: most dangerous configuration {} (value {:.4}; {} tied unit placement(s)), {} states",
+            Content::ron_list(&player.game.configs[player.worst]),
+            table["worst_value"],
+            table["tied_unit_placements"],
+            table["states"]
         )?;
     }
     Ok(())

@@ -39,6 +39,21 @@ impl Content {
             Content::Unit => "unit",
         }
     }
+
+    /// The name a scenario writes (its variant name, `Unit`, as in `truth: [Empty, Unit]`).
+    pub fn variant(self) -> &'static str {
+        match self {
+            Content::Empty => "Empty",
+            Content::Decoy => "Decoy",
+            Content::Unit => "Unit",
+        }
+    }
+
+    /// A configuration as a scenario writes it: `[Unit, Unit, Empty, Decoy]`.
+    pub fn ron_list(contents: &[Content]) -> String {
+        let names: Vec<&str> = contents.iter().map(|c| c.variant()).collect();
+        format!("[{}]", names.join(", "))
+    }
 }
 
 /// A threat zone on an edge.
@@ -510,6 +525,14 @@ pub(super) mod tests {
         assert_eq!(g.configs[0], [Content::Empty, Content::Decoy, Content::Unit, Content::Unit]);
         assert_eq!(g.configs[11], [Content::Unit, Content::Unit, Content::Decoy, Content::Empty]);
         assert!(g.configs.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn a_configuration_prints_as_the_scenario_writes_it_and_reads_back() {
+        let c = [Content::Unit, Content::Unit, Content::Empty, Content::Decoy];
+        let text = Content::ron_list(&c);
+        assert_eq!(text, "[Unit, Unit, Empty, Decoy]");
+        assert_eq!(ron::from_str::<Vec<Content>>(&text).unwrap(), c);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //!
 //! Linear probing over a power-of-two array of 24-byte slots (key in two words, value), grown by
 //! doubling when three quarters full, so it holds a state in 32 to 64 bytes. The hash is a fixed
-//! multiply–xorshift of the key (no random state): the table, its probe order and its growth
+//! mix of the key (splitmix64's finaliser) (no random state): the table, its probe order and its growth
 //! are the same in every run. Nothing is ever removed. A key has at most 127 bits (the
 //! solver's: a packed state and its live units), so a slot whose high word is all ones is empty.
 
@@ -38,10 +38,15 @@ impl std::fmt::Debug for Memo {
     }
 }
 
-/// The home slot of a key in a table of `slots` slots (a power of two).
+/// The home slot of a key in a table of `slots` slots (a power of two): splitmix64's finaliser
+/// of the two words, every key bit reaching every slot bit.
 fn home(lo: u64, hi: u64, slots: usize) -> usize {
-    let h = (lo ^ hi.wrapping_mul(0x9e37_79b9_7f4a_7c15)).wrapping_mul(0xd6e8_feb8_6659_fd93);
-    ((h ^ (h >> 29)) as usize) & (slots - 1)
+    let mix = |mut z: u64| {
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    };
+    (mix(lo ^ mix(hi.wrapping_add(0x9e37_79b9_7f4a_7c15))) as usize) & (slots - 1)
 }
 
 impl Memo {

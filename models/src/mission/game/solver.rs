@@ -24,7 +24,8 @@ impl Solver {
         Solver::default()
     }
 
-    /// (State, live units) entries solved so far (the size of the table).
+    /// (State, live units) entries solved so far (the size of the table: states where a unit
+    /// can still engage and a group still moves).
     pub fn states(&self) -> usize {
         self.memo.len()
     }
@@ -40,25 +41,28 @@ impl Solver {
         self.value_packed(game, units, &Packed::of(x))
     }
 
+    /// V(x) under `units`. Two kinds of state are not held, their value being m_p · survivors
+    /// bit for bit: the end (no group left to move), and a state where no unit can still engage
+    /// (every action without a munition then has Q = −0.0 + 1.0 · (−0.0 + 1.0 · V(x′)) with
+    /// x′ the same survivors, exactly V(x′); one with a munition is about one less; so the
+    /// maximum is exactly m_p · survivors, as the full recursion computes it).
     fn value_packed(&mut self, game: &Game, units: u8, x: &Packed) -> f64 {
         let units = game.live_units(x, units);
-        // At most 119 bits of state and 8 of units: bit 127 stays clear.
+        if units == 0 || game.mover_in(x.groups()).is_none() {
+            return game.terminal_packed(x);
+        }
+        // At most 119 bits of state and 8 of units: the key is never the table's empty mark.
         let key = x.key() << 8 | u128::from(units);
         if let Some(v) = self.memo.get(key) {
             return v;
         }
-        let v = if game.mover_in(x.groups()).is_none() {
-            game.terminal_packed(x)
-        } else {
-            let mut best = f64::NEG_INFINITY;
-            for a in game.actions_in(x.groups(), x.shots()) {
-                let q = game.q_packed(x, &a, units, &mut |y| self.value_packed(game, units, y));
-                best = best.max(q);
-            }
-            best
-        };
-        self.memo.insert(key, v);
-        v
+        let mut best = f64::NEG_INFINITY;
+        for a in game.actions_in(x.groups(), x.shots()) {
+            let q = game.q_packed(x, &a, units, &mut |y| self.value_packed(game, units, y));
+            best = best.max(q);
+        }
+        self.memo.insert(key, best);
+        best
     }
 
     /// The table's action at x under `units`: the first action of [`Game::actions`] with the
