@@ -236,7 +236,9 @@ impl Game {
     }
 
     /// Q(x, a) under the units `units`: −U₂ + Σ_supp P · min_red Σ_losses P · value(x'). Red
-    /// minimises after seeing the suppression outcome; `value` scores the next states.
+    /// minimises after seeing the suppression outcome; `value` scores the next states. (The
+    /// definition; the solver computes it for every action at once with [`Game::qs_packed`].)
+    #[cfg(test)]
     pub(super) fn q_packed(
         &self,
         x: &Packed,
@@ -250,6 +252,50 @@ impl Game {
             total += ps * self.red_min_packed(x, a, shots, threats, value).0;
         }
         total
+    }
+
+    /// Q(x, a) of every action of `actions` (the actions at x, in [`Game::actions_in`] order).
+    /// Red's answer depends on the moves and the shots after suppression, not on who fired, so
+    /// the fire variants of one move shape (consecutive in that order) share red's answer to
+    /// each suppression outcome: each is computed once, and every Q is the sum of
+    /// [`Game::q_packed`], term for term.
+    pub(super) fn qs_packed(
+        &self,
+        x: &Packed,
+        actions: &[Action],
+        units: u8,
+        value: &mut dyn FnMut(&Packed) -> f64,
+    ) -> Vec<f64> {
+        let shape = |a: &Action| (a.head.edge, a.head.n, a.tail.map(|t| (t.edge, t.n)));
+        let mut current = None;
+        let mut answers: [Option<f64>; 4] = [None; 4];
+        let mut out = Vec::with_capacity(actions.len());
+        for a in actions {
+            if current != Some(shape(a)) {
+                current = Some(shape(a));
+                answers = [None; 4];
+            }
+            let mut total = -f64::from(a.fired());
+            for (ps, shots) in self.suppressed(x.shots(), a).iter() {
+                // Which moves' zones this outcome cleared (a move fires only at a zone with shots).
+                let cleared = |m: Option<&Move>| {
+                    m.filter(|m| m.fire).and_then(|m| self.zone_of_edge[m.edge]).is_some_and(|z| shots[z] == 0)
+                };
+                let k = usize::from(cleared(Some(&a.head))) | usize::from(cleared(a.tail.as_ref())) << 1;
+                let r = match answers[k] {
+                    Some(r) => r,
+                    None => {
+                        let threats = self.threats(a, units, shots);
+                        let r = self.red_min_packed(x, a, shots, threats, value).0;
+                        answers[k] = Some(r);
+                        r
+                    }
+                };
+                total += ps * r;
+            }
+            out.push(total);
+        }
+        out
     }
 
     /// The next states of an action after the suppression outcome `shots` and red's

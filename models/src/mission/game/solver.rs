@@ -56,11 +56,9 @@ impl Solver {
         if let Some(v) = self.memo.get(key) {
             return v;
         }
-        let mut best = f64::NEG_INFINITY;
-        for a in game.actions_in(x.groups(), x.shots()) {
-            let q = game.q_packed(x, &a, units, &mut |y| self.value_packed(game, units, y));
-            best = best.max(q);
-        }
+        let actions = game.actions_in(x.groups(), x.shots());
+        let qs = game.qs_packed(x, &actions, units, &mut |y| self.value_packed(game, units, y));
+        let best = qs.into_iter().fold(f64::NEG_INFINITY, f64::max);
         self.memo.insert(key, best);
         best
     }
@@ -69,7 +67,9 @@ impl Solver {
     /// highest Q.
     pub fn best(&mut self, game: &Game, units: u8, x: &State) -> Option<Action> {
         let p = Packed::of(x);
-        argmax(game.actions(x), |a| game.q_packed(&p, a, units, &mut |y| self.value_packed(game, units, y)))
+        let actions = game.actions(x);
+        let mut qs = game.qs_packed(&p, &actions, units, &mut |y| self.value_packed(game, units, y)).into_iter();
+        argmax(actions, |_| qs.next().unwrap_or(f64::NAN))
     }
 
     /// Red's best answer to `a` at x after the suppression outcome `shots` under `units`:
@@ -107,7 +107,7 @@ pub(super) fn argmax(actions: Vec<Action>, mut score: impl FnMut(&Action) -> f64
 #[cfg(test)]
 mod tests {
     use super::super::def::tests::def;
-    use super::super::def::{Group, Move};
+    use super::super::def::{Group, Move, Packed};
     use super::super::rules::red_options;
     use super::*;
 
@@ -315,6 +315,26 @@ mod tests {
         // The digest of main's BTreeMap solver (b1635ff) over case A's six unit placements.
         let (h, states) = case_a_digest();
         assert_eq!((h, states), (0x074b_79a5_c858_4962, 199_590), "{h:#x}");
+    }
+
+    #[test]
+    fn the_shared_red_answers_give_every_q_bit_for_bit() {
+        let d = def(4, &[(0, 1), (0, 2), (1, 3), (2, 3)], &[(0, 0.5), (3, 0.3)], &[(2, 3), (1, 3)]);
+        let g = Game::new(d).unwrap();
+        for units in [0b01, 0b10, 0b11] {
+            let mut s = Solver::new();
+            let (blue, _) = reachable(&g, units);
+            assert!(blue.len() > 20, "{} states", blue.len());
+            for x in &blue {
+                let p = Packed::of(x);
+                let actions = g.actions(x);
+                let mut value = |y: &Packed| s.value(&g, units, &y.state());
+                let shared = g.qs_packed(&p, &actions, units, &mut value);
+                for (a, q) in actions.iter().zip(shared) {
+                    assert_eq!(g.q_packed(&p, a, units, &mut value).to_bits(), q.to_bits(), "{x:?} {a:?}");
+                }
+            }
+        }
     }
 
     #[test]
