@@ -60,6 +60,17 @@ impl Memo {
         self.slots.capacity() * size_of::<Slot>()
     }
 
+    /// Reads the home slot of every key, in a loop with no branch on what it reads: the loads
+    /// are independent, so the processor overlaps their cache misses, and the lookups that
+    /// follow find the slots in cache.
+    pub(super) fn touch(&self, keys: impl Iterator<Item = u128>) {
+        let mut seen = 0u64;
+        for key in keys {
+            seen ^= self.slots[home(key as u64, (key >> 64) as u64, self.slots.len())].hi;
+        }
+        std::hint::black_box(seen);
+    }
+
     /// The value of `key`, if held.
     pub(super) fn get(&self, key: u128) -> Option<f64> {
         let (lo, hi) = (key as u64, (key >> 64) as u64);

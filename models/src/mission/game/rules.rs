@@ -31,6 +31,16 @@ pub(super) fn red_options(threats: [Option<usize>; 2]) -> impl Iterator<Item = [
         .filter(move |e| (!e[0] || threats[0].is_some()) && (!e[1] || threats[1].is_some()))
 }
 
+/// Scores next states in a batch: fills the vector with the value of each state, in order.
+pub(super) type Values<'a> = dyn FnMut(&[Packed], &mut Vec<f64>) + 'a;
+
+/// A batch scorer that scores one state at a time with `value`.
+pub(super) fn one_by_one<'a>(
+    value: &'a mut dyn FnMut(&Packed) -> f64,
+) -> impl FnMut(&[Packed], &mut Vec<f64>) + 'a {
+    move |ys, out| out.extend(ys.iter().map(|y| value(y)))
+}
+
 /// The suppression outcomes of an action, (probability, shots after), in a fixed-size list: at
 /// most two munitions, so at most four outcomes.
 #[derive(Clone, Copy, Debug)]
@@ -239,17 +249,11 @@ impl Game {
     /// minimises after seeing the suppression outcome; `value` scores the next states. (The
     /// definition; the solver computes it for every action at once with [`Game::qs_packed`].)
     #[cfg(test)]
-    pub(super) fn q_packed(
-        &self,
-        x: &Packed,
-        a: &Action,
-        units: u8,
-        value: &mut dyn FnMut(&Packed) -> f64,
-    ) -> f64 {
+    pub(super) fn q_packed(&self, x: &Packed, a: &Action, units: u8, values: &mut Values<'_>) -> f64 {
         let mut total = -f64::from(a.fired());
         for (ps, shots) in self.suppressed(x.shots(), a).iter() {
             let threats = self.threats(a, units, shots);
-            total += ps * self.red_min_packed(x, a, shots, threats, value).0;
+            total += ps * self.red_min_packed(x, a, shots, threats, values).0;
         }
         total
     }
@@ -264,7 +268,7 @@ impl Game {
         x: &Packed,
         actions: &[Action],
         units: u8,
-        value: &mut dyn FnMut(&Packed) -> f64,
+        values: &mut Values<'_>,
     ) -> Vec<f64> {
         let shape = |a: &Action| (a.head.edge, a.head.n, a.tail.map(|t| (t.edge, t.n)));
         let mut current = None;
@@ -286,7 +290,7 @@ impl Game {
                     Some(r) => r,
                     None => {
                         let threats = self.threats(a, units, shots);
-                        let r = self.red_min_packed(x, a, shots, threats, value).0;
+                        let r = self.red_min_packed(x, a, shots, threats, values).0;
                         answers[k] = Some(r);
                         r
                     }
@@ -355,26 +359,42 @@ impl Game {
         threats: [Option<usize>; 2],
         value: &mut dyn FnMut(&State) -> f64,
     ) -> (f64, [bool; 2]) {
-        self.red_min_packed(&Packed::of(x), a, shots, threats, &mut |y| value(&y.state()))
+        self.red_min_packed(&Packed::of(x), a, shots, threats, &mut one_by_one(&mut |y| value(&y.state())))
     }
 
-    /// [`Game::red_min`] in packed form. The expectation over the loss draws adds the terms in
-    /// branch order from −0.0, as `Iterator::sum` of the terms does (so the values are those of
-    /// the summed list, bit for bit).
+    /// [`Game::red_min`] in packed form, the next states of every red option scored in one
+    /// batch (`values` fills its vector with the value of each state, in order: the solver
+    /// touches their table slots together, so that their cache misses overlap). The expectation
+    /// over the loss draws adds the terms in branch order from −0.0, as `Iterator::sum` of the
+    /// terms does (so the values are those of the summed list, bit for bit).
     pub(super) fn red_min_packed(
         &self,
         x: &Packed,
         a: &Action,
         shots: &[u8],
         threats: [Option<usize>; 2],
-        value: &mut dyn FnMut(&Packed) -> f64,
+        values: &mut Values<'_>,
     ) -> (f64, [bool; 2]) {
+        let mut terms: Vec<(usize, f64)> = Vec::with_capacity(32);
+        let mut next: Vec<Packed> = Vec::with_capacity(32);
+        for (k, e) in red_options(threats).enumerate() {
+            self.for_branches(x, a, shots, threats, e, &mut |p, y| {
+                terms.push((k, p));
+                next.push(*y);
+            });
+        }
+        let mut v = Vec::with_capacity(next.len());
+        values(&next, &mut v);
         let mut best = (f64::INFINITY, [false, false]);
-        for e in red_options(threats) {
-            let mut v = -0.0;
-            self.for_branches(x, a, shots, threats, e, &mut |p, y| v += p * value(y));
-            if v < best.0 - 1e-12 {
-                best = (v, e);
+        let mut i = 0;
+        for (k, e) in red_options(threats).enumerate() {
+            let mut sum = -0.0;
+            while i < terms.len() && terms[i].0 == k {
+                sum += terms[i].1 * v[i];
+                i += 1;
+            }
+            if sum < best.0 - 1e-12 {
+                best = (sum, e);
             }
         }
         best

@@ -41,23 +41,44 @@ impl Solver {
         self.value_packed(game, units, &Packed::of(x))
     }
 
-    /// V(x) under `units`. Two kinds of state are not held, their value being m_p · survivors
-    /// bit for bit: the end (no group left to move), and a state where no unit can still engage
-    /// (every action without a munition then has Q = −0.0 + 1.0 · (−0.0 + 1.0 · V(x′)) with
-    /// x′ the same survivors, exactly V(x′); one with a munition is about one less; so the
-    /// maximum is exactly m_p · survivors, as the full recursion computes it).
-    fn value_packed(&mut self, game: &Game, units: u8, x: &Packed) -> f64 {
+    /// The key of x under `units`, or its value if x is not held. Two kinds of state are not
+    /// held, their value being m_p · survivors bit for bit: the end (no group left to move), and
+    /// a state where no unit can still engage (every action without a munition then has
+    /// Q = −0.0 + 1.0 · (−0.0 + 1.0 · V(x′)) with x′ the same survivors, exactly V(x′); one with
+    /// a munition is about one less; so the maximum is exactly m_p · survivors, as the full
+    /// recursion computes it).
+    fn key(game: &Game, units: u8, x: &Packed) -> Result<(u128, u8), f64> {
         let units = game.live_units(x, units);
         if units == 0 || game.mover_in(x.groups()).is_none() {
-            return game.terminal_packed(x);
+            return Err(game.terminal_packed(x));
         }
         // At most 119 bits of state and 8 of units: the key is never the table's empty mark.
-        let key = x.key() << 8 | u128::from(units);
-        if let Some(v) = self.memo.get(key) {
-            return v;
+        Ok((x.key() << 8 | u128::from(units), units))
+    }
+
+    fn value_packed(&mut self, game: &Game, units: u8, x: &Packed) -> f64 {
+        match Solver::key(game, units, x) {
+            Err(v) => v,
+            Ok((key, live)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, live, x, key)),
         }
+    }
+
+    /// The values of `ys` in order: their slots touched first, then each read or solved.
+    fn values_packed(&mut self, game: &Game, units: u8, ys: &[Packed], out: &mut Vec<f64>) {
+        let keys: Vec<Result<(u128, u8), f64>> = ys.iter().map(|y| Solver::key(game, units, y)).collect();
+        self.memo.touch(keys.iter().filter_map(|k| k.ok().map(|k| k.0)));
+        for (y, k) in ys.iter().zip(keys) {
+            out.push(match k {
+                Err(v) => v,
+                Ok((key, live)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, live, y, key)),
+            });
+        }
+    }
+
+    /// Solves x (not held) under its live units and holds its value.
+    fn solve(&mut self, game: &Game, units: u8, x: &Packed, key: u128) -> f64 {
         let actions = game.actions_in(x.groups(), x.shots());
-        let qs = game.qs_packed(x, &actions, units, &mut |y| self.value_packed(game, units, y));
+        let qs = game.qs_packed(x, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out));
         let best = qs.into_iter().fold(f64::NEG_INFINITY, f64::max);
         self.memo.insert(key, best);
         best
@@ -68,7 +89,8 @@ impl Solver {
     pub fn best(&mut self, game: &Game, units: u8, x: &State) -> Option<Action> {
         let p = Packed::of(x);
         let actions = game.actions(x);
-        let mut qs = game.qs_packed(&p, &actions, units, &mut |y| self.value_packed(game, units, y)).into_iter();
+        let mut qs =
+            game.qs_packed(&p, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out)).into_iter();
         argmax(actions, |_| qs.next().unwrap_or(f64::NAN))
     }
 
@@ -87,7 +109,8 @@ impl Solver {
             return (threats, [false, false]);
         }
         let p = Packed::of(x);
-        let (_, e) = game.red_min_packed(&p, a, shots, threats, &mut |y| self.value_packed(game, units, y));
+        let (_, e) =
+            game.red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, units, ys, out));
         (threats, e)
     }
 }
@@ -108,7 +131,7 @@ pub(super) fn argmax(actions: Vec<Action>, mut score: impl FnMut(&Action) -> f64
 mod tests {
     use super::super::def::tests::def;
     use super::super::def::{Group, Move, Packed};
-    use super::super::rules::red_options;
+    use super::super::rules::{one_by_one, red_options};
     use super::*;
 
     /// A red decision point: (state, action, shots after suppression).
@@ -329,9 +352,10 @@ mod tests {
                 let p = Packed::of(x);
                 let actions = g.actions(x);
                 let mut value = |y: &Packed| s.value(&g, units, &y.state());
-                let shared = g.qs_packed(&p, &actions, units, &mut value);
+                let mut values = one_by_one(&mut value);
+                let shared = g.qs_packed(&p, &actions, units, &mut values);
                 for (a, q) in actions.iter().zip(shared) {
-                    assert_eq!(g.q_packed(&p, a, units, &mut value).to_bits(), q.to_bits(), "{x:?} {a:?}");
+                    assert_eq!(g.q_packed(&p, a, units, &mut values).to_bits(), q.to_bits(), "{x:?} {a:?}");
                 }
             }
         }
