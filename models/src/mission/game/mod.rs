@@ -24,7 +24,8 @@
 //!   delivered, red minimises it, red answering after seeing blue's move (the min–max order of
 //!   eq. (16)).
 //!
-//! [`Solver`] is the exact dynamic programme for one configuration (memoised over states);
+//! [`Solver`] is the exact dynamic programme of the configurations (one table for every unit
+//! placement, keyed by the state and the units that can still engage from it);
 //! [`Player`] holds the offline table of the most dangerous configuration and plays episodes
 //! under the four policies of `idcfd game`.
 

@@ -208,8 +208,10 @@ impl Player {
         let x0 = game.initial();
         let config_values: Vec<f64> =
             (0..game.configs.len()).map(|c| solver.value(&game, game.unit_mask(c), &x0)).collect();
-        let placements =
-            (0..game.configs.len()).map(|c| game.unit_mask(c)).collect::<std::collections::BTreeSet<u8>>().len();
+        let placements = (0..game.configs.len())
+            .map(|c| game.unit_mask(c))
+            .collect::<std::collections::BTreeSet<u8>>()
+            .len();
         let (mut worst, mut low) = (0, f64::INFINITY);
         for (c, &v) in config_values.iter().enumerate() {
             if v < low - 1e-9 {

@@ -35,6 +35,7 @@ pub(super) fn red_options(threats: [Option<usize>; 2]) -> impl Iterator<Item = [
 pub(super) type Values<'a> = dyn FnMut(&[Packed], &mut Vec<f64>) + 'a;
 
 /// A batch scorer that scores one state at a time with `value`.
+#[cfg(test)]
 pub(super) fn one_by_one<'a>(
     value: &'a mut dyn FnMut(&Packed) -> f64,
 ) -> impl FnMut(&[Packed], &mut Vec<f64>) + 'a {
@@ -283,7 +284,9 @@ impl Game {
             for (ps, shots) in self.suppressed(x.shots(), a).iter() {
                 // Which moves' zones this outcome cleared (a move fires only at a zone with shots).
                 let cleared = |m: Option<&Move>| {
-                    m.filter(|m| m.fire).and_then(|m| self.zone_of_edge[m.edge]).is_some_and(|z| shots[z] == 0)
+                    m.filter(|m| m.fire)
+                        .and_then(|m| self.zone_of_edge[m.edge])
+                        .is_some_and(|z| shots[z] == 0)
                 };
                 let k = usize::from(cleared(Some(&a.head))) | usize::from(cleared(a.tail.as_ref())) << 1;
                 let r = match answers[k] {
@@ -330,7 +333,9 @@ impl Game {
         let moves = [Some(a.head), a.tail];
         let pmf = |k: usize| -> ([f64; MAX_FORMATION_SIZE as usize + 1], usize) {
             match (threats[k], moves[k]) {
-                (Some(z), Some(m)) if e[k] => (binomial_pmf(m.n, self.def.zones[z].p_kill), usize::from(m.n) + 1),
+                (Some(z), Some(m)) if e[k] => {
+                    (binomial_pmf(m.n, self.def.zones[z].p_kill), usize::from(m.n) + 1)
+                }
                 (Some(_) | None, _) => {
                     let mut one = [0.0; MAX_FORMATION_SIZE as usize + 1];
                     one[0] = 1.0;

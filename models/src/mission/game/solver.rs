@@ -89,8 +89,9 @@ impl Solver {
     pub fn best(&mut self, game: &Game, units: u8, x: &State) -> Option<Action> {
         let p = Packed::of(x);
         let actions = game.actions(x);
-        let mut qs =
-            game.qs_packed(&p, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out)).into_iter();
+        let mut qs = game
+            .qs_packed(&p, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out))
+            .into_iter();
         argmax(actions, |_| qs.next().unwrap_or(f64::NAN))
     }
 
@@ -109,8 +110,8 @@ impl Solver {
             return (threats, [false, false]);
         }
         let p = Packed::of(x);
-        let (_, e) =
-            game.red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, units, ys, out));
+        let (_, e) = game
+            .red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, units, ys, out));
         (threats, e)
     }
 }
