@@ -39,7 +39,7 @@ pub(super) type Values<'a> = dyn FnMut(&[Packed], &mut Vec<f64>) + 'a;
 pub(super) fn one_by_one<'a>(
     value: &'a mut dyn FnMut(&Packed) -> f64,
 ) -> impl FnMut(&[Packed], &mut Vec<f64>) + 'a {
-    move |ys, out| out.extend(ys.iter().map(|y| value(y)))
+    move |ys, out| out.extend(ys.iter().map(&mut *value))
 }
 
 /// The suppression outcomes of an action, (probability, shots after), in a fixed-size list: at
