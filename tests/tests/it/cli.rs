@@ -117,6 +117,42 @@ fn bench_phold_prints_its_key_value_line_last() {
 }
 
 #[test]
+fn bench_game_prints_case_a_with_its_states_seconds_and_bytes() {
+    let (code, out, err) = idcfd(&["bench", "game", "--case-a-only"]);
+    assert_eq!(code, 0, "{err}");
+    let last = out.lines().last().unwrap();
+    let keys: Vec<&str> = last.split_whitespace().skip(1).map(|kv| kv.split('=').next().unwrap()).collect();
+    assert_eq!(
+        keys,
+        [
+            "case",
+            "placements",
+            "states",
+            "seconds",
+            "us_per_state",
+            "heap_bytes_per_state",
+            "rss_bytes_per_state",
+            "worst",
+            "worst_value"
+        ]
+    );
+    // Case A's six unit placements share 10 682 entries; c* is configuration 10 at 16.5.
+    assert!(last.starts_with("game case=case_a placements=6 states=10682 "), "{last}");
+    assert!(last.ends_with(" worst=10 worst_value=16.5"), "{last}");
+}
+
+#[test]
+fn game_prints_the_most_dangerous_configuration_as_the_scenario_writes_it() {
+    let (code, out, err) = idcfd(&["game", "--episodes", "5"]);
+    assert_eq!(code, 0, "{err}");
+    let line = out.lines().find(|l| l.starts_with("table: ")).unwrap();
+    assert!(
+        line.starts_with("table: most dangerous configuration [Unit, Unit, Empty, Decoy] (value 16.5;"),
+        "{line}"
+    );
+}
+
+#[test]
 fn bench_airship_prints_its_key_value_line_last() {
     let (code, out, err) =
         idcfd(&["bench", "airship", "--vehicles", "3", "--step-ms", "10", "--seconds", "5", "--reps", "1"]);
