@@ -3,7 +3,7 @@
 //! its exit code, so tests can drive the binary's logic in-process.
 //!
 //! Commands: `run`, `check`, `path`, `where`, `campaign`, `sweep`, `merge`, `calibrate`, `replay`, `diff`, `plot`,
-//! `game`, `bench phold`, `bench airship`, `bench check`. Errors are `anyhow` values here; [`exit::code_of`]
+//! `game`, `bench phold`, `bench airship`, `bench check`, `bench trace`, `bench game`. Errors are `anyhow` values here; [`exit::code_of`]
 //! maps them to the exit codes of DESIGN.md.
 
 pub mod bench;
