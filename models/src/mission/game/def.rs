@@ -39,6 +39,21 @@ impl Content {
             Content::Unit => "unit",
         }
     }
+
+    /// The name a scenario writes (its variant name, `Unit`, as in `truth: [Empty, Unit]`).
+    pub fn variant(self) -> &'static str {
+        match self {
+            Content::Empty => "Empty",
+            Content::Decoy => "Decoy",
+            Content::Unit => "Unit",
+        }
+    }
+
+    /// A configuration as a scenario writes it: `[Unit, Unit, Empty, Decoy]`.
+    pub fn ron_list(contents: &[Content]) -> String {
+        let names: Vec<&str> = contents.iter().map(|c| c.variant()).collect();
+        format!("[{}]", names.join(", "))
+    }
 }
 
 /// A threat zone on an edge.
@@ -149,26 +164,111 @@ pub struct State {
     pub shots: Vec<u8>,
 }
 
+/// A packed key of groups and shots: 4 bits for the group count, then 11 bits per group
+/// (formation 2, node 5, vehicles 3, moved 1), then 2 bits per zone; at most 4 + 9 · 11 + 8 · 2
+/// = 119 bits (the solver appends 8 bits of live units: still short of 128).
+fn key_of(groups: &[Group], shots: &[u8]) -> u128 {
+    let mut k: u128 = groups.len() as u128;
+    for g in groups {
+        k = (k << 11)
+            | (u128::from(g.formation) << 9)
+            | (u128::from(g.node) << 4)
+            | (u128::from(g.n) << 1)
+            | u128::from(g.moved);
+    }
+    for &s in shots {
+        k = (k << 2) | u128::from(s);
+    }
+    k
+}
+
 impl State {
-    /// A packed key: 11 bits per group, 2 per zone, 4 for the group count.
+    /// The packed key ([`key_of`]).
     pub(super) fn key(&self) -> u128 {
-        let mut k: u128 = self.groups.len() as u128;
-        for g in &self.groups {
-            k = (k << 11)
-                | (u128::from(g.formation) << 9)
-                | (u128::from(g.node) << 4)
-                | (u128::from(g.n) << 1)
-                | u128::from(g.moved);
-        }
-        for &s in &self.shots {
-            k = (k << 2) | u128::from(s);
-        }
-        k
+        key_of(&self.groups, &self.shots)
     }
 
     /// Healthy vehicles in all.
     pub fn survivors(&self) -> u32 {
         self.groups.iter().map(|g| u32::from(g.n)).sum()
+    }
+}
+
+/// Most groups of a state: every group has a vehicle.
+const MAX_GROUPS: usize = MAX_VEHICLES as usize;
+
+/// A blue state in fixed-size form: the solver's working copy of a [`State`], the same groups
+/// and shots without an allocation (it is `Copy`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Packed {
+    groups: [Group; MAX_GROUPS],
+    len: u8,
+    shots: [u8; MAX_ZONES],
+    zones: u8,
+}
+
+impl Packed {
+    /// The groups and shots given (at most [`MAX_GROUPS`] and [`MAX_ZONES`]: a game's states
+    /// never hold more).
+    pub(super) fn new(groups: &[Group], shots: &[u8]) -> Packed {
+        assert!(groups.len() <= MAX_GROUPS, "{} groups: a state holds at most {MAX_GROUPS}", groups.len());
+        assert!(shots.len() <= MAX_ZONES, "{} zones: a state holds at most {MAX_ZONES}", shots.len());
+        let none = Group { formation: 0, node: 0, n: 0, moved: false };
+        let mut p = Packed { groups: [none; MAX_GROUPS], len: 0, shots: [0; MAX_ZONES], zones: 0 };
+        p.groups[..groups.len()].copy_from_slice(groups);
+        p.shots[..shots.len()].copy_from_slice(shots);
+        (p.len, p.zones) = (groups.len() as u8, shots.len() as u8);
+        p
+    }
+
+    /// The packed form of `x`.
+    pub(super) fn of(x: &State) -> Packed {
+        Packed::new(&x.groups, &x.shots)
+    }
+
+    /// The [`State`] it holds.
+    pub(super) fn state(&self) -> State {
+        State { groups: self.groups().to_vec(), shots: self.shots().to_vec() }
+    }
+
+    /// The groups, in turn order.
+    pub(super) fn groups(&self) -> &[Group] {
+        &self.groups[..usize::from(self.len)]
+    }
+
+    /// Shots left in each zone.
+    pub(super) fn shots(&self) -> &[u8] {
+        &self.shots[..usize::from(self.zones)]
+    }
+
+    /// The same key as [`State::key`].
+    pub(super) fn key(&self) -> u128 {
+        key_of(self.groups(), self.shots())
+    }
+
+    /// Healthy vehicles in all.
+    pub(super) fn survivors(&self) -> u32 {
+        self.groups().iter().map(|g| u32::from(g.n)).sum()
+    }
+
+    /// Removes group `i` and puts `parts` in its place (turn order kept); `shots` replaces the
+    /// shots.
+    pub(super) fn replace(&self, i: usize, parts: &[Group], shots: &[u8]) -> Packed {
+        let g = self.groups();
+        let mut out = [g[0]; MAX_GROUPS + 1];
+        let mut n = 0;
+        for part in g[..i].iter().chain(parts).chain(&g[i + 1..]) {
+            out[n] = *part;
+            n += 1;
+        }
+        Packed::new(&out[..n], shots)
+    }
+
+    /// Clears every group's moved flag (a new round).
+    pub(super) fn new_round(&mut self) {
+        for g in &mut self.groups[..usize::from(self.len)] {
+            g.moved = false;
+        }
     }
 }
 
@@ -214,6 +314,9 @@ pub struct Game {
     pub(super) zone_of_edge: Vec<Option<usize>>,
     /// useful[f][e]: edge e leads (or is on the way) to formation f's target.
     pub(super) useful: Vec<Vec<bool>>,
+    /// ahead[f][n]: the zones (a mask) on the useful edges a group of formation f at node n
+    /// can still take, on its way or later.
+    pub(super) ahead: Vec<Vec<u8>>,
     pub(super) report_likelihoods: Vec<Likelihood>,
     pub(super) engaged_likelihoods: Vec<Likelihood>,
 }
@@ -318,6 +421,29 @@ impl Game {
             }
             useful.push(def.edges.iter().map(|&(a, b)| reaches[b] && a != f.target).collect());
         }
+        let ahead = useful
+            .iter()
+            .map(|u: &Vec<bool>| {
+                let mut ahead = vec![0u8; def.nodes];
+                // The graph is acyclic: a fixed point after at most `nodes` sweeps.
+                loop {
+                    let mut changed = false;
+                    for (e, &(a, b)) in def.edges.iter().enumerate() {
+                        if !u[e] {
+                            continue;
+                        }
+                        let here = zone_of_edge[e].map_or(0, |z: usize| 1u8 << z) | ahead[b];
+                        if ahead[a] | here != ahead[a] {
+                            ahead[a] |= here;
+                            changed = true;
+                        }
+                    }
+                    if !changed {
+                        break ahead;
+                    }
+                }
+            })
+            .collect();
         let k = def.zones.len();
         let mut configs = Vec::new();
         let mut c = vec![Content::Empty; k];
@@ -352,7 +478,7 @@ impl Game {
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| GameError::Probability("engagement", f64::NAN))?;
-        Ok(Game { def, configs, out, zone_of_edge, useful, report_likelihoods, engaged_likelihoods })
+        Ok(Game { def, configs, out, zone_of_edge, useful, ahead, report_likelihoods, engaged_likelihoods })
     }
 }
 
@@ -399,6 +525,14 @@ pub(super) mod tests {
         assert_eq!(g.configs[0], [Content::Empty, Content::Decoy, Content::Unit, Content::Unit]);
         assert_eq!(g.configs[11], [Content::Unit, Content::Unit, Content::Decoy, Content::Empty]);
         assert!(g.configs.windows(2).all(|w| w[0] < w[1]));
+    }
+
+    #[test]
+    fn a_configuration_prints_as_the_scenario_writes_it_and_reads_back() {
+        let c = [Content::Unit, Content::Unit, Content::Empty, Content::Decoy];
+        let text = Content::ron_list(&c);
+        assert_eq!(text, "[Unit, Unit, Empty, Decoy]");
+        assert_eq!(ron::from_str::<Vec<Content>>(&text).unwrap(), c);
     }
 
     #[test]

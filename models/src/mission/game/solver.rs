@@ -1,53 +1,118 @@
-//! The exact dynamic programme of one red configuration, memoised over states.
+//! The exact dynamic programme of the red configurations, memoised over states, one table for
+//! every unit placement.
+//!
+//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by the packed state and the units
+//! that can still engage from it ([`Game::live_units`]): placements that differ only in zones
+//! that are spent, cleared or behind every group share their entries. The recursion runs on
+//! [`Packed`] states (fixed size, no allocation per transition). The values are those of the
+//! per-placement `BTreeMap` memo over `State`s it replaced, operation for operation (the test
+//! `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` pins them).
 
-use std::collections::BTreeMap;
+use super::def::{Action, Game, Packed, State};
+use super::memo::Memo;
 
-use super::def::{Action, Game, State};
-
-/// The exact dynamic programme of one configuration (its unit mask), memoised over states:
-/// V(x) = max_a Q(x, a), V(terminal) = m_p · survivors.
+/// The exact dynamic programme of every configuration (by its unit mask), memoised over
+/// (state, live units): V(x) = max_a Q(x, a), V(terminal) = m_p · survivors.
 #[derive(Clone, Debug, Default)]
 pub struct Solver {
-    units: u8,
-    memo: BTreeMap<u128, f64>,
+    memo: Memo,
 }
 
 impl Solver {
-    /// A solver for the units `units`.
-    pub fn new(units: u8) -> Solver {
-        Solver { units, memo: BTreeMap::new() }
+    /// An empty solver.
+    pub fn new() -> Solver {
+        Solver::default()
     }
 
-    /// States solved so far (the size of the table).
+    /// (State, live units) entries solved so far (the size of the table: states where a unit
+    /// can still engage and a group still moves).
     pub fn states(&self) -> usize {
         self.memo.len()
     }
 
-    /// V(x): the munitions delivered in expectation from x under optimal play by both sides.
-    pub fn value(&mut self, game: &Game, x: &State) -> f64 {
-        let key = x.key();
-        if let Some(v) = self.memo.get(&key) {
-            return *v;
-        }
-        let v = if game.mover(x).is_none() {
-            game.terminal_value(x)
-        } else {
-            let units = self.units;
-            let mut best = f64::NEG_INFINITY;
-            for a in game.actions(x) {
-                let q = game.q(x, &a, units, &mut |y| self.value(game, y));
-                best = best.max(q);
-            }
-            best
-        };
-        self.memo.insert(key, v);
-        v
+    /// Bytes the table holds (its allocated capacity).
+    pub fn bytes(&self) -> usize {
+        self.memo.bytes()
     }
 
-    /// The table's action at x: the first action of [`Game::actions`] with the highest Q.
-    pub fn best(&mut self, game: &Game, x: &State) -> Option<Action> {
-        let units = self.units;
-        argmax(game.actions(x), |a| game.q(x, a, units, &mut |y| self.value(game, y)))
+    /// V(x) under the units `units`: the munitions delivered in expectation from x under
+    /// optimal play by both sides.
+    pub fn value(&mut self, game: &Game, units: u8, x: &State) -> f64 {
+        self.value_packed(game, units, &Packed::of(x))
+    }
+
+    /// The key of x under `units`, or its value if x is not held. Two kinds of state are not
+    /// held, their value being m_p · survivors bit for bit: the end (no group left to move), and
+    /// a state where no unit can still engage (every action without a munition then has
+    /// Q = −0.0 + 1.0 · (−0.0 + 1.0 · V(x′)) with x′ the same survivors, exactly V(x′); one with
+    /// a munition is about one less; so the maximum is exactly m_p · survivors, as the full
+    /// recursion computes it).
+    fn key(game: &Game, units: u8, x: &Packed) -> Result<(u128, u8), f64> {
+        let units = game.live_units(x, units);
+        if units == 0 || game.mover_in(x.groups()).is_none() {
+            return Err(game.terminal_packed(x));
+        }
+        // At most 119 bits of state and 8 of units: the key is never the table's empty mark.
+        Ok((x.key() << 8 | u128::from(units), units))
+    }
+
+    fn value_packed(&mut self, game: &Game, units: u8, x: &Packed) -> f64 {
+        match Solver::key(game, units, x) {
+            Err(v) => v,
+            Ok((key, live)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, live, x, key)),
+        }
+    }
+
+    /// The values of `ys` in order: their slots touched first, then each read or solved.
+    fn values_packed(&mut self, game: &Game, units: u8, ys: &[Packed], out: &mut Vec<f64>) {
+        let keys: Vec<Result<(u128, u8), f64>> = ys.iter().map(|y| Solver::key(game, units, y)).collect();
+        self.memo.touch(keys.iter().filter_map(|k| k.ok().map(|k| k.0)));
+        for (y, k) in ys.iter().zip(keys) {
+            out.push(match k {
+                Err(v) => v,
+                Ok((key, live)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, live, y, key)),
+            });
+        }
+    }
+
+    /// Solves x (not held) under its live units and holds its value.
+    fn solve(&mut self, game: &Game, units: u8, x: &Packed, key: u128) -> f64 {
+        let actions = game.actions_in(x.groups(), x.shots());
+        let qs = game.qs_packed(x, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out));
+        let best = qs.into_iter().fold(f64::NEG_INFINITY, f64::max);
+        self.memo.insert(key, best);
+        best
+    }
+
+    /// The table's action at x under `units`: the first action of [`Game::actions`] with the
+    /// highest Q.
+    pub fn best(&mut self, game: &Game, units: u8, x: &State) -> Option<Action> {
+        let p = Packed::of(x);
+        let actions = game.actions(x);
+        let mut qs = game
+            .qs_packed(&p, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out))
+            .into_iter();
+        argmax(actions, |_| qs.next().unwrap_or(f64::NAN))
+    }
+
+    /// Red's best answer to `a` at x after the suppression outcome `shots` under `units`:
+    /// (the zones that could engage each move, the engagements).
+    pub(super) fn red_answer(
+        &mut self,
+        game: &Game,
+        units: u8,
+        x: &State,
+        a: &Action,
+        shots: &[u8],
+    ) -> ([Option<usize>; 2], [bool; 2]) {
+        let threats = game.threats(a, units, shots);
+        if threats == [None, None] {
+            return (threats, [false, false]);
+        }
+        let p = Packed::of(x);
+        let (_, e) = game
+            .red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, units, ys, out));
+        (threats, e)
     }
 }
 
@@ -66,7 +131,8 @@ pub(super) fn argmax(actions: Vec<Action>, mut score: impl FnMut(&Action) -> f64
 #[cfg(test)]
 mod tests {
     use super::super::def::tests::def;
-    use super::super::rules::red_options;
+    use super::super::def::{Group, Move, Packed};
+    use super::super::rules::{one_by_one, red_options};
     use super::*;
 
     /// A red decision point: (state, action, shots after suppression).
@@ -122,7 +188,7 @@ mod tests {
             } else {
                 let k =
                     red.iter().position(|(rx, ra, rs)| rx == x && *ra == a && *rs == shots).expect("point");
-                red_options(threats)[rho[k]]
+                red_options(threats).nth(rho[k]).expect("option")
             };
             for (p, y) in g.branches(x, &a, &shots, threats, e) {
                 v += ps * p * evaluate(g, units, &y, pi, blue, rho, red);
@@ -148,7 +214,7 @@ mod tests {
         let (blue, red) = reachable(g, units);
         let blue_radix: Vec<usize> = blue.iter().map(|x| g.actions(x).len()).collect();
         let red_radix: Vec<usize> =
-            red.iter().map(|(_, a, s)| red_options(g.threats(a, units, s)).len()).collect();
+            red.iter().map(|(_, a, s)| red_options(g.threats(a, units, s)).count()).collect();
         let (mut best, mut count) = (f64::NEG_INFINITY, 0u64);
         let mut pi = vec![0; blue.len()];
         loop {
@@ -182,10 +248,116 @@ mod tests {
         for (name, g) in [("one", &one), ("two", &two)] {
             for c in 0..g.configs.len() {
                 let m = g.unit_mask(c);
-                let dp = Solver::new(m).value(g, &g.initial());
+                let dp = Solver::new().value(g, m, &g.initial());
                 let (bf, pairs) = brute_force(g, m);
                 assert!((dp - bf).abs() < 1e-12, "{name}, units {m:#b}: DP {dp} vs brute force {bf}");
                 assert!(pairs > 100, "{name}: only {pairs} policy pairs enumerated");
+            }
+        }
+    }
+
+    /// The state of a packed key ([`State::key`]) of a game with `zones` zones.
+    fn state_of_key(mut k: u128, zones: usize) -> State {
+        let mut shots = vec![0u8; zones];
+        for s in shots.iter_mut().rev() {
+            *s = (k & 0b11) as u8;
+            k >>= 2;
+        }
+        let mut groups = Vec::new();
+        while k >> 11 != 0 {
+            let b = (k & 0x7ff) as u16;
+            groups.push(Group {
+                formation: (b >> 9) as u8,
+                node: ((b >> 4) & 0x1f) as u8,
+                n: ((b >> 1) & 0b111) as u8,
+                moved: b & 1 == 1,
+            });
+            k >>= 11;
+        }
+        assert_eq!(k as usize, groups.len(), "the group count heads the key");
+        groups.reverse();
+        State { groups, shots }
+    }
+
+    /// FNV-1a over every unit placement's table of case A as the per-placement solver held it
+    /// (every state reachable under the placement, in key order): each state's key, the bits of
+    /// its value and the table's action there.
+    fn case_a_digest() -> (u64, usize) {
+        let text = include_str!("../../../../scenarios/case_a.ron");
+        let scenario = crate::Scenario::parse(text, "case_a.ron").unwrap();
+        let crate::World::Airships(w) = &scenario.world else { panic!("case A is an airship world") };
+        let g = w.mission.as_ref().unwrap().game.clone();
+        let mut h = 0xcbf2_9ce4_8422_2325u64;
+        let mut eat = |x: u64| {
+            for b in x.to_le_bytes() {
+                h = (h ^ u64::from(b)).wrapping_mul(0x100_0000_01b3);
+            }
+        };
+        let masks: std::collections::BTreeSet<u8> = (0..g.configs.len()).map(|c| g.unit_mask(c)).collect();
+        let mut s = Solver::new();
+        let mut states = 0;
+        for m in masks {
+            eat(s.value(&g, m, &g.initial()).to_bits());
+            // The keys of the old per-placement table: every state reachable under m.
+            let mut seen = std::collections::BTreeSet::new();
+            let mut todo = vec![g.initial()];
+            while let Some(x) = todo.pop() {
+                if !seen.insert(x.key()) {
+                    continue;
+                }
+                for a in g.actions(&x) {
+                    for (_, shots) in g.suppression(&x, &a) {
+                        let threats = g.threats(&a, m, &shots);
+                        for e in red_options(threats) {
+                            todo.extend(g.branches(&x, &a, &shots, threats, e).into_iter().map(|(_, y)| y));
+                        }
+                    }
+                }
+            }
+            states += seen.len();
+            for k in seen {
+                let x = state_of_key(k, g.def.zones.len());
+                assert_eq!(x.key(), k);
+                eat(k as u64);
+                eat((k >> 64) as u64);
+                eat(s.value(&g, m, &x).to_bits());
+                let code = |mv: &Move| (mv.edge as u64) << 8 | u64::from(mv.n) << 1 | u64::from(mv.fire);
+                match s.best(&g, m, &x) {
+                    None => eat(u64::MAX),
+                    Some(a) => {
+                        eat(code(&a.head));
+                        eat(a.tail.as_ref().map_or(u64::MAX - 1, code));
+                    }
+                }
+            }
+        }
+        (h, states)
+    }
+
+    #[test]
+    fn case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver() {
+        // The digest of main's BTreeMap solver (b1635ff) over case A's six unit placements.
+        let (h, states) = case_a_digest();
+        assert_eq!((h, states), (0x074b_79a5_c858_4962, 199_590), "{h:#x}");
+    }
+
+    #[test]
+    fn the_shared_red_answers_give_every_q_bit_for_bit() {
+        let d = def(4, &[(0, 1), (0, 2), (1, 3), (2, 3)], &[(0, 0.5), (3, 0.3)], &[(2, 3), (1, 3)]);
+        let g = Game::new(d).unwrap();
+        for units in [0b01, 0b10, 0b11] {
+            let mut s = Solver::new();
+            let (blue, _) = reachable(&g, units);
+            assert!(blue.len() > 20, "{} states", blue.len());
+            for x in &blue {
+                let p = Packed::of(x);
+                let actions = g.actions(x);
+                let mut value = |y: &Packed| s.value(&g, units, &y.state());
+                let mut values = one_by_one(&mut value);
+                let shared = g.qs_packed(&p, &actions, units, &mut values);
+                for (a, q) in actions.iter().zip(shared) {
+                    assert_eq!(g.q_packed(&p, a, units, &mut values).to_bits(), q.to_bits(), "{x:?} {a:?}");
+                }
             }
         }
     }
@@ -197,7 +369,7 @@ mod tests {
         d.splits = false;
         d.p_suppress = 0.0;
         let g = Game::new(d).unwrap();
-        let mut s = Solver::new(0b1);
+        let mut s = Solver::new();
         // Both groups reach node 1 first; then the single vehicle crosses the zone.
         let mut x = g.initial();
         for _ in 0..2 {
@@ -207,14 +379,14 @@ mod tests {
         let a = g.actions(&x)[0];
         assert_eq!(a.head.n, 1);
         let threats = g.threats(&a, 0b1, &x.shots);
-        let (_, e) = g.red_min(&x, &a, &x.shots, threats, &mut |y| s.value(&g, y));
+        let (_, e) = g.red_min(&x, &a, &x.shots, threats, &mut |y| s.value(&g, 0b1, y));
         assert_eq!(e, [false, false], "red should hold for the pair");
         // Red then engages the pair: 2 × (1 + 2 − 2 · 0.5) = 4 munitions delivered.
-        assert!((s.value(&g, &g.initial()) - 4.0).abs() < 1e-12, "{}", s.value(&g, &g.initial()));
+        assert!((s.value(&g, 0b1, &g.initial()) - 4.0).abs() < 1e-12, "{}", s.value(&g, 0b1, &g.initial()));
         // With a second shot red engages both: 2 × (3 − 0.5 − 1) = 3.
         let mut d2 = g.def.clone();
         d2.shots_per_unit = 2;
         let g2 = Game::new(d2).unwrap();
-        assert!((Solver::new(0b1).value(&g2, &g2.initial()) - 3.0).abs() < 1e-12);
+        assert!((Solver::new().value(&g2, 0b1, &g2.initial()) - 3.0).abs() < 1e-12);
     }
 }
