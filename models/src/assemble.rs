@@ -14,11 +14,12 @@
 //! mission) decides routes and draws combat. Lanes in brackets.
 //!
 //! ```text
-//!            ┌── Step every h [DYNAMICS] ──┐        FaultOnset [FAULT] (to itself)
+//!            ┌── Step every h [DYNAMICS] ──┐        FaultOnset [FAULT], Collision [DYNAMICS]
+//!            │                             │        (to itself)
 //!            │                             ▼
 //!         ┌──┴──────────────────────────────────┐
 //!         │ plant: truth, RK4, faults, ground,  │◀── Sample every T_s [SENSOR]
-//!         │ metrics                             │◀── Reattached [CONTROL], Hit, Detached [DECISION]
+//!         │ envelope contacts, metrics          │◀── Reattached [CONTROL], Hit, Detached [DECISION]
 //!         └──┬───────────────────────────▲──────┘
 //!  Measured  │ [SENSOR]                  │ Command {forces} [CONTROL]
 //!            ▼                           │
@@ -37,6 +38,7 @@
 
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
+use crate::airship::dispersion::{VehiclePlant, disperse};
 use crate::detect::monitor::Detectors;
 use crate::detect::runtime::DetectionRuntime;
 use crate::detect::view::FormationView;
@@ -45,15 +47,16 @@ use crate::faults::Fault;
 use crate::formation::Role;
 use crate::mission::model::{MissionCore, MissionModel};
 use crate::network::NetworkModel;
+use crate::network::alarm_latency;
 use crate::onboard::{OnboardCore, OnboardModel};
 use crate::ph::{C64, Pose};
 use crate::phold::{PholdLp, lp_name};
-use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
+use crate::plant::{PlantCore, PlantModel, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
 use crate::summary::{
-    DecisionSummary, DetectionSummary, DrawnSummary, EngagementSummary, FaultSummary, FormationSummary,
-    MissionFormationSummary, MissionSummary, MonitorStats, NetworkSummary, ReconfigurationSummary,
-    ReplanSummary, RunSummary, SuspectStats, VehicleSummary,
+    DecisionSummary, DetectionSummary, DrawnSummary, EngagementSummary, MissionFormationSummary,
+    MissionSummary, MonitorStats, NetworkSummary, ReconfigurationSummary, ReplanSummary, RunSummary,
+    SuspectStats, collision_summaries, fault_summaries, formation_summary, vehicle_summaries,
 };
 
 /// The plant and onboard cores of an airship world: what the engine wires, and what a plain
@@ -70,20 +73,19 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             senses: v.senses.clone(),
         })
         .collect();
+    let plants: Vec<VehiclePlant> =
+        w.vehicles.iter().map(|v| disperse(&w.plant, w.dispersion_pct, seed, v.id)).collect();
     let plant = PlantCore::new(w.plant, w.noise, seed, &inits, w.pairs.clone(), w.metrics_from_s)
+        .with_plants(&plants)
+        .with_collisions(w.collision)
         .with_faults(&draw_faults(w, seed).0);
     let period_s = w.sample.as_secs_f64();
+    let references = formation_references(w);
     let detection = w.detection.as_ref().map(|(spec, monitors)| {
-        let leader_ref = |f: u32| {
-            w.vehicles.iter().find_map(|v| match &v.role {
-                Role::Leader(r) if v.formation == f => Some(r.clone()),
-                Role::Leader(_) | Role::Follower(_) => None,
-            })
-        };
         let cruise = w
             .vehicles
             .iter()
-            .map(|v| leader_ref(v.formation).map_or(1.0, |r| r.cruise_speed_mps()))
+            .map(|v| references.get(&v.formation).map_or(1.0, |r| r.cruise_speed_mps()))
             .collect();
         let rt = std::sync::Arc::new(DetectionRuntime::new(
             spec.clone(),
@@ -105,7 +107,7 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             excluded: vec![false; w.vehicles.len()],
             formation: w.vehicles.iter().map(|v| v.formation).collect(),
         };
-        (rt, view, w.vehicles.iter().map(|v| leader_ref(v.formation)).collect::<Vec<_>>())
+        (rt, view)
     });
     let onboards = w
         .vehicles
@@ -123,18 +125,32 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
                 v.initial_heading_rad,
             )
             .with_threats(w.threats.clone(), w.threat_margin_m)
+            .with_slot_behind(v.slot_behind_m)
             .with_network(receivers(w, i as u32), w.network.as_ref().map_or(0, |n| n.period_samples))
         })
         .enumerate()
-        .map(|(i, core)| match &detection {
-            Some((rt, view, refs)) => core.with_detectors(
-                Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone()),
-                refs[i].clone(),
-            ),
-            None => core,
+        .map(|(i, core)| {
+            let core = core.with_formation_reference(references.get(&w.vehicles[i].formation).cloned());
+            match &detection {
+                Some((rt, view)) => {
+                    core.with_detectors(Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone()))
+                }
+                None => core,
+            }
         })
         .collect();
     (plant, onboards)
+}
+
+/// The reference of each formation's leader, by formation id.
+fn formation_references(w: &AirshipWorld) -> std::collections::BTreeMap<u32, crate::reference::Reference> {
+    w.vehicles
+        .iter()
+        .filter_map(|v| match &v.role {
+            Role::Leader(r) => Some((v.formation, r.clone())),
+            Role::Follower(_) => None,
+        })
+        .collect()
 }
 
 /// The faults of the run with master seed `seed`, each drawn from its plan (nothing is drawn,
@@ -239,8 +255,12 @@ impl Built {
                 drawn = draw_faults(w, seed).1;
                 let (plant_core, onboard_cores) = airship_cores(w, seed);
                 init.install(plant, PlantModel::new(plant_core, onboards.clone(), w.step, w.sample))?;
+                let (delay_ms, tick_ns) =
+                    w.network.as_ref().map_or((0.0, 1_000_000), |n| (n.delay_ms, n.tick_ns));
+                let latency = alarm_latency(w.sample, w.network_period_samples, delay_ms, tick_ns);
                 for (id, core) in onboards.iter().zip(onboard_cores) {
-                    init.install(*id, OnboardModel::new(core, plant, network).with_peers(onboards.clone()))?;
+                    let model = OnboardModel::new(core, plant, network).with_peers(onboards.clone(), latency);
+                    init.install(*id, model)?;
                 }
                 if let (Some(id), Some(options)) = (network, &w.network) {
                     let ids = w.vehicles.iter().map(|v| v.id).collect();
@@ -507,6 +527,7 @@ impl Built {
             world,
             vehicles,
             faults: self.plant().map(fault_summaries).unwrap_or_default(),
+            collisions: self.plant().map(collision_summaries).unwrap_or_default(),
             detections: self.detections(),
             reconfigurations: self.reconfigurations(),
             detectors: self.detector_stats(),
@@ -526,57 +547,5 @@ impl Built {
             mission: self.mission_summary(),
             drawn: self.drawn.clone(),
         }
-    }
-}
-
-/// Per-vehicle lines of the summary.
-pub fn vehicle_summaries(p: &PlantCore) -> Vec<VehicleSummary> {
-    p.vehicles
-        .iter()
-        .enumerate()
-        .map(|(i, v)| {
-            let (status, lost_at_s) = match v.status {
-                Status::Healthy if p.is_faulty(i) => ("faulty", None),
-                Status::Healthy => ("healthy", None),
-                Status::Lost { at_s } => ("lost", Some(at_s)),
-            };
-            VehicleSummary {
-                id: v.id,
-                formation: v.formation,
-                status,
-                lost_at_s,
-                // + 0.0 turns the −0.0 of a vehicle on the ground into 0.0.
-                final_altitude_m: -v.state[crate::airship::dynamics::Z] + 0.0,
-                takeoff_s: v.takeoff_s,
-            }
-        })
-        .collect()
-}
-
-/// The faults that have begun, in scenario order.
-pub fn fault_summaries(p: &PlantCore) -> Vec<FaultSummary> {
-    p.faults
-        .iter()
-        .filter(|f| f.at_onset_n.is_some())
-        .map(|f| FaultSummary {
-            vehicle: p.vehicles[f.fault.vehicle as usize].id,
-            motor: f.fault.motor.map(|m| m + 1),
-            kind: f.fault.kind.name(),
-            onset_s: f.fault.onset_s,
-            magnitude: f.fault.kind.magnitude(),
-        })
-        .collect()
-}
-
-/// The formation figures of the summary.
-pub fn formation_summary(p: &PlantCore) -> FormationSummary {
-    let min = p.metrics.min_separation_m;
-    FormationSummary {
-        spacing_error_rms_m: p.metrics.spacing_error_rms_m(),
-        min_separation_m: min.is_finite().then_some(min),
-        min_separation_after_reconfiguration_m: p
-            .metrics
-            .min_separation_after_reconfiguration_m
-            .filter(|m| m.is_finite()),
     }
 }

@@ -8,6 +8,7 @@
 
 pub mod airship;
 pub mod assemble;
+pub mod contact;
 pub mod detect;
 pub mod event;
 pub mod faults;

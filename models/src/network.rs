@@ -213,6 +213,26 @@ impl LinkChannel {
     }
 }
 
+/// How long an alarm takes to reach every vehicle: one network period T_n = p·T_s (the paper
+/// exchanges information at T_n, eq. before Fig. 4: an alarm waits at most that long for the
+/// next broadcast; the worst case is taken) plus the network's fixed delay rounded up to whole
+/// ticks, at least one tick (what a packet without jitter takes). The channel itself is reliable
+/// (acknowledged): it is outside the loss model (ARCHITECTURE.md, departures).
+pub fn alarm_latency(
+    sample: engine::SimDuration,
+    network_period_samples: u32,
+    delay_ms: f64,
+    tick_ns: u64,
+) -> engine::SimDuration {
+    let ticks = libm::ceil(delay_ms * 1e6 / tick_ns as f64).max(1.0) as u64;
+    engine::SimDuration::from_ns(
+        sample
+            .as_ns()
+            .saturating_mul(u64::from(network_period_samples))
+            .saturating_add(ticks.saturating_mul(tick_ns)),
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -412,7 +432,8 @@ impl engine::Model<crate::event::Ev> for NetworkModel {
             | Ev::Hit { .. }
             | Ev::Route(_)
             | Ev::Detached { .. }
-            | Ev::RunAborted(_) => panic!("network: unexpected event {event:?}"),
+            | Ev::RunAborted(_)
+            | Ev::Collision(_) => panic!("network: unexpected event {event:?}"),
         }
     }
 }

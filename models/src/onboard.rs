@@ -6,7 +6,7 @@
 //!   `DetectTick` (lane DETECT) when it has detectors, else directly for the `ControlTick`;
 //! - `Deliver` (lane NETWORK): a packet from another vehicle, kept for the detectors;
 //! - `DetectTick` (lane DETECT): DAFD, DNFD and the proximity check on this sample; an alarm is
-//!   broadcast to every vehicle ([`ALARM_LATENCY`] later); then the `ControlTick`;
+//!   broadcast to every vehicle ([`alarm_latency`] later); then the `ControlTick`;
 //! - `Alarm` (lane DETECT): applied to this vehicle's view of the formation graph, which may
 //!   re-attach it (the plant is told with `Reattached`);
 //! - `ControlTick` (lane CONTROL): guidance (leader law or follower law eq. (2)), the PID loops
@@ -22,7 +22,7 @@ use engine::{Context, Model, ModelId, SimTime};
 
 use crate::airship::control::{
     AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, alpha_beta_gains, formation_error,
-    leader_tilt,
+    leader_tilt, ramp_slot, with_separation,
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
@@ -70,18 +70,33 @@ pub struct OnboardCore {
     pub stale_dropped: u64,
     /// Detectors and the view of the formation (scenarios with `detection`).
     pub detectors: Option<Box<Detectors>>,
-    /// The formation's reference, for a follower promoted to lead (leader lost).
+    /// The formation's reference: the course that lays out a follower's slot, and what a
+    /// follower promoted to lead (leader lost) flies.
     pub backup_reference: Option<Reference>,
     /// A promoted leader tracks the reference this much behind, s.
     reference_delay_s: f64,
+    /// How far this vehicle's slot lies behind the formation's leader along track, m.
+    slot_behind_m: f64,
     /// |formation error| at the last control tick, m.
     slot_error_m: f64,
+    /// After a re-attachment, the slot offset (ρ cos λ, ρ sin λ) this vehicle is steered to,
+    /// moving from where it was to the new slot at `reattach_speed_mps`; None: at the slot.
+    slot_ramp_m: Option<Vec2>,
+    /// A re-attachment happened and the ramp starts at the next control tick.
+    ramp_pending: bool,
+    /// Control period, s.
+    period_s: f64,
     /// Re-attachments of this vehicle.
     pub reattachments: Vec<Reattachment>,
     /// The mission holds this vehicle's group at its target: the heading that lays out its slot
     /// stays where it is.
     heading_held: bool,
 }
+
+/// Altitude an expelled vehicle descends to, m above the ground: below every formation layer of
+/// the shipped scenarios (the lowest flies at 5 m) by more than two envelope radii (1.5 m), and
+/// clear of the ground (docs/model.md, "Collisions").
+pub const EXPELLED_ALTITUDE_M: f64 = 2.0;
 
 /// One re-plan of a leader's reference.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -135,7 +150,11 @@ impl OnboardCore {
             detectors: None,
             backup_reference: None,
             reference_delay_s: 0.0,
+            slot_behind_m: 0.0,
             slot_error_m: 0.0,
+            slot_ramp_m: None,
+            ramp_pending: false,
+            period_s,
             reattachments: Vec::new(),
             heading_held: false,
             vehicle,
@@ -178,6 +197,25 @@ impl OnboardCore {
         let replan = Replan { time_s: now_s, threat: k, detoured, ok };
         self.replans.push(replan);
         replan
+    }
+
+    /// Threat `k` appears at `now_s` for a follower: its copy of the formation's reference is
+    /// re-planned exactly as the leader re-plans its own (the same function of the same
+    /// reference and threats), so that its slot keeps following the path the leader flies.
+    pub fn threat_appears_follower(&mut self, k: u32, now_s: f64) {
+        self.known_threats.push(self.threats[k as usize].threat);
+        if let Some(Reference::Ph(r)) = &mut self.backup_reference
+            && let Ok((next, _)) = r.replanned(now_s, &self.known_threats, self.threat_margin_m)
+        {
+            *r = next;
+        }
+    }
+
+    /// How far this vehicle's slot lies behind the formation's leader along track, m: the delay
+    /// of its reference, should it be promoted to lead.
+    pub fn with_slot_behind(mut self, m: f64) -> OnboardCore {
+        self.slot_behind_m = m;
+        self
     }
 
     /// The receivers of this vehicle's packets and the network period in samples (0: no network).
@@ -231,11 +269,16 @@ impl OnboardCore {
         }
     }
 
-    /// The detectors and the formation view of this vehicle, and the reference it leads with if
-    /// promoted.
-    pub fn with_detectors(mut self, d: Detectors, backup: Option<Reference>) -> OnboardCore {
+    /// The detectors and the formation view of this vehicle.
+    pub fn with_detectors(mut self, d: Detectors) -> OnboardCore {
         self.detectors = Some(Box::new(d));
-        self.backup_reference = backup;
+        self
+    }
+
+    /// The formation's reference (its leader's): a follower lays its slot out along it and
+    /// leads with it if promoted.
+    pub fn with_formation_reference(mut self, r: Option<Reference>) -> OnboardCore {
+        self.backup_reference = r;
         self
     }
 
@@ -262,12 +305,18 @@ impl OnboardCore {
     /// return the re-attachment.
     pub fn alarm(&mut self, a: &Alarm, now_ns: u64) -> Option<Reattachment> {
         let d = self.detectors.as_mut()?;
-        let change = d.alarm(a, now_ns)?;
+        let was_excluded = d.view.excluded[self.vehicle as usize];
+        let change = d.alarm(a, now_ns);
+        if !was_excluded && d.view.excluded[self.vehicle as usize] {
+            // Expelled: leave the formation's layer, so that whoever re-attaches into this
+            // vehicle's slot does not fly into it (it keeps following horizontally).
+            self.z_ref_m = self.z_ref_m.max(-EXPELLED_ALTITUDE_M);
+        }
+        let change = change?;
         let receivers = d.view.receivers(self.vehicle);
         if self.network_period_samples > 0 {
             self.sends_to = receivers;
         }
-        let time_s = now_ns as f64 * 1e-9;
         let (from, to, range_m, los_rad) = match (&mut self.role, change) {
             (Role::Follower(follows), Reattach::Follow(next)) => {
                 let from = follows.first().map(|f| f.vehicle);
@@ -280,15 +329,19 @@ impl OnboardCore {
                     }
                 }
                 follows.dedup_by_key(|f| f.vehicle);
+                self.ramp_pending = true;
                 (from, Some(next.vehicle), next.range_m, next.los_rad)
             }
             (Role::Follower(follows), Reattach::Lead) => {
                 let from = follows.first().map(|f| f.vehicle);
-                let range = follows.first().map_or(0.0, |f| f.range_m);
                 let reference = self.backup_reference.clone()?;
-                let speed =
-                    libm::hypot(reference.sample(time_s).vel_mps[0], reference.sample(time_s).vel_mps[1]);
-                self.reference_delay_s = if speed > 0.0 { range / speed } else { 0.0 };
+                // The slot stays where it was: its whole along-track offset behind the reference
+                // (the leader's slot), not the first edge's range, which after a second
+                // promotion would put two vehicles on one point.
+                // At the reference's cruise speed, so that a promotion before the start or in a
+                // slow turn delays it as much as one on a straight.
+                let speed = reference.cruise_speed_mps();
+                self.reference_delay_s = if speed > 0.0 { self.slot_behind_m / speed } else { 0.0 };
                 self.role = Role::Leader(reference);
                 (from, None, 0.0, 0.0)
             }
@@ -318,9 +371,13 @@ impl OnboardCore {
     /// leading with it.
     pub fn route(&mut self, r: RouteOrder) {
         if r.lead && matches!(self.role, Role::Follower(_)) {
+            // The tail leader keeps its slot along track, as a promoted leader does: its route
+            // starts where the head's does, and flown without the delay it would take the
+            // tail leader through the vehicles between (measured: into vehicle 2 at 4.2 s).
+            let speed = r.reference.cruise_speed_mps();
+            self.reference_delay_s = if speed > 0.0 { self.slot_behind_m / speed } else { 0.0 };
             self.role = Role::Leader(r.reference.clone());
             self.trackers.clear();
-            self.reference_delay_s = 0.0;
         } else if let Role::Leader(reference) = &mut self.role {
             *reference = r.reference.clone();
         }
@@ -347,16 +404,39 @@ impl OnboardCore {
         &self.estimator
     }
 
+    /// The speed and course that rotate a follower's formation offsets at `now_s` (docs/model.md,
+    /// "The heading that lays out the slots"): its own eq. (9) estimate (the paper's eq. (2)),
+    /// held (speed 0) while the formation's reference at this vehicle's slot, `slot_behind_m / V`
+    /// earlier, is at rest: before it starts and after an open reference ends the formation
+    /// hovers, and a hovering follower's own course is only its own correction (the loop of
+    /// docs/model.md). With `slot_heading_from_plan`, the reference's planned course there.
+    fn formation_course(&self, now_s: f64) -> (f64, f64) {
+        let own = (self.estimator.speed_mps(), self.estimator.course_rad());
+        let (Role::Follower(_), Some(r)) = (&self.role, &self.backup_reference) else { return own };
+        let speed = r.cruise_speed_mps();
+        let delay_s = if speed > 0.0 { self.slot_behind_m / speed } else { 0.0 };
+        let v = r.sample(now_s - delay_s).vel_mps;
+        let planned = libm::hypot(v[0], v[1]);
+        if self.gains.slot_heading_from_plan {
+            (planned, libm::atan2(v[1], v[0]))
+        } else if planned < self.gains.heading_speed_mps_min {
+            (0.0, own.1)
+        } else {
+            own
+        }
+    }
+
     /// Guidance and flight control at `now_s` from the last sample: motor force commands.
     pub fn control(&mut self, now_s: f64) -> Option<[f64; 4]> {
         let m = self.last.take()?;
         let g = &self.gains;
-        let speed = if self.heading_held { 0.0 } else { self.estimator.speed_mps() };
-        let heading = self.heading.update(speed, self.estimator.course_rad(), g.heading_speed_mps_min);
+        let (speed, course) = self.formation_course(now_s);
+        let speed = if self.heading_held { 0.0 } else { speed };
+        let heading = self.heading.update(speed, course, g.heading_speed_mps_min);
         let pos = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
         let tilt = match &self.role {
             Role::Leader(reference) => {
-                let r = reference.sample(now_s - self.reference_delay_s);
+                let r = reference.sample_behind(now_s, self.reference_delay_s);
                 self.slot_error_m = length(r.pos_m - pos);
                 leader_tilt(g, r.pos_m, r.vel_mps, pos, self.estimator.velocity_mps())
             }
@@ -372,11 +452,23 @@ impl OnboardCore {
                         });
                     }
                 }
+                if let Some(first) = self.terms.first_mut() {
+                    let pending = std::mem::take(&mut self.ramp_pending);
+                    let step_m = g.reattach_speed_mps * self.period_s;
+                    self.slot_ramp_m = ramp_slot(first, self.slot_ramp_m, pending, heading, step_m);
+                }
                 if self.terms.is_empty() {
                     Vec2::zeros()
                 } else {
                     let e = formation_error(&self.terms, heading);
                     self.slot_error_m = libm::hypot(e[0], e[1]);
+                    // Vehicles this one knows to be expelled have left the formation's layer.
+                    let excluded = self.detectors.as_ref().map(|d| &d.view.excluded);
+                    let sensed = m.neighbours.iter().filter(|n| {
+                        n.vehicle != self.vehicle
+                            && !excluded.is_some_and(|x| x.get(n.vehicle as usize).copied().unwrap_or(false))
+                    });
+                    let e = with_separation(e, sensed.map(|n| n.rel_m), g.separation_m);
                     self.follower.tilt(g, e)
                 }
             }
@@ -390,12 +482,6 @@ impl OnboardCore {
     }
 }
 
-/// Delay of an alarm broadcast, fixed at 1 ms whatever the scenario's network tick (the
-/// broadcast is a reliable channel outside the network model; ARCHITECTURE.md, departures).
-/// It only has to be positive, so that every vehicle applies an alarm after the DETECT lane of
-/// the instant that raised it.
-pub const ALARM_LATENCY: engine::SimDuration = engine::SimDuration::from_ns(1_000_000);
-
 /// The onboard computer as an event-handling model.
 #[derive(Debug)]
 pub struct OnboardModel {
@@ -405,34 +491,42 @@ pub struct OnboardModel {
     network: Option<ModelId>,
     /// Every onboard computer (by vehicle index): where alarms go.
     peers: Vec<ModelId>,
+    /// How long an alarm takes to reach every vehicle.
+    alarm_latency: engine::SimDuration,
 }
 
 impl OnboardModel {
     /// A computer that sends its commands to `plant` and its packets to `network`.
     pub fn new(core: OnboardCore, plant: ModelId, network: Option<ModelId>) -> OnboardModel {
-        OnboardModel { core, plant, network, peers: Vec::new() }
+        OnboardModel { core, plant, network, peers: Vec::new(), alarm_latency: engine::SimDuration::ZERO }
     }
 
-    /// The onboard computers that receive this one's alarms (every vehicle, itself included).
-    pub fn with_peers(mut self, peers: Vec<ModelId>) -> OnboardModel {
+    /// The onboard computers that receive this one's alarms (every vehicle, itself included),
+    /// `latency` after they are raised ([`crate::network::alarm_latency`]; positive, so that every vehicle
+    /// applies an alarm after the DETECT lane of the instant that raised it).
+    pub fn with_peers(mut self, peers: Vec<ModelId>, latency: engine::SimDuration) -> OnboardModel {
+        assert!(latency > engine::SimDuration::ZERO, "onboard: the alarm latency must be positive");
         self.peers = peers;
+        self.alarm_latency = latency;
         self
     }
 }
 
 impl Model<Ev> for OnboardModel {
     fn init(&mut self, cx: &mut Context<'_, Ev>) {
-        if matches!(self.core.role, Role::Leader(_)) {
-            let me = cx.me();
-            for (k, t) in self.core.threats.iter().enumerate() {
-                // Validated: inside the run, so never in the past.
-                let _ = cx.schedule_at(SimTime::ZERO + t.at, me, Ev::ThreatAppears { threat: k as u32 });
-            }
+        // Leaders re-plan their reference; followers their copy of it.
+        let me = cx.me();
+        for (k, t) in self.core.threats.iter().enumerate() {
+            // Validated: inside the run, so never in the past.
+            let _ = cx.schedule_at(SimTime::ZERO + t.at, me, Ev::ThreatAppears { threat: k as u32 });
         }
     }
 
     fn handle(&mut self, event: Ev, cx: &mut Context<'_, Ev>) {
         match event {
+            Ev::ThreatAppears { threat } if matches!(self.core.role, Role::Follower(_)) => {
+                self.core.threat_appears_follower(threat, cx.now().as_secs_f64());
+            }
             Ev::ThreatAppears { threat } => {
                 let r = self.core.threat_appears(threat, cx.now().as_secs_f64());
                 let me = cx.me();
@@ -456,9 +550,9 @@ impl Model<Ev> for OnboardModel {
                 let me = cx.me();
                 for a in self.core.detect(cx.now().as_ns()) {
                     // Alarms go on a reliable (acknowledged) channel: every vehicle has them
-                    // ALARM_LATENCY later.
+                    // one network period and the network's fixed delay later.
                     for &peer in &self.peers {
-                        cx.schedule_in(ALARM_LATENCY, peer, Ev::Alarm(Box::new(a)));
+                        cx.schedule_in(self.alarm_latency, peer, Ev::Alarm(Box::new(a)));
                     }
                 }
                 cx.send(me, Ev::ControlTick);
@@ -495,7 +589,8 @@ impl Model<Ev> for OnboardModel {
             | Ev::Engage { .. }
             | Ev::ScriptedHit { .. }
             | Ev::Hit { .. }
-            | Ev::RunAborted(_) => {
+            | Ev::RunAborted(_)
+            | Ev::Collision(_) => {
                 panic!("onboard {}: unexpected event {event:?}", self.core.vehicle)
             }
         }

@@ -90,6 +90,40 @@ pub enum Reference {
 }
 
 impl Reference {
+    /// The reference a leader flies `delay_s` behind (a promoted or split-off leader keeping its
+    /// slot along track): the sample at `now_s − delay_s`; while that is before the reference
+    /// starts, the start pose moved back along the initial heading by V × (start − (now − delay)),
+    /// at most V × delay, so that before the start it holds its slot behind the start pose instead
+    /// of flying onto it (where the formation's leader waits) and moves off at the cruise speed
+    /// with no jump when its slot's turn comes; and once an open reference has ended, the point
+    /// `delay_s` before its end, so that it stops its slot short of the end (where the leader
+    /// holds) instead of flying onto it (measured: a split's tail leader into vehicle 2 at T1).
+    pub fn sample_behind(&self, now_s: f64, delay_s: f64) -> RefSample {
+        if delay_s <= 0.0 {
+            return self.sample(now_s);
+        }
+        let start = self.start_s();
+        let speed = self.cruise_speed_mps();
+        let end = if speed > 0.0 { start + self.length_m() / speed } else { f64::INFINITY };
+        let open = end.is_finite() && {
+            let v = self.sample(end + 1.0).vel_mps;
+            v[0] == 0.0 && v[1] == 0.0
+        };
+        let t = if open && now_s > end { end - delay_s } else { now_s - delay_s };
+        let mut r = self.sample(t);
+        if open && now_s > end {
+            r.vel_mps = Vec2::zeros();
+        } else if t < start {
+            let back_m = speed * (start - t).min(delay_s);
+            let (s, c) = libm::sincos(self.initial_heading_rad());
+            r.pos_m -= back_m * Vec2::new(c, s);
+            if start - t < delay_s {
+                r.vel_mps = speed * Vec2::new(c, s);
+            }
+        }
+        r
+    }
+
     /// The reference at time `t_s`.
     pub fn sample(&self, t_s: f64) -> RefSample {
         match self {

@@ -1,8 +1,11 @@
 //! The deterministic part of a run summary (DESIGN.md, the `--json` contract).
 //!
-//! Wall-clock figures are added by `tools` and never enter the fingerprint.
+//! Wall-clock figures are added by `tools` and never enter the fingerprint. The plant's parts
+//! (vehicles, faults, collisions, formation figures) are built here from [`PlantCore`].
 
 use serde::{Deserialize, Serialize};
+
+use crate::plant::{PlantCore, Status};
 
 /// What a finished run reports, independent of the machine it ran on.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -23,6 +26,8 @@ pub struct RunSummary {
     pub vehicles: Vec<VehicleSummary>,
     /// Faults that have begun, in scenario order.
     pub faults: Vec<FaultSummary>,
+    /// Envelope contacts, in time order.
+    pub collisions: Vec<CollisionSummary>,
     /// Detections, by time then monitor.
     pub detections: Vec<DetectionSummary>,
     /// Re-attachments after detections and losses, by time then vehicle.
@@ -171,6 +176,34 @@ pub struct VehicleSummary {
     pub final_altitude_m: f64,
     /// First time within 0.5 m of its commanded altitude, s (null if never).
     pub takeoff_s: Option<f64>,
+    /// The plant it flew with (drawn per seed under model mismatch; the nominal values without).
+    pub plant: VehiclePlantSummary,
+}
+
+/// One vehicle's own plant parameters.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct VehiclePlantSummary {
+    /// M, kg.
+    pub mass_kg: f64,
+    /// F_B, N.
+    pub buoyancy_n: f64,
+    /// C_x, C_y, C_z, N·s/m.
+    pub drag_ns_per_m: [f64; 3],
+    /// Gain of motors 1..4 (force produced per newton commanded).
+    pub motor_gain: [f64; 4],
+}
+
+/// One contact between two envelopes.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CollisionSummary {
+    /// When (the end of the integration step in which they touched), s.
+    pub time_s: f64,
+    /// The two vehicles' ids.
+    pub vehicles: [u32; 2],
+    /// Of those, the ones that were faulty (a fault had begun) when they touched.
+    pub faulty: Vec<u32>,
+    /// Their relative speed, m/s.
+    pub relative_speed_mps: f64,
 }
 
 /// One injected fault.
@@ -260,9 +293,88 @@ pub struct FormationSummary {
     /// scored.
     pub spacing_error_rms_m: Option<f64>,
     /// Closest approach of two healthy (neither faulty nor lost) airborne airships (altitude
-    /// ≥ 1 m), m; null if none.
+    /// ≥ 1 m), centre to centre, at the samples, m; null if none.
     pub min_separation_m: Option<f64>,
+    /// When it was reached (first), s; null if none.
+    pub min_separation_time_s: Option<f64>,
+    /// The two vehicles' ids; null if none.
+    pub min_separation_pair: Option<[u32; 2]>,
     /// The same from the first re-attachment on; absent when nothing re-attached.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub min_separation_after_reconfiguration_m: Option<f64>,
+}
+
+/// Per-vehicle lines of the summary.
+pub fn vehicle_summaries(p: &PlantCore) -> Vec<VehicleSummary> {
+    p.vehicles
+        .iter()
+        .enumerate()
+        .map(|(i, v)| {
+            let (status, lost_at_s) = match v.status {
+                Status::Healthy if p.is_faulty(i) => ("faulty", None),
+                Status::Healthy => ("healthy", None),
+                Status::Lost { at_s } => ("lost", Some(at_s)),
+            };
+            VehicleSummary {
+                id: v.id,
+                formation: v.formation,
+                status,
+                lost_at_s,
+                // + 0.0 turns the −0.0 of a vehicle on the ground into 0.0.
+                final_altitude_m: -v.state[crate::airship::dynamics::Z] + 0.0,
+                takeoff_s: v.takeoff_s,
+                plant: VehiclePlantSummary {
+                    mass_kg: v.plant.params.mass_kg,
+                    buoyancy_n: v.plant.params.buoyancy_n,
+                    drag_ns_per_m: v.plant.params.drag_ns_per_m,
+                    motor_gain: v.plant.motor_gain,
+                },
+            }
+        })
+        .collect()
+}
+
+/// The faults that have begun, in scenario order.
+pub fn fault_summaries(p: &PlantCore) -> Vec<FaultSummary> {
+    p.faults
+        .iter()
+        .filter(|f| f.at_onset_n.is_some())
+        .map(|f| FaultSummary {
+            vehicle: p.vehicles[f.fault.vehicle as usize].id,
+            motor: f.fault.motor.map(|m| m + 1),
+            kind: f.fault.kind.name(),
+            onset_s: f.fault.onset_s,
+            magnitude: f.fault.kind.magnitude(),
+        })
+        .collect()
+}
+
+/// The formation figures of the summary.
+pub fn formation_summary(p: &PlantCore) -> FormationSummary {
+    let id = |i: u32| p.vehicles[i as usize].id;
+    let min = p.metrics.min_separation_m;
+    FormationSummary {
+        spacing_error_rms_m: p.metrics.spacing_error_rms_m(),
+        min_separation_m: min.is_finite().then_some(min),
+        min_separation_time_s: p.metrics.min_separation_time_s,
+        min_separation_pair: p.metrics.min_separation_pair.map(|[a, b]| [id(a), id(b)]),
+        min_separation_after_reconfiguration_m: p
+            .metrics
+            .min_separation_after_reconfiguration_m
+            .filter(|m| m.is_finite()),
+    }
+}
+
+/// Every collision, with ids.
+pub fn collision_summaries(p: &PlantCore) -> Vec<CollisionSummary> {
+    let id = |i: u32| p.vehicles[i as usize].id;
+    p.collisions
+        .iter()
+        .map(|c| CollisionSummary {
+            time_s: c.time_s,
+            vehicles: c.vehicles.map(id),
+            faulty: c.vehicles.iter().zip(c.faulty).filter(|(_, f)| *f).map(|(v, _)| id(*v)).collect(),
+            relative_speed_mps: c.contact.relative_speed_mps,
+        })
+        .collect()
 }

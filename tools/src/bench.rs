@@ -316,7 +316,7 @@ pub fn airship_engine(scenario: &Scenario, seed: u64) -> Result<(AirshipSide, u6
 }
 
 /// The same plant, sensors and controllers called in a plain loop, in the kernel's order: at
-/// each step time the integration step, then at each sample time the samples of every vehicle,
+/// each step time the integration step and its envelope contacts, then at each sample time the samples of every vehicle,
 /// every controller in vehicle order, and the commands.
 pub fn airship_plain(scenario: &Scenario, seed: u64) -> Result<AirshipSide> {
     let World::Airships(w) = &scenario.world else { bail!("not an airship scenario") };
@@ -329,8 +329,13 @@ pub fn airship_plain(scenario: &Scenario, seed: u64) -> Result<AirshipSide> {
     let mut t = 0u64;
     while t <= end {
         let now_s = SimTime::from_ns(t).as_secs_f64();
-        if t > 0 && plant.step(h_s, now_s).is_err() {
-            bail!("non-finite state in the plain loop at {now_s} s");
+        if t > 0 {
+            if plant.step(h_s, now_s).is_err() {
+                bail!("non-finite state in the plain loop at {now_s} s");
+            }
+            for c in plant.contacts() {
+                plant.collide(&c, now_s);
+            }
         }
         if t.is_multiple_of(ts) {
             order.clear();

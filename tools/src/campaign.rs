@@ -119,13 +119,14 @@ pub fn run_one(scenario: &Scenario, seed: u64) -> Result<Value> {
 type CsvColumn = (&'static str, fn(&RunRecord) -> String);
 
 /// The CSV's columns: each header beside the cell it heads, so the two cannot drift apart.
-const CSV_COLUMNS: [CsvColumn; 6] = [
+const CSV_COLUMNS: [CsvColumn; 7] = [
     ("seed", |r| r.seed.to_string()),
     ("events", |r| r.events.to_string()),
     ("fingerprint", |r| r.fingerprint.clone()),
     ("vehicles_lost", |r| r.vehicles_lost().to_string()),
     ("spacing_error_rms_m", |r| cell(r.formation.as_ref().and_then(|f| f.spacing_error_rms_m))),
     ("min_separation_m", |r| cell(r.formation.as_ref().and_then(|f| f.min_separation_m))),
+    ("collisions", |r| r.collisions.len().to_string()),
 ];
 
 /// A number, or an empty cell for null.

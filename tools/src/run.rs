@@ -174,11 +174,26 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
     }
     if let Some(f) = &s.formation {
         let show = |x: Option<f64>| x.map_or("n/a".to_owned(), |x| format!("{x:.3} m"));
+        let at = match (f.min_separation_time_s, f.min_separation_pair) {
+            (Some(t), Some([a, b])) => format!(" (vehicles {a} and {b} at {t:.1} s)"),
+            _ => String::new(),
+        };
         writeln!(
             out,
-            "formation: spacing error {} RMS, closest approach {}",
+            "formation: spacing error {} RMS, closest approach {}{at}",
             show(f.spacing_error_rms_m),
             show(f.min_separation_m)
+        )?;
+    }
+    for c in &s.collisions {
+        writeln!(
+            out,
+            "collision: vehicles {} and {} at {:.2} s ({:.2} m/s){}",
+            c.vehicles[0],
+            c.vehicles[1],
+            c.time_s,
+            c.relative_speed_mps,
+            if c.faulty.is_empty() { String::new() } else { format!(", faulty: {:?}", c.faulty) }
         )?;
     }
     for f in &s.faults {
@@ -191,9 +206,11 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
     }
     for d in &s.detections {
         let onset = s.faults.iter().filter(|f| f.vehicle == d.suspect).map(|f| f.onset_s).reduce(f64::min);
-        let delay = match onset {
-            Some(t0) if d.time_s >= t0 => format!(", {:.2} s after its fault", d.time_s - t0),
-            Some(_) | None => ", a vehicle with no fault: false alarm".to_owned(),
+        let lost_at = s.vehicles.iter().find(|v| v.id == d.suspect).and_then(|v| v.lost_at_s);
+        let delay = match (onset, lost_at) {
+            (Some(t0), _) if d.time_s >= t0 => format!(", {:.2} s after its fault", d.time_s - t0),
+            (_, Some(t)) if d.time_s >= t => format!(", {:.2} s after it was lost", d.time_s - t),
+            _ => ", a vehicle with no fault: false alarm".to_owned(),
         };
         writeln!(
             out,

@@ -79,6 +79,60 @@ pub fn formation_error(terms: &[FormationTerm], heading_rad: f64) -> Vec2 {
     e
 }
 
+/// The separation term added to eq. (2)'s error ([DEPARTURE], docs/model.md "Separation"): for
+/// every sensed vehicle closer than `separation_m` (centre to centre, from its measured relative
+/// position `rel_m` = x_n − x_i), the shortfall, pointing away from it. Two envelopes touch at
+/// 1.5 m; the formation law alone has no notion of size, and a vehicle closing on another at
+/// 0.3–0.4 m/s (measured when a re-attachment or a faulty leader compresses a string) needs
+/// about 0.6 m to stop at the tilt limit (the attitude loop's lag and v²/2a with a ≈ 0.4 m/s²).
+/// Zero when every sensed vehicle is farther, so a formation at its slots is unchanged.
+///
+/// Applied to the formation error `e` itself: for each such vehicle, the part of `e` that points
+/// towards it is removed first (a slot on the far side of a neighbour must not pull the follower
+/// through it, however far the slot), then the shortfall is added.
+pub fn with_separation(mut e: Vec2, rel_m: impl Iterator<Item = Vec2>, separation_m: f64) -> Vec2 {
+    for r in rel_m {
+        let d = libm::hypot(r[0], r[1]);
+        if d < separation_m && d > 1e-9 {
+            let u = r / d;
+            let towards = e.dot(&u);
+            if towards > 0.0 {
+                e -= towards * u;
+            }
+            e -= (separation_m - d) * u;
+        }
+    }
+    e
+}
+
+/// Re-attachment at a bounded speed ([DEPARTURE], docs/model.md): the first followed edge's
+/// offset (ρ cos λ, ρ sin λ) moves from `ramp` towards the edge's own offset by at most
+/// `step_m` this tick, and `first` is steered to it. On the tick after a re-attachment
+/// (`start`), the ramp starts where the new leader is, in the heading's frame. Returns the ramp
+/// still to go (None: at the slot).
+pub fn ramp_slot(
+    first: &mut FormationTerm,
+    ramp: Option<Vec2>,
+    start: bool,
+    heading_rad: f64,
+    step_m: f64,
+) -> Option<Vec2> {
+    let (sn, cs) = libm::sincos(heading_rad);
+    let r = first.rel_meas_m;
+    let ramp = if start { Some(Vec2::new(cs * r[0] + sn * r[1], -sn * r[0] + cs * r[1])) } else { ramp };
+    let d = ramp?;
+    let (ls, lc) = libm::sincos(first.los_rad);
+    let gap = first.range_m * Vec2::new(lc, ls) - d;
+    let len = libm::hypot(gap[0], gap[1]);
+    if len <= step_m {
+        return None;
+    }
+    let d = d + gap * (step_m / len);
+    first.range_m = libm::hypot(d[0], d[1]);
+    first.los_rad = libm::atan2(d[1], d[0]);
+    Some(d)
+}
+
 /// The follower's SPR operator h(s) = k_p + k_d s/(τ s + 1), per axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FollowerLaw {

@@ -5,6 +5,7 @@
 
 pub mod attitude;
 pub mod control;
+pub mod dispersion;
 pub mod dynamics;
 pub mod heading;
 pub mod mixer;

@@ -110,12 +110,30 @@ pub struct ControlGains {
     pub proximity_tracker_accel_mps2: f64,
     /// Bound on each tilt command |γ*|, |φ*|, rad. Default 0.25.
     pub tilt_rad_max: f64,
-    /// Below this estimated speed the heading ψ that rotates formation offsets is frozen, m/s
-    /// (docs/model-reference.md A5). Default 0.2.
+    /// Below this speed the heading ψ that rotates a follower's formation offsets is held, m/s:
+    /// its own eq. (9) speed estimate (docs/model-reference.md A5), or, with
+    /// `slot_heading_from_plan`, the planned speed of the formation's reference at its slot.
+    /// Default 0.2.
     pub heading_speed_mps_min: f64,
     /// 1/a_γ = 1/a_φ, the attitude filter time constant of the heading estimator, eq. (9), s
     /// (docs/model-reference.md A22). Default 0.3.
     pub heading_filter_tau_s: f64,
+    /// A follower keeps every sensed vehicle at least this far, centre to centre, m: closer, eq.
+    /// (2)'s error gains the shortfall, pointing away from it ([DEPARTURE], docs/model.md
+    /// "Separation"). Default 2.25 (1.5 × the 1.5 m contact distance of two envelopes); 0 turns
+    /// it off.
+    pub separation_m: f64,
+    /// Whether a follower lays its slot out along the planned course of the formation's
+    /// reference at its slot instead of its own eq. (9) course (docs/model.md, "The heading
+    /// that lays out the slots"). Default true: with the own course (the paper's eq. (2)) the
+    /// string cuts the turns of curved paths and collides (the PH loop, the serpentine); the
+    /// plan's course costs DNFD part of case B's float (measured in docs/model.md).
+    pub slot_heading_from_plan: bool,
+    /// After a re-attachment a follower's slot moves from where the new leader is to the new
+    /// slot at this speed, m/s, instead of jumping there ([DEPARTURE], docs/model.md
+    /// "Re-attachment at a bounded speed"). Default 0.4 (half the cruise speed); a large
+    /// value is the paper's jump.
+    pub reattach_speed_mps: f64,
 }
 
 impl Default for ControlGains {
@@ -142,6 +160,9 @@ impl Default for ControlGains {
             tilt_rad_max: 0.25,
             heading_speed_mps_min: 0.2,
             heading_filter_tau_s: 0.3,
+            separation_m: 2.25,
+            slot_heading_from_plan: true,
+            reattach_speed_mps: 0.4,
         }
     }
 }

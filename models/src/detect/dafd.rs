@@ -68,17 +68,25 @@ impl DafdParams {
         Discrete { a12, a22, b1, b2, l1, l2 }
     }
 
-    /// Whether the observer's error dynamics are stable at every vertex of the polytope: c and b
-    /// each at (1 ± `spread`) times nominal, with the nominal gain.
+    /// Whether the observer's error dynamics are stable at every vertex of the polytope of eq. (4):
+    /// c = C/M and b = T̄/M each at (1 ± `spread`) times nominal (nine points with the nominal
+    /// one), with the nominal gain L. The error matrix of a vertex is [[1 − l1, a12], [−l2, a22]]
+    /// with the vertex's a12 and a22; b enters only the input column (b1, b2), which the error
+    /// dynamics do not contain, so at a fixed c every b gives the same matrix. It is evaluated
+    /// anyway: the check is the polytope's, and a design whose gain depended on b would show it.
     pub fn vertices_stable(&self, spread: f64) -> bool {
         let d = self.discrete();
-        [1.0 - spread, 1.0, 1.0 + spread].iter().all(|&fc| {
-            let v = DafdParams { drag_per_s: self.drag_per_s * fc, ..*self }.discrete();
-            // Error matrix [[1 − l1, a12], [−l2, a22]] with the vertex's a12, a22 and nominal L.
-            let tr = 1.0 - d.l1 + v.a22;
-            let det = (1.0 - d.l1) * v.a22 + v.a12 * d.l2;
-            // Jury: |det| < 1 and |tr| < 1 + det.
-            det.abs() < 1.0 && tr.abs() < 1.0 + det
+        let scales = [1.0 - spread, 1.0, 1.0 + spread];
+        scales.iter().all(|&fc| {
+            scales.iter().all(|&fb| {
+                let v =
+                    DafdParams { drag_per_s: self.drag_per_s * fc, gain_mps2: self.gain_mps2 * fb, ..*self }
+                        .discrete();
+                let tr = 1.0 - d.l1 + v.a22;
+                let det = (1.0 - d.l1) * v.a22 + v.a12 * d.l2;
+                // Jury: |det| < 1 and |tr| < 1 + det.
+                det.abs() < 1.0 && tr.abs() < 1.0 + det
+            })
         })
     }
 }
@@ -221,6 +229,40 @@ mod tests {
     #[test]
     fn the_observer_is_stable_on_every_vertex() {
         assert!(spec().vertices_stable(0.2));
+    }
+
+    /// Poles barely inside the unit circle (σ = 0.01 s⁻¹) are stable at the nominal model but
+    /// not at every vertex: the check does look at the vertices.
+    #[test]
+    fn slow_poles_pass_at_the_nominal_model_and_fail_at_a_vertex() {
+        let slow = DafdParams { poles: (0.01, 0.5), ..spec() };
+        assert!(slow.vertices_stable(0.0));
+        assert!(!slow.vertices_stable(0.2));
+    }
+
+    /// The thrust gain b cancels in J_r: the input reconstructed by eq. (6) is divided by b
+    /// and the prediction of eq. (5) multiplies it by b again, so a vehicle whose motors are
+    /// 20 % weaker or stronger than the nominal model gives the same residual (to rounding).
+    /// This is why DAFD is robust to motor-gain mismatch, and why the b axis of the vertex
+    /// check cannot fail on its own.
+    #[test]
+    fn the_thrust_gain_cancels_in_the_residual() {
+        let run = |gain: f64| {
+            let mut dafd = Dafd::new(DafdParams { gain_mps2: gain, ..spec() });
+            let mut rng = Stream::new(9, "dafd-gain-test");
+            (0..400)
+                .filter_map(|k| {
+                    let t = f64::from(k) * 0.1;
+                    dafd.update(
+                        Vec2::new(3.0 + libm::sin(0.3 * t) + rng.normal(0.0, 0.1), -2.0),
+                        Vec2::zeros(),
+                    )
+                })
+                .collect::<Vec<f64>>()
+        };
+        let (a, b) = (run(1.4715), run(1.4715 * 1.2));
+        assert_eq!(a.len(), b.len());
+        assert!(a.iter().zip(&b).all(|(x, y)| (x - y).abs() <= 1e-12 * x.abs().max(1.0)), "{a:?} {b:?}");
     }
 
     /// A neighbour on the nominal model with a smooth input gives a residual at the noise level;

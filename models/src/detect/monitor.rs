@@ -317,7 +317,7 @@ impl Detectors {
                 (&dspec, &settings),
                 &mut self.pairs,
             );
-            if alarm {
+            if alarm && !self.raised.iter().any(|a| a.suspect == f) {
                 alarms.push(self.raise(Detector::Dafd, f, now_ns));
                 return alarms;
             }
@@ -325,6 +325,11 @@ impl Detectors {
         let Some(j) = self.view.j(self.me) else { return alarms };
         if self.view.excluded[j.vehicle as usize] {
             self.telemetry = Telemetry::default();
+            return alarms;
+        }
+        // This monitor's alarm on j is on its way (the broadcast takes a network period): raising
+        // it again every sample until it comes back would add nothing but duplicates.
+        if self.raised.iter().any(|a| a.suspect == j.vehicle) {
             return alarms;
         }
         let rel = m.neighbours.iter().find(|n| n.vehicle == j.vehicle).map(|n| n.rel_m);
@@ -488,7 +493,9 @@ impl Detectors {
                 });
             let count = self.follower_missing.entry(f).or_default();
             *count = if rel.is_none() || (far && !held) { *count + 1 } else { 0 };
-            if started && found.is_none() && *count >= prox.missing_samples {
+            // An alarm already raised on f is on its way (a network period): one is enough.
+            let pending = self.raised.iter().any(|a| a.suspect == f);
+            if started && found.is_none() && !pending && *count >= prox.missing_samples {
                 found = Some(f);
             }
         }

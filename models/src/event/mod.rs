@@ -9,14 +9,16 @@ use engine::Lane;
 mod payload;
 
 pub use payload::{
-    AbortCause, Alarm, Detector, Measurement, NeighbourMeasurement, Packet, Payload, Reattachment, RouteOrder,
+    AbortCause, Alarm, Contact, Detector, Measurement, NeighbourMeasurement, Packet, Payload, Reattachment,
+    RouteOrder,
 };
 
 /// The lanes of one co-simulation instant, lower first.
 pub mod lanes {
     use engine::Lane;
 
-    /// Plant integration step that brings every airship to t: sensors must see x(t).
+    /// Plant integration step that brings every airship to t, and the envelope contacts it
+    /// found: sensors must see x(t).
     pub const DYNAMICS: Lane = Lane(0);
     /// Fault onsets and body damage at t: the interval before t used healthy forces.
     pub const FAULT: Lane = Lane(1);
@@ -66,6 +68,10 @@ pub enum Ev {
     /// Plant: the integration left the finite numbers; the run ends here (sent by the plant to
     /// itself, so that the cause is in the event log and the trace).
     RunAborted(Box<AbortCause>),
+    /// Plant: two envelopes touched in the step that ends now (sent by the plant to itself
+    /// right after the step, so that the contact is in the event log and the trace); by default
+    /// both vehicles are lost.
+    Collision(Box<Contact>),
     /// Plant: sample every airship's sensors at t.
     Sample,
     /// Onboard: this vehicle's measurements of t.
@@ -151,7 +157,7 @@ impl engine::Event for Ev {
     fn lane(&self) -> Lane {
         match self {
             Ev::Phold => lanes::BENCH,
-            Ev::Step | Ev::RunAborted(_) => lanes::DYNAMICS,
+            Ev::Step | Ev::RunAborted(_) | Ev::Collision(_) => lanes::DYNAMICS,
             Ev::Sample | Ev::Measured(_) => lanes::SENSOR,
             Ev::ControlTick | Ev::Command { .. } | Ev::Reattached(_) => lanes::CONTROL,
             Ev::DetectTick | Ev::Alarm(_) => lanes::DETECT,
@@ -174,6 +180,7 @@ impl engine::Event for Ev {
             Ev::Phold => "Phold",
             Ev::Step => "Step",
             Ev::RunAborted(_) => "RunAborted",
+            Ev::Collision(_) => "Collision",
             Ev::Sample => "Sample",
             Ev::Measured(_) => "Measured",
             Ev::ControlTick => "ControlTick",
@@ -203,6 +210,10 @@ impl engine::Event for Ev {
                 out.push(14);
                 out.extend_from_slice(&c.vehicle_id.to_le_bytes());
                 out.extend_from_slice(c.field.as_bytes());
+            }
+            Ev::Collision(c) => {
+                out.push(21);
+                c.encode(out);
             }
             Ev::Sample => out.push(2),
             Ev::Measured(m) => {

@@ -19,6 +19,30 @@ pub struct AbortCause {
     pub field: &'static str,
 }
 
+/// Two envelopes touched: the centres of vehicles `vehicles` (indices, lower first) came
+/// closer than the sum of their envelope radii during the step that ends now.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Contact {
+    /// The two vehicles, by index, lower first.
+    pub vehicles: [u32; 2],
+    /// Distance of their centres at the end of the step, m.
+    pub distance_m: f64,
+    /// Their relative speed at the end of the step, m/s.
+    pub relative_speed_mps: f64,
+}
+
+impl Contact {
+    /// Appends the canonical bytes for the fingerprint.
+    pub fn encode(&self, out: &mut Vec<u8>) {
+        for v in self.vehicles {
+            out.extend_from_slice(&v.to_le_bytes());
+        }
+        for v in [self.distance_m, self.relative_speed_mps] {
+            out.extend_from_slice(&v.to_bits().to_le_bytes());
+        }
+    }
+}
+
 /// One neighbour's relative position as measured by a proximity sensor.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct NeighbourMeasurement {

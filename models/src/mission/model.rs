@@ -538,6 +538,7 @@ impl Model<Ev> for MissionModel {
             Ev::Phold
             | Ev::Step
             | Ev::RunAborted(_)
+            | Ev::Collision(_)
             | Ev::Sample
             | Ev::Measured(_)
             | Ev::ControlTick

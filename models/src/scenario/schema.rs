@@ -300,6 +300,33 @@ pub struct PlantSpec {
     pub drag_pitch_nms_per_rad: f64,
     /// C_φ, N·m·s/rad (0.2).
     pub drag_roll_nms_per_rad: f64,
+    /// Radius of each vehicle's envelope, taken as a sphere, m (default √(2 J_θ / M) = 0.748:
+    /// the radius of a uniform disc of mass M whose yaw inertia is J_θ; docs/model.md,
+    /// "Collisions").
+    pub envelope_radius_m: Option<f64>,
+    /// What contact between two envelopes does (default `Lost`: both vehicles are lost).
+    pub on_collision: CollisionSpec,
+    /// Model mismatch: each vehicle's mass, net weight (through its buoyancy), linear drag and
+    /// motor gains are the nominal values times a factor uniform on [1 − d, 1 + d],
+    /// d = dispersion_pct / 100, drawn per seed
+    /// from the vehicle's stream (default 3; 0: the exact nominal plant; docs/model.md,
+    /// "Model mismatch").
+    pub dispersion_pct: f64,
+}
+
+/// What contact between two envelopes does to both vehicles.
+#[derive(Clone, Copy, Debug, Default, Deserialize, Serialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub enum CollisionSpec {
+    /// Both vehicles are lost where they touched (as a crash on the ground).
+    #[default]
+    Lost,
+    /// Both envelopes are torn: each loses this fraction β ∈ (0, 1] of its buoyancy at once and
+    /// flies on as a faulty vehicle.
+    Damage {
+        /// β, the fraction of buoyancy lost.
+        buoyancy_loss: f64,
+    },
 }
 
 impl Default for PlantSpec {
@@ -321,6 +348,9 @@ impl Default for PlantSpec {
             drag_yaw_nms_per_rad: 0.2,
             drag_pitch_nms_per_rad: 0.2,
             drag_roll_nms_per_rad: 0.2,
+            envelope_radius_m: None,
+            on_collision: CollisionSpec::Lost,
+            dispersion_pct: 3.0,
         }
     }
 }

@@ -78,7 +78,7 @@ fn cruise_tilt_and_motor_forces_agree_with_altav_sanity_py() {
         "reference: Polyline(speed_mps: 0.8, start_s: 20.0, waypoints: [(0.0, 0.0), (1000.0, 0.0)]),";
     let text = string9_with(square, straight).replacen(
         "formations: [",
-        "sensors: (gps_m: 0.0, altitude_m: 0.0, attitude_rad: 0.0, gyro_radps: 0.0, \
+        "plant: (dispersion_pct: 0.0),\n        sensors: (gps_m: 0.0, altitude_m: 0.0, attitude_rad: 0.0, gyro_radps: 0.0, \
          vertical_speed_mps: 0.0, proximity_m: 0.0),\n        control: (follower_kp_rad_per_m: 0.15, \
          follower_kd_rads_per_m: 0.3, proximity_tracker: false),\n        formations: [",
         1,
@@ -260,7 +260,12 @@ fn a_hard_over_on_motor_1_of_vehicle_2_pitches_it_beyond_30_degrees_within_5_s()
     assert!(t > 120.0 && t <= 125.0, "pitch beyond 30° at {t} s, onset 120 s");
     assert_eq!(s.faults.len(), 1);
     assert_eq!((s.faults[0].vehicle, s.faults[0].motor, s.faults[0].kind), (2, Some(1), "hard_over"));
-    assert_eq!(s.vehicles[1].status, "faulty");
+    // Nothing detects it here: it surges into its leader within about 2 s and both are lost
+    // (docs/model.md, "Collisions").
+    assert_eq!(s.vehicles[1].status, "lost");
+    assert_eq!(s.collisions.len(), 1, "{:?}", s.collisions);
+    assert_eq!((s.collisions[0].vehicles, s.collisions[0].faulty.clone()), ([1, 2], vec![2]));
+    assert!(s.collisions[0].time_s > 120.0 && s.collisions[0].time_s < 125.0);
 }
 
 #[test]

@@ -290,9 +290,9 @@ fn campaigns_do_not_depend_on_jobs_and_shards_merge_to_the_same_bytes() {
 fn the_human_summary_of_an_airship_run_lists_states_faults_and_network() {
     let (code, out, err) = idcfd(&["run", &scenario("faults_demo.ron")]);
     assert_eq!(code, 0, "{err}");
-    assert!(out.contains("vehicles: 1 healthy, 6 faulty, 2 lost"), "{out}");
+    assert!(out.contains("vehicles: 0 healthy, 5 faulty, 4 lost"), "{out}");
     assert!(out.contains("fault: vehicle 2 motor 1 hard_over at 100.00 s"), "{out}");
-    assert!(out.contains("network: 8892 sent, 6872 delivered, 2020 lost (300 to outages)"), "{out}");
+    assert!(out.contains("network: 7304 sent, 5653 delivered, 1651 lost (220 to outages)"), "{out}");
 }
 
 #[test]
@@ -362,11 +362,13 @@ fn a_campaign_aggregates_detections_per_pair() {
         .iter()
         .find(|r| r["detector"] == "DAFD" && r["monitor"] == 3 && r["suspect"] == 2)
         .unwrap_or_else(|| panic!("{d}"));
-    assert_eq!(dafd["runs_detected"], 3);
+    // On seed 1 the 3.5 N hard-over at 120 s drives 2 into its leader 1 at 2.9 m/s 1.9 s later,
+    // before DAFD's three samples: both are lost and 3 names 2 by PROXIMITY (a lost vehicle).
+    assert_eq!(dafd["runs_detected"], 2, "{d}");
     assert!(dafd["delay_s_max"].as_f64().unwrap() <= 5.0);
     assert_eq!(dafd["detected"]["of"], 3);
     let [lo, hi] = [0, 1].map(|i| dafd["detected"]["ci95"][i].as_f64().unwrap());
-    assert!(lo > 0.29 && lo < 0.3 && hi == 1.0, "3 of 3: [0.292, 1]");
+    assert!(lo > 0.094 && lo < 0.095 && hi > 0.991 && hi < 0.992, "2 of 3: [0.0943, 0.9916]: {lo} {hi}");
     assert_eq!(d["runs_with_false_detection"], 0, "{d}");
     assert_eq!(d["runs_naming_healthy"]["count"], 0, "{d}");
     assert_eq!(d["healthy_expelled_runs"], serde_json::json!([3]), "{d}");

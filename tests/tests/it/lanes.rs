@@ -47,6 +47,11 @@ fn every_event_is_named_in_the_row_of_its_lane() {
         Ev::Phold,
         Ev::Step,
         Ev::RunAborted(Box::new(AbortCause { vehicle_id: 1, field: "vx" })),
+        Ev::Collision(Box::new(models::event::Contact {
+            vehicles: [0, 1],
+            distance_m: 1.0,
+            relative_speed_mps: 0.5,
+        })),
         Ev::Sample,
         Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new() })),
         Ev::ControlTick,
@@ -101,6 +106,7 @@ fn the_list_above_is_exhaustive(e: &Ev) {
         Ev::Phold
         | Ev::Step
         | Ev::RunAborted(_)
+        | Ev::Collision(_)
         | Ev::Sample
         | Ev::Measured(_)
         | Ev::ControlTick

@@ -11,6 +11,7 @@ mod kernel;
 mod lanes;
 mod mission;
 mod ph;
+mod physics;
 mod plot_summary;
 mod reliability;
 mod samplers;

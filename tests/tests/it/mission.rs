@@ -233,6 +233,6 @@ fn a_split_is_flown_by_two_groups_each_with_a_leader() {
     let p = b.plant().unwrap();
     for v in &p.vehicles[..3] {
         let d = libm::hypot(v.state[0] - 120.0, v.state[1] - 60.0);
-        assert!(d < 12.0, "vehicle {} ends {d:.1} m from T1", v.id);
+        assert!(d < 12.0, "vehicle {} ends {d:.1} m from T1; collisions: {:?}", v.id, s.collisions);
     }
 }

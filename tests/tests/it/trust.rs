@@ -72,8 +72,8 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
     // windows changed against 12.5 %.
     let relative = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 500.0");
     let raw = relative.replace(
-        "dafd: (threshold_m: 0.3057),",
-        "dafd: (threshold_m: 0.3057),\n            dnfd: (plan_relative: false),",
+        "dafd: (threshold_m: 0.3210),",
+        "dafd: (threshold_m: 0.3210),\n            dnfd: (plan_relative: false),",
     );
     assert_ne!(raw, relative);
     let changed = |text: &str| -> (u64, u64) {
@@ -89,13 +89,13 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
 }
 
 #[test]
-fn a_reduced_safety_sweep_never_cascades() {
-    // The CI version of docs/detection-benchmark.md's no-cascade target, on cells that
-    // cascaded before issue 16: a float on the tail, a lock-in-place on a middle vehicle, a
-    // hard-over too small for DAFD, and case B's faults under a 60 s outage over the onsets.
-    // Target: in no run more than one healthy vehicle expelled (the benchmark measured none in
-    // any of these cells over seeds 1-20). The simulator on `main` has no collision model yet
-    // (issue 16's note), so collisions are not asserted here.
+fn a_reduced_safety_sweep_never_cascades_and_no_healthy_pair_collides() {
+    // The CI version of docs/detection-benchmark.md's safety targets, on cells that cascaded
+    // or collided before issue 16: a float on the tail, a lock-in-place on a middle vehicle,
+    // a hard-over too small for DAFD, and case B's faults under a 60 s outage over the onsets.
+    // Targets: in no run more than one healthy vehicle expelled, no collision between two
+    // healthy vehicles (the benchmark's figures: no healthy vehicle expelled in any of these
+    // cells over seeds 1-20).
     let short = |name: &str| scenario_text(name).replace("duration_s: 1150.0", "duration_s: 420.0");
     let cells = [
         with_faults(&short("bench/tail.ron"), "(vehicle: 9, motor: 4, kind: Float, onset_s: 240.0)"),
@@ -125,6 +125,8 @@ fn a_reduced_safety_sweep_never_cascades() {
                 "cell {c} seed {seed}: healthy expelled {healthy:?}: {:?}",
                 s.detections
             );
+            let healthy_pairs: Vec<_> = s.collisions.iter().filter(|x| x.faulty.is_empty()).collect();
+            assert!(healthy_pairs.is_empty(), "cell {c} seed {seed}: {healthy_pairs:?}");
         }
     }
 }

@@ -34,8 +34,49 @@ pub fn aggregate(runs: &[RunRecord]) -> Value {
         "min_separation_m_median": median(&separation),
         "min_separation_m_min": separation.iter().copied().reduce(f64::min),
         "network_lost_fraction": if sent > 0.0 { Some(lost_packets / sent) } else { None },
+        "closest_approach": closest_approach(runs),
+        "collisions": collision_aggregate(runs),
         "detection": detection_aggregate(runs),
         "mission": mission_aggregate(runs),
+    })
+}
+
+/// The run with the smallest `min_separation_m`: its seed, the distance, when and between
+/// whom (the first such run in seed order); null if no run has one.
+fn closest_approach(runs: &[RunRecord]) -> Value {
+    let mut best: Option<(&RunRecord, f64)> = None;
+    for r in runs {
+        if let Some(m) = r.formation.as_ref().and_then(|f| f.min_separation_m)
+            && best.is_none_or(|(_, b)| m < b)
+        {
+            best = Some((r, m));
+        }
+    }
+    best.map_or(Value::Null, |(r, m)| {
+        let f = r.formation.as_ref();
+        json!({
+            "seed": r.seed,
+            "min_separation_m": m,
+            "time_s": f.and_then(|f| f.min_separation_time_s),
+            "vehicles": f.and_then(|f| f.min_separation_pair),
+        })
+    })
+}
+
+/// Envelope contacts over runs: the runs with any collision and with one between two healthy
+/// vehicles (neither faulty when they touched), each with its exact interval, the collisions
+/// of each kind, and the seeds of the runs with a collision.
+fn collision_aggregate(runs: &[RunRecord]) -> Value {
+    let n = runs.len() as u64;
+    let healthy = |r: &RunRecord| r.collisions.iter().filter(|c| c.faulty.is_empty()).count() as u64;
+    let with = runs.iter().filter(|r| !r.collisions.is_empty()).count() as u64;
+    let with_healthy = runs.iter().filter(|r| healthy(r) > 0).count() as u64;
+    json!({
+        "runs_with_collision": rate(with, n),
+        "runs_with_collision_between_healthy": rate(with_healthy, n),
+        "collisions": runs.iter().map(|r| r.collisions.len() as u64).sum::<u64>(),
+        "collisions_between_healthy": runs.iter().map(healthy).sum::<u64>(),
+        "seeds": runs.iter().filter(|r| !r.collisions.is_empty()).map(|r| r.seed).collect::<Vec<_>>(),
     })
 }
 
@@ -396,6 +437,7 @@ mod tests {
         RunRecord::from_json(&json!({
             "seed": seed, "events": 1, "fingerprint": "00", "vehicles": vehicles,
             "faults": faults.iter().map(|(v, t)| json!({ "vehicle": v, "onset_s": t })).collect::<Vec<_>>(),
+            "collisions": [],
             "detections": detections.iter()
                 .map(|(d, m, s, t)| json!({ "detector": d, "monitor": m, "suspect": s, "time_s": t }))
                 .collect::<Vec<_>>(),
@@ -453,6 +495,42 @@ mod tests {
         let expelled: Vec<bool> = judge(&r).iter().map(|j| j.expelled).collect();
         assert_eq!(expelled, [true, false, false]);
         assert_eq!(aggregate(&[r])["detection"]["healthy_expelled_runs"], json!([0, 1]));
+    }
+
+    /// Collisions count per run and between healthy vehicles; the closest approach names its
+    /// run, time and pair.
+    #[test]
+    fn collisions_and_the_closest_approach_are_counted_per_run() {
+        let with = |seed: u64, collisions: Value, sep: f64| {
+            let v = json!({
+                "seed": seed, "events": 1, "fingerprint": "00", "vehicles": [], "faults": [],
+                "collisions": collisions, "detections": [], "reconfigurations": [], "detectors": [],
+                "formation": { "spacing_error_rms_m": 0.5, "min_separation_m": sep,
+                               "min_separation_time_s": 12.5, "min_separation_pair": [3, 4] },
+            });
+            RunRecord::from_json(&v).unwrap()
+        };
+        let runs = [
+            with(1, json!([]), 2.0),
+            with(2, json!([{ "time_s": 5.0, "vehicles": [1, 2], "faulty": [2] }]), 1.2),
+            with(
+                3,
+                json!([{ "time_s": 5.0, "vehicles": [1, 2], "faulty": [] },
+                           { "time_s": 6.0, "vehicles": [3, 4], "faulty": [] }]),
+                1.4,
+            ),
+        ];
+        let a = aggregate(&runs);
+        let c = &a["collisions"];
+        assert_eq!(c["runs_with_collision"]["count"], 2);
+        assert_eq!(c["runs_with_collision_between_healthy"]["count"], 1);
+        assert_eq!(c["runs_with_collision_between_healthy"]["ci95"], json!(clopper_pearson_95(1, 3)));
+        assert_eq!((c["collisions"].clone(), c["collisions_between_healthy"].clone()), (json!(3), json!(2)));
+        assert_eq!(c["seeds"], json!([2, 3]));
+        assert_eq!(
+            a["closest_approach"],
+            json!({ "seed": 2, "min_separation_m": 1.2, "time_s": 12.5, "vehicles": [3, 4] })
+        );
     }
 
     #[test]

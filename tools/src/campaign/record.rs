@@ -28,6 +28,8 @@ pub struct RunRecord {
     pub vehicles: Vec<VehicleRecord>,
     /// Faults that have begun.
     pub faults: Vec<FaultRecord>,
+    /// Envelope contacts.
+    pub collisions: Vec<CollisionRecord>,
     /// Detections.
     pub detections: Vec<DetectionRecord>,
     /// Re-attachments.
@@ -73,6 +75,17 @@ pub struct FaultRecord {
     pub onset_s: f64,
 }
 
+/// One contact between two envelopes.
+#[derive(Clone, Debug, Deserialize)]
+pub struct CollisionRecord {
+    /// When, s.
+    pub time_s: f64,
+    /// The two vehicles' ids.
+    pub vehicles: [u32; 2],
+    /// Of those, the ones that were faulty when they touched.
+    pub faulty: Vec<u32>,
+}
+
 /// One detection.
 #[derive(Clone, Debug, Deserialize)]
 pub struct DetectionRecord {
@@ -103,6 +116,12 @@ pub struct FormationRecord {
     /// Closest approach of two healthy airborne airships, m; null if none.
     #[serde(deserialize_with = "Option::deserialize")]
     pub min_separation_m: Option<f64>,
+    /// When it was reached, s; null if none.
+    #[serde(deserialize_with = "Option::deserialize")]
+    pub min_separation_time_s: Option<f64>,
+    /// The pair's ids; null if none.
+    #[serde(deserialize_with = "Option::deserialize")]
+    pub min_separation_pair: Option<[u32; 2]>,
     /// The same from the first re-attachment on; absent when nothing re-attached.
     #[serde(default)]
     pub min_separation_after_reconfiguration_m: Option<f64>,
@@ -157,9 +176,10 @@ mod tests {
         serde_json::json!({
             "seed": 4, "events": 10, "fingerprint": "00",
             "vehicles": [{ "id": 1, "status": "lost", "lost_at_s": 3.0 }],
-            "faults": [], "detections": [], "reconfigurations": [{ "settled_after_s": null }],
-            "detectors": [],
-            "formation": { "spacing_error_rms_m": 0.5, "min_separation_m": null },
+            "faults": [], "collisions": [], "detections": [],
+            "reconfigurations": [{ "settled_after_s": null }], "detectors": [],
+            "formation": { "spacing_error_rms_m": 0.5, "min_separation_m": null,
+                           "min_separation_time_s": null, "min_separation_pair": null },
         })
     }
 
@@ -179,6 +199,8 @@ mod tests {
             (Some("vehicles"), "lost_at_s"),
             (Some("formation"), "spacing_error_rms_m"),
             (Some("formation"), "min_separation_m"),
+            (Some("formation"), "min_separation_pair"),
+            (None, "collisions"),
         ] {
             let mut v = run();
             let obj = match section {

@@ -38,7 +38,6 @@ fn at(t_ns: u64) -> String {
 
 /// The `/log` line of a collision between vehicles `a` and `b` (indices) at `t_ns`: the hook for
 /// `Ev::Collision` (with [`Scene::collision`]).
-#[cfg_attr(not(test), expect(dead_code, reason = "called by the Ev::Collision arm once that event exists"))]
 pub fn collision_line(scene: &Scene, t_ns: u64, a: u32, b: u32) -> Line {
     let message = format!("vehicles {} and {} collide at {}", scene.id(a), scene.id(b), at(t_ns));
     Line { t_ns, level: Level::Error, name: "plant", message }
@@ -114,6 +113,10 @@ impl LogBook {
                     format!("run aborted: vehicle {}: non-finite {} at {}", c.vehicle_id, c.field, at(t));
                 line(t, Level::Error, "engine", msg);
             }
+            Ev::Collision(c) => {
+                scene.collision(t, c.vehicles[0], c.vehicles[1]);
+                out.push(collision_line(scene, t, c.vehicles[0], c.vehicles[1]));
+            }
             Ev::Hit { vehicle } => {
                 let msg =
                     format!("vehicle {} hit: body damage, buoyancy lost, at {}", scene.id(*vehicle), at(t));
@@ -175,6 +178,7 @@ pub fn moves_paths(e: &Ev) -> bool {
         Ev::Phold
         | Ev::Step
         | Ev::RunAborted(_)
+        | Ev::Collision(_)
         | Ev::Sample
         | Ev::Measured(_)
         | Ev::ControlTick

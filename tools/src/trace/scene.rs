@@ -81,13 +81,8 @@ impl Scene {
         }
     }
 
-    /// The hook for a collision event (`Ev::Collision`, being added on another branch): its arm
-    /// in `LogBook::lines` (log.rs) calls this and pushes `collision_line`. Marks the place of
-    /// vehicles `a` and `b` (indices) on `/scene` from the next frame on.
-    #[cfg_attr(
-        not(test),
-        expect(dead_code, reason = "called by the Ev::Collision arm once that event exists")
-    )]
+    /// A collision (`Ev::Collision`, from `LogBook::lines` in log.rs, which also logs it): marks
+    /// the place of vehicles `a` and `b` (indices) on `/scene` from the next frame on.
     pub fn collision(&mut self, t_ns: u64, a: u32, b: u32) {
         self.collisions.push(CollisionMark { t_ns, vehicles: (a, b), at: None });
     }

@@ -28,7 +28,7 @@ use crate::plant::SpacingPair;
 use crate::scenario::checker::Checker;
 use crate::scenario::schema::{EdgeSpec, FormationSpec, PlantSpec, TimeSpec};
 use graph::graph;
-use physics::{gains, noise, plant, time};
+use physics::{collision_and_dispersion, gains, noise, plant, reattach_speed, time};
 use reference::reference;
 
 pub(crate) fn validate(
@@ -42,7 +42,9 @@ pub(crate) fn validate(
 ) -> AirshipWorld {
     let (step, sample, p) = time(c, time_spec);
     let params = plant(c, plant_spec);
+    let (collision, dispersion_pct) = collision_and_dispersion(c, plant_spec, &params);
     gains(c, control);
+    reattach_speed(c, control);
     noise(c, sensors);
     if !(metrics_from_s.is_finite() && metrics_from_s >= 0.0) {
         c.out_of_range(
@@ -115,6 +117,8 @@ pub(crate) fn validate(
             }
             let senses = follows.iter().map(|f| f.vehicle).collect();
             let role = if *m == f.leader { Role::Leader(reference.clone()) } else { Role::Follower(follows) };
+            let ahead = start[&f.leader] - start[m];
+            let slot_behind_m = ahead[0] * libm::cos(heading) + ahead[1] * libm::sin(heading);
             vehicles[idx as usize] = Some(VehicleSetup {
                 id: *m,
                 formation: f.id,
@@ -123,11 +127,12 @@ pub(crate) fn validate(
                 role,
                 initial_heading_rad: heading,
                 senses,
+                slot_behind_m,
             });
         }
     }
     let vehicles: Vec<VehicleSetup> = vehicles.into_iter().flatten().collect();
-    start_clashes(c, &vehicles);
+    start_clashes(c, &vehicles, START_SEPARATION_M_MIN.max(2.0 * collision.envelope_radius_m));
     pairs.sort_by_key(|p| p.follower);
     let declared_ids = index_of.iter().copied().collect();
     let mut index_of_id = BTreeMap::new();
@@ -139,6 +144,8 @@ pub(crate) fn validate(
         sample,
         network_period_samples: p,
         plant: params,
+        collision,
+        dispersion_pct,
         gains: *control,
         noise: *sensors,
         vehicles,
@@ -187,7 +194,7 @@ fn layout(
 /// Most start clashes reported.
 const CLASHES_MAX: usize = 5;
 
-/// A grid cell's coordinate, `floor(x / START_SEPARATION_M_MIN)` kept as a float, ordered by
+/// A grid cell's coordinate, `floor(x / side)` kept as a float, ordered by
 /// `total_cmp`: any finite start position has a cell, however far out (an integer cell index
 /// would overflow, and saturating it would pile distant vehicles into one cell).
 #[derive(Clone, Copy, Debug)]
@@ -211,14 +218,15 @@ impl Ord for Cell {
 }
 
 /// Nobody starts on top of anybody else: the first [`CLASHES_MAX`] pairs (i, j), i < j in
-/// vehicle order, that start closer than [`START_SEPARATION_M_MIN`]. Vehicles are binned in
+/// vehicle order, that start closer than `min_m` ([`START_SEPARATION_M_MIN`] or, if larger,
+/// two envelope radii: envelopes must not touch on the ground). Vehicles are binned in
 /// square cells of that side, so only the 3 × 3 cells around each are compared (far from the
 /// origin, where k ± 1 rounds to k, the neighbours are the cell itself, and a pair of vehicles
 /// is seen once: `dedup`).
-fn start_clashes(c: &mut Checker, vehicles: &[VehicleSetup]) {
+fn start_clashes(c: &mut Checker, vehicles: &[VehicleSetup], min_m: f64) {
     let cell = |p: Vec2| {
         // + 0.0 turns −0.0 into +0.0, which total_cmp would tell apart.
-        let k = |x: f64| Cell(libm::floor(x / START_SEPARATION_M_MIN) + 0.0);
+        let k = |x: f64| Cell(libm::floor(x / min_m) + 0.0);
         (k(p[0]), k(p[1]))
     };
     let mut bins: BTreeMap<(Cell, Cell), Vec<usize>> = BTreeMap::new();
@@ -242,11 +250,11 @@ fn start_clashes(c: &mut Checker, vehicles: &[VehicleSetup]) {
         for j in near {
             let b = &vehicles[j];
             let d = libm::hypot(a.start_m[0] - b.start_m[0], a.start_m[1] - b.start_m[1]);
-            if d < START_SEPARATION_M_MIN {
+            if d < min_m {
                 c.fail(
                     "world.Airships.formations",
                     format!(
-                        "vehicles {} and {} start {d:.3} m apart (at least {START_SEPARATION_M_MIN} m needed)",
+                        "vehicles {} and {} start {d:.3} m apart (at least {min_m:.3} m needed: their envelopes must not touch)",
                         a.id, b.id
                     ),
                 );

@@ -3,8 +3,9 @@
 use engine::SimDuration;
 
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
+use crate::contact::{CollisionEffect, CollisionParams, envelope_radius_m};
 use crate::scenario::checker::Checker;
-use crate::scenario::schema::{PlantSpec, TimeSpec};
+use crate::scenario::schema::{CollisionSpec, PlantSpec, TimeSpec};
 
 pub(super) fn period(c: &mut Checker, path: &str, ms: f64) -> SimDuration {
     if !(ms.is_finite() && ms > 0.0) {
@@ -110,6 +111,54 @@ pub(super) fn plant(c: &mut Checker, p: &PlantSpec) -> PlantParams {
     params
 }
 
+/// Largest `dispersion_pct` accepted: beyond ±20 % a vehicle leaves the polytope the
+/// detectors are designed for (eq. (4), docs/model-reference.md §1.4).
+pub const DISPERSION_PCT_MAX: f64 = 20.0;
+
+/// The envelopes, what contact does, and the model mismatch, in %.
+pub(super) fn collision_and_dispersion(
+    c: &mut Checker,
+    p: &PlantSpec,
+    params: &PlantParams,
+) -> (CollisionParams, f64) {
+    let base = "world.Airships.plant";
+    let radius = match p.envelope_radius_m {
+        Some(r) => {
+            if !(r.is_finite() && r >= 0.0) {
+                c.out_of_range(
+                    format!("{base}.envelope_radius_m"),
+                    format!("must be a finite number ≥ 0, got {r}"),
+                );
+            }
+            r
+        }
+        // From an invalid mass or inertia (already an error) no radius: nothing more to report.
+        None => Some(envelope_radius_m(params)).filter(|r| r.is_finite()).unwrap_or(0.0),
+    };
+    let effect = match p.on_collision {
+        CollisionSpec::Lost => CollisionEffect::Lost,
+        CollisionSpec::Damage { buoyancy_loss } => {
+            if !(buoyancy_loss > 0.0 && buoyancy_loss <= 1.0) {
+                c.out_of_range(
+                    format!("{base}.on_collision.buoyancy_loss"),
+                    format!("must be a fraction in (0, 1], got {buoyancy_loss}"),
+                );
+            }
+            CollisionEffect::Damage { buoyancy_loss }
+        }
+    };
+    let d = p.dispersion_pct;
+    if !(d.is_finite() && (0.0..=DISPERSION_PCT_MAX).contains(&d)) {
+        c.out_of_range(
+            format!("{base}.dispersion_pct"),
+            format!("must be a percentage in [0, {DISPERSION_PCT_MAX}], got {d}"),
+        );
+    }
+    // The net weight is dispersed as a factor in [1 − d, 1 + d] of a positive nominal (the
+    // hover check), so no dispersion within the cap makes a vehicle lighter than air.
+    (CollisionParams { envelope_radius_m: radius, effect }, d)
+}
+
 pub(super) fn gains(c: &mut Checker, g: &ControlGains) {
     let base = "world.Airships.control";
     for (name, v) in [
@@ -136,10 +185,21 @@ pub(super) fn gains(c: &mut Checker, g: &ControlGains) {
         ("follower_kd_rads_per_m", g.follower_kd_rads_per_m),
         ("heading_speed_mps_min", g.heading_speed_mps_min),
         ("proximity_tracker_accel_mps2", g.proximity_tracker_accel_mps2),
+        ("separation_m", g.separation_m),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             c.out_of_range(format!("{base}.{name}"), format!("must be a finite number ≥ 0, got {v}"));
         }
+    }
+}
+
+pub(super) fn reattach_speed(c: &mut Checker, g: &ControlGains) {
+    let v = g.reattach_speed_mps;
+    if !(v.is_finite() && v > 0.0) {
+        c.out_of_range(
+            "world.Airships.control.reattach_speed_mps".to_owned(),
+            format!("must be a finite speed > 0 (a re-attached slot would never be reached), got {v}"),
+        );
     }
 }
 

@@ -5,6 +5,7 @@ use std::collections::{BTreeMap, BTreeSet};
 use engine::SimDuration;
 
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
+use crate::contact::CollisionParams;
 use crate::detect::config::DetectionSpec;
 use crate::faults::FaultPlan;
 use crate::formation::Role;
@@ -13,7 +14,8 @@ use crate::network::NetworkOptions;
 use crate::ph::ThreatEvent;
 use crate::plant::SpacingPair;
 
-/// Closest two vehicles may start on the ground, m.
+/// Closest two vehicles may start on the ground, m, whatever their envelopes (which must not
+/// touch either).
 pub const START_SEPARATION_M_MIN: f64 = 1.0;
 
 /// Most vehicles in one scenario.
@@ -36,6 +38,10 @@ pub struct VehicleSetup {
     pub initial_heading_rad: f64,
     /// Indices of the vehicles its proximity sensors see.
     pub senses: Vec<u32>,
+    /// How far its slot lies behind the formation's leader along the initial heading, m (the
+    /// sum of ρ* cos λ* up its chain of first edges): a promoted leader flies the reference
+    /// this far behind.
+    pub slot_behind_m: f64,
 }
 
 /// A validated airship world.
@@ -47,8 +53,12 @@ pub struct AirshipWorld {
     pub sample: SimDuration,
     /// p in T_n = p·T_s.
     pub network_period_samples: u32,
-    /// Plant parameters.
+    /// Nominal plant parameters (what the onboard computers and detectors use).
     pub plant: PlantParams,
+    /// Envelope size and what contact does.
+    pub collision: CollisionParams,
+    /// Model mismatch: each vehicle's plant parameters dispersed by ± this, %.
+    pub dispersion_pct: f64,
     /// Control gains.
     pub gains: ControlGains,
     /// Sensor noise.

@@ -11,28 +11,39 @@
 //! Ground: a vehicle starts resting on the ground (z = 0). Once airborne (altitude above
 //! [`AIRBORNE_ALTITUDE_M`]) a return to the ground is a crash: the vehicle is lost and stays put.
 //! A lost vehicle is neither integrated nor sampled.
+//!
+//! Envelopes: after every step the live vehicles are checked for contact
+//! ([`crate::contact`]); each new contact is sent to the plant itself as `Collision` (lane
+//! DYNAMICS, the same instant), which by default loses both vehicles where they touched.
+//!
+//! Model mismatch: each vehicle integrates with its own [`VehiclePlant`] (dispersed mass,
+//! buoyancy, drag and motor gains); the onboard computers keep the nominal parameters.
 
 use engine::{Context, Model, ModelId, SimDuration};
 
+use crate::airship::dispersion::VehiclePlant;
 use crate::airship::dynamics::{
     Coefficients, PITCH, PITCH_RATE, ROLL, ROLL_RATE, State, VX, VY, VZ, X, Y, YAW, YAW_RATE, Z,
     first_non_finite, rk4_step,
 };
 use crate::airship::mixer::saturate;
 use crate::airship::params::{PlantParams, SensorNoise};
-use crate::event::{AbortCause, Ev, Measurement, NeighbourMeasurement, Reattachment};
-use crate::faults::{Fault, actuator_output, buoyancy};
+use crate::contact::{Body, CollisionEffect, CollisionParams, ContactTracker};
+use crate::event::{AbortCause, Contact, Ev, Measurement, NeighbourMeasurement, Reattachment};
+use crate::faults::{Fault, FaultKind, actuator_output, buoyancy};
 use crate::geom::Vec2;
 use crate::sensors::SensorStreams;
 
+mod metrics;
+
+use metrics::Scoring;
+pub use metrics::{
+    Metrics, ReattachTrack, SEPARATION_ALTITUDE_M, SETTLED_ERROR_M, SETTLED_HOLD_S, SpacingPair,
+    TAKEOFF_TOLERANCE_M,
+};
+
 /// Altitude above which a vehicle counts as airborne (and a ground contact as a crash), m.
 pub const AIRBORNE_ALTITUDE_M: f64 = 0.5;
-
-/// Altitude a vehicle must have for its separations to count in `min_separation_m`, m.
-pub const SEPARATION_ALTITUDE_M: f64 = 1.0;
-
-/// Within this distance of its commanded altitude a vehicle has taken off, m.
-pub const TAKEOFF_TOLERANCE_M: f64 = 0.5;
 
 /// Health of a vehicle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -57,7 +68,12 @@ pub struct Vehicle {
     pub z_ref_m: f64,
     /// Truth state.
     pub state: State,
-    /// Motor forces applied until the next command, N.
+    /// Its own plant parameters and motor gains (the nominal ones without dispersion).
+    pub plant: VehiclePlant,
+    coefficients: Coefficients,
+    /// Radius of its envelope, m.
+    pub envelope_radius_m: f64,
+    /// Motor forces commanded until the next command (saturated, before the motor gains), N.
     pub forces_n: [f64; 4],
     /// Current buoyancy, N.
     pub buoyancy_n: f64,
@@ -82,44 +98,31 @@ pub struct FaultState {
     pub at_onset_n: Option<f64>,
 }
 
-/// A follower–leader pair whose spacing is scored.
+/// One collision: two envelopes touched.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct SpacingPair {
-    /// Follower index.
-    pub follower: u32,
-    /// Index of the vehicle it follows.
-    pub leader: u32,
-    /// Prescribed range ρ*, m.
-    pub range_m: f64,
-}
-
-/// Formation figures accumulated from the truth at every sample.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Metrics {
-    /// Samples before this time are the initial transient and not scored, s.
-    pub from_s: f64,
-    spacing_sq_sum_m2: f64,
-    spacing_count: u64,
-    /// Smallest distance between two healthy airborne vehicles so far, m (∞ if none).
-    pub min_separation_m: f64,
-    /// The same since the first re-attachment (None before it).
-    pub min_separation_after_reconfiguration_m: Option<f64>,
-}
-
-impl Metrics {
-    /// RMS over healthy followers and samples after the transient of |distance| − ρ*, m.
-    pub fn spacing_error_rms_m(&self) -> Option<f64> {
-        (self.spacing_count > 0).then(|| (self.spacing_sq_sum_m2 / self.spacing_count as f64).sqrt())
-    }
+pub struct CollisionRecord {
+    /// When (the end of the step in which they touched), s.
+    pub time_s: f64,
+    /// The two vehicles, by index, lower first.
+    pub vehicles: [u32; 2],
+    /// Whether each was faulty (a fault had begun) when they touched.
+    pub faulty: [bool; 2],
+    /// What the contact event carried.
+    pub contact: Contact,
 }
 
 /// The truth of every airship and the math that moves and measures it.
 #[derive(Clone, Debug)]
 pub struct PlantCore {
-    /// Parameters shared by all airships.
+    /// Nominal parameters (the motor range; each vehicle's own are in [`Vehicle::plant`]).
     pub params: PlantParams,
-    coefficients: Coefficients,
     noise: SensorNoise,
+    /// Envelope size and what contact does.
+    pub collision: CollisionParams,
+    contacts: ContactTracker,
+    bodies: Vec<Body>,
+    /// Every collision so far, in time order.
+    pub collisions: Vec<CollisionRecord>,
     /// The airships, by index.
     pub vehicles: Vec<Vehicle>,
     pairs: Vec<SpacingPair>,
@@ -133,32 +136,6 @@ pub struct PlantCore {
     /// Re-attachments so far, with how their spacing settles.
     pub reattached: Vec<ReattachTrack>,
 }
-
-/// A re-attached follower's spacing after its re-attachment.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct ReattachTrack {
-    /// Follower index.
-    pub vehicle: u32,
-    /// New leader index (None: it leads).
-    pub leader: Option<u32>,
-    /// New range, m.
-    pub range_m: f64,
-    /// When, s.
-    pub at_s: f64,
-    /// Start of the current run of samples with | |distance| − ρ* | < [`SETTLED_ERROR_M`], s.
-    pub below_since_s: Option<f64>,
-    /// Time from the re-attachment to the start of the first such run that lasted
-    /// [`SETTLED_HOLD_S`], s.
-    pub settled_after_s: Option<f64>,
-    /// The spacing error at the last sample, m.
-    pub error_m: Option<f64>,
-}
-
-/// Spacing error below which a re-attached follower counts as settled, m.
-pub const SETTLED_ERROR_M: f64 = 1.5;
-
-/// How long the spacing error must stay below [`SETTLED_ERROR_M`] to count as settled, s.
-pub const SETTLED_HOLD_S: f64 = 10.0;
 
 /// How to build one vehicle of the plant.
 #[derive(Clone, Debug, PartialEq)]
@@ -196,6 +173,9 @@ impl PlantCore {
                     formation: v.formation,
                     z_ref_m: v.z_ref_m,
                     state,
+                    plant: VehiclePlant::nominal(&params),
+                    coefficients: Coefficients::new(&params),
+                    envelope_radius_m: crate::contact::envelope_radius_m(&params),
                     forces_n: [0.0; 4],
                     buoyancy_n: params.buoyancy_n,
                     status: Status::Healthy,
@@ -207,18 +187,15 @@ impl PlantCore {
             })
             .collect();
         let mut plant = PlantCore {
-            coefficients: Coefficients::new(&params),
+            collision: CollisionParams::of(&params),
+            contacts: ContactTracker::default(),
+            bodies: Vec::new(),
+            collisions: Vec::new(),
             params,
             noise,
             vehicles,
             pairs,
-            metrics: Metrics {
-                from_s: metrics_from_s,
-                spacing_sq_sum_m2: 0.0,
-                spacing_count: 0,
-                min_separation_m: f64::INFINITY,
-                min_separation_after_reconfiguration_m: None,
-            },
+            metrics: Metrics::new(metrics_from_s),
             order_scratch: Vec::new(),
             faults: Vec::new(),
             faults_of: Vec::new(),
@@ -248,6 +225,25 @@ impl PlantCore {
                 senses.push(other);
             }
         }
+    }
+
+    /// Each vehicle's own plant (`plants[i]` for vehicle index i; model mismatch).
+    pub fn with_plants(mut self, plants: &[VehiclePlant]) -> PlantCore {
+        for (v, p) in self.vehicles.iter_mut().zip(plants) {
+            v.plant = *p;
+            v.coefficients = Coefficients::new(&p.params);
+            v.buoyancy_n = p.params.buoyancy_n;
+        }
+        self
+    }
+
+    /// The envelope size and what contact does.
+    pub fn with_collisions(mut self, c: CollisionParams) -> PlantCore {
+        for v in &mut self.vehicles {
+            v.envelope_radius_m = c.envelope_radius_m;
+        }
+        self.collision = c;
+        self
     }
 
     /// A follower re-attached: score its spacing against its new leader, let its proximity
@@ -288,13 +284,22 @@ impl PlantCore {
     /// Fault `k` begins now: from here on the vehicle's outputs follow it.
     pub fn fault_onset(&mut self, k: usize) {
         let f = self.faults[k].fault;
-        let held = f.motor.map_or(0.0, |m| self.vehicles[f.vehicle as usize].forces_n[m as usize]);
+        let held = f.motor.map_or(0.0, |m| {
+            let v = &self.vehicles[f.vehicle as usize];
+            v.plant.motor_gain[m as usize] * v.forces_n[m as usize]
+        });
         self.faults[k].at_onset_n = Some(held);
     }
 
     /// Body damage to `vehicle` at `now_s` (a mission hit): a sudden loss of all its buoyancy,
     /// added to its faults.
     pub fn hit(&mut self, vehicle: u32, now_s: f64) {
+        self.buoyancy_loss(vehicle, 1.0, now_s);
+    }
+
+    /// A sudden loss of the fraction `fraction` of `vehicle`'s buoyancy from `now_s` on, added to
+    /// its faults.
+    fn buoyancy_loss(&mut self, vehicle: u32, fraction: f64, now_s: f64) {
         if (vehicle as usize) >= self.vehicles.len() {
             return;
         }
@@ -305,7 +310,7 @@ impl PlantCore {
             fault: Fault {
                 vehicle,
                 motor: None,
-                kind: crate::faults::FaultKind::BuoyancyLossSudden { fraction: 1.0 },
+                kind: FaultKind::BuoyancyLossSudden { fraction },
                 onset_s: now_s,
             },
             at_onset_n: Some(0.0),
@@ -326,7 +331,7 @@ impl PlantCore {
     /// commands through its active faults (eq. (3)).
     fn actual(&self, vehicle: usize, t_s: f64) -> ([f64; 4], f64) {
         let v = &self.vehicles[vehicle];
-        let (mut forces, mut fb) = (v.forces_n, self.params.buoyancy_n);
+        let (mut forces, mut fb) = (gained(v), v.plant.params.buoyancy_n);
         for &k in self.faults_of.get(vehicle).map_or(&[][..], Vec::as_slice) {
             let FaultState { fault, at_onset_n } = self.faults[k];
             let Some(at_onset) = at_onset_n else { continue };
@@ -349,13 +354,13 @@ impl PlantCore {
                 continue;
             }
             let (forces, fb) = if self.faults.is_empty() {
-                (self.vehicles[i].forces_n, self.vehicles[i].buoyancy_n)
+                (gained(&self.vehicles[i]), self.vehicles[i].buoyancy_n)
             } else {
                 self.actual(i, now_s - h_s)
             };
             let v = &mut self.vehicles[i];
             v.buoyancy_n = fb;
-            let next = rk4_step(&v.state, &forces, fb, &self.coefficients, h_s);
+            let next = rk4_step(&v.state, &forces, fb, &v.coefficients, h_s);
             if let Some(field) = first_non_finite(&next) {
                 return Err((v.id, field));
             }
@@ -381,6 +386,53 @@ impl PlantCore {
             }
         }
         Ok(())
+    }
+
+    /// The envelope contacts that are new since the last check (after a step): live vehicles
+    /// whose centres are closer than the sum of their radii.
+    pub fn contacts(&mut self) -> Vec<Contact> {
+        if self.collision.envelope_radius_m <= 0.0 {
+            return Vec::new();
+        }
+        self.bodies.clear();
+        self.bodies.extend(
+            self.vehicles.iter().enumerate().filter(|(_, v)| v.status == Status::Healthy).map(|(i, v)| {
+                Body {
+                    vehicle: i as u32,
+                    pos_m: [v.state[X], v.state[Y], v.state[Z]],
+                    vel_m: [v.state[VX], v.state[VY], v.state[VZ]],
+                    radius_m: v.envelope_radius_m,
+                }
+            }),
+        );
+        self.contacts.check(&self.bodies)
+    }
+
+    /// Contact `c` at `now_s`: recorded, and both vehicles lost (stopped where they touched) or
+    /// damaged (a sudden loss of a fraction of their buoyancy), as the plant's setting says. A
+    /// vehicle lost by an earlier contact of the same step is not touched again.
+    pub fn collide(&mut self, c: &Contact, now_s: f64) {
+        let [a, b] = c.vehicles;
+        self.collisions.push(CollisionRecord {
+            time_s: now_s,
+            vehicles: c.vehicles,
+            faulty: [self.is_faulty(a as usize), self.is_faulty(b as usize)],
+            contact: *c,
+        });
+        for i in [a, b] {
+            match self.collision.effect {
+                CollisionEffect::Lost => {
+                    let v = &mut self.vehicles[i as usize];
+                    if v.status == Status::Healthy {
+                        v.status = Status::Lost { at_s: now_s };
+                        for k in [VX, VY, VZ, YAW_RATE, PITCH_RATE, ROLL_RATE] {
+                            v.state[k] = 0.0;
+                        }
+                    }
+                }
+                CollisionEffect::Damage { buoyancy_loss } => self.buoyancy_loss(i, buoyancy_loss, now_s),
+            }
+        }
     }
 
     /// Stores a vehicle's motor commands (clamped to the motor range) for the coming interval.
@@ -426,63 +478,20 @@ impl PlantCore {
         let healthy: Vec<bool> = (0..self.vehicles.len())
             .map(|i| self.vehicles[i].status == Status::Healthy && !self.is_faulty(i))
             .collect();
-        for t in &mut self.reattached {
-            let Some(l) = t.leader else { continue };
-            let (f, l) = (&self.vehicles[t.vehicle as usize], &self.vehicles[l as usize]);
-            let d = libm::hypot(l.state[X] - f.state[X], l.state[Y] - f.state[Y]);
-            let e = (d - t.range_m).abs();
-            t.error_m = Some(e);
-            if e >= SETTLED_ERROR_M {
-                t.below_since_s = None;
-            } else {
-                let since = *t.below_since_s.get_or_insert(now_s);
-                if t.settled_after_s.is_none() && now_s - since >= SETTLED_HOLD_S {
-                    t.settled_after_s = Some((since - t.at_s).max(0.0));
-                }
-            }
+        Scoring {
+            vehicles: &self.vehicles,
+            healthy: &healthy,
+            pairs: &self.pairs,
+            order: &mut self.order_scratch,
         }
-        if now_s >= self.metrics.from_s {
-            for p in &self.pairs {
-                let (f, l) = (&self.vehicles[p.follower as usize], &self.vehicles[p.leader as usize]);
-                if healthy[p.follower as usize] && healthy[p.leader as usize] {
-                    let d = libm::hypot(l.state[X] - f.state[X], l.state[Y] - f.state[Y]);
-                    self.metrics.spacing_sq_sum_m2 += (d - p.range_m) * (d - p.range_m);
-                    self.metrics.spacing_count += 1;
-                }
-            }
-        }
-        // Closest approach: a sweep along x over healthy airborne vehicles, stopping each scan
-        // once the x gap alone exceeds the best distance so far.
-        let order = &mut self.order_scratch;
-        order.clear();
-        let vs = &self.vehicles;
-        order.extend(
-            (0..vs.len() as u32)
-                .filter(|&i| healthy[i as usize] && -vs[i as usize].state[Z] >= SEPARATION_ALTITUDE_M),
-        );
-        order.sort_by(|a, b| vs[*a as usize].state[X].total_cmp(&vs[*b as usize].state[X]).then(a.cmp(b)));
-        let mut best = self.metrics.min_separation_m;
-        // Since the first re-attachment: the current sample's own closest pair.
-        let mut here = f64::INFINITY;
-        let since_reconfiguration = self.metrics.min_separation_after_reconfiguration_m.is_some();
-        for (k, &i) in order.iter().enumerate() {
-            let a = &vs[i as usize].state;
-            for &j in &order[k + 1..] {
-                let b = &vs[j as usize].state;
-                let dx = b[X] - a[X];
-                if dx >= best && (!since_reconfiguration || dx >= here) {
-                    break;
-                }
-                let d = (dx * dx + (b[Y] - a[Y]) * (b[Y] - a[Y]) + (b[Z] - a[Z]) * (b[Z] - a[Z])).sqrt();
-                best = best.min(d);
-                here = here.min(d);
-            }
-        }
-        if let Some(m) = self.metrics.min_separation_after_reconfiguration_m.as_mut() {
-            *m = m.min(here);
-        }
-        self.metrics.min_separation_m = best;
+        .update(&mut self.metrics, &mut self.reattached, now_s);
     }
+}
+
+/// A vehicle's commanded forces through its motor gains: what its motors produce, N.
+fn gained(v: &Vehicle) -> [f64; 4] {
+    let (f, k) = (v.forces_n, v.plant.motor_gain);
+    [k[0] * f[0], k[1] * f[1], k[2] * f[2], k[3] * f[3]]
 }
 
 /// The plant as an event-handling model.
@@ -531,8 +540,12 @@ impl Model<Ev> for PlantModel {
                     cx.send(me, Ev::RunAborted(Box::new(AbortCause { vehicle_id, field })));
                     return;
                 }
+                for c in self.core.contacts() {
+                    cx.send(me, Ev::Collision(Box::new(c)));
+                }
                 cx.schedule_in(self.step, me, Ev::Step);
             }
+            Ev::Collision(c) => self.core.collide(&c, cx.now().as_secs_f64()),
             Ev::Sample => {
                 for m in self.core.sample(cx.now().as_secs_f64()) {
                     let to = self.onboards[m.vehicle as usize];
