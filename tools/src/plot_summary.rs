@@ -12,7 +12,9 @@
 //! A campaign file (`idcfd campaign --out`, keys `aggregate` and `runs`) gives:
 //! - `campaign_false_alarms`: the change test's changed windows per window of each monitor
 //!   (`detection.change_test.by_monitor`), for the scenario's test and the paper's, with intervals;
-//! - `campaign_healthy_expelled`: runs by the number of healthy vehicles they expelled.
+//! - `campaign_healthy_expelled`: runs by the number of healthy vehicles they expelled;
+//! - `campaign_closest_approach`: each run's closest approach of two vehicles against its seed, the
+//!   campaign's closest (`aggregate.closest_approach`: distance, seed, time and pair) in the title.
 //!
 //! Fields are those of docs/aggregate.md; a missing field draws nothing rather than failing, so that
 //! a sweep of a scenario without detectors still plots (empty axes, the legend says so).
@@ -83,7 +85,11 @@ pub fn read(path: &Path, bytes: &[u8]) -> Result<Summary> {
 pub fn plot(path: &Path, s: &Summary, out: &Path) -> Result<Vec<PathBuf>> {
     let figures = match s {
         Summary::Sweep(v) => sweep_figures(path, v)?,
-        Summary::Campaign(v) => campaign_figures(&v["aggregate"]),
+        Summary::Campaign(v) => {
+            let mut f = campaign_figures(&v["aggregate"]);
+            f.push(("campaign_closest_approach", closest_approach_figure(v)));
+            f
+        }
         Summary::Calibration(v) => calibration_figures(&v["thresholds"]),
     };
     std::fs::create_dir_all(out).with_context(|| format!("creating {}", out.display()))?;
@@ -296,6 +302,42 @@ fn campaign_figures(a: &Value) -> Vec<(&'static str, Curves)> {
             },
         ),
     ]
+}
+
+/// Each run's closest approach (`runs[].formation.min_separation_m`) against its seed; the title
+/// names the campaign's closest, with its seed, time and pair.
+fn closest_approach_figure(doc: &Value) -> Curves {
+    let runs = doc["runs"].as_array().cloned().unwrap_or_default();
+    let points: Vec<Point> = runs
+        .iter()
+        .filter_map(|r| Some((r["seed"].as_f64()?, r["formation"]["min_separation_m"].as_f64()?, None)))
+        .collect();
+    let c = &doc["aggregate"]["closest_approach"];
+    let pair = c["vehicles"].as_array().map(|v| v.iter().map(text).collect::<Vec<_>>().join("–"));
+    let title = match (c["min_separation_m"].as_f64(), c["seed"].as_u64(), c["time_s"].as_f64(), pair) {
+        (Some(d), Some(seed), Some(t), Some(pair)) => {
+            format!("Closest approach per run: {d:.3} m at least (seed {seed}, vehicles {pair} at {t:.1} s)")
+        }
+        _ => "Closest approach per run".to_owned(),
+    };
+    Curves {
+        title,
+        x_desc: "seed".to_owned(),
+        y_desc: "closest approach of two vehicles, m".to_owned(),
+        x_names: None,
+        y_range: None,
+        series: {
+            // The campaign's closest as a level line (a second series also draws the runs as
+            // points rather than labelled bars).
+            let low = points.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
+            let level = points.iter().map(|p| (p.0, low, None)).collect();
+            vec![
+                Series { label: "closest approach of the run".to_owned(), points },
+                Series { label: format!("the campaign's closest, {low:.3} m"), points: level },
+            ]
+        },
+        empty: "no run with two vehicles",
+    }
 }
 
 /// The threshold trade-off of `idcfd calibrate --thresholds`: the ROC (detection rate of the

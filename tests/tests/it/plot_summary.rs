@@ -87,7 +87,23 @@ fn a_sweep_of_two_paths_draws_one_line_per_value_of_the_second_and_three_are_ref
 fn a_campaign_plots_false_alarms_by_monitor_and_healthy_vehicles_expelled_per_run() {
     let (s, f) = (short("campaign"), temp("campaign.json"));
     ok(&["campaign", &s, "--seeds", "1..2", "--out", f.to_str().unwrap()]);
-    let out = plots(&f, "campaign", &["campaign_false_alarms", "campaign_healthy_expelled"]);
+    let out = plots(
+        &f,
+        "campaign",
+        &["campaign_false_alarms", "campaign_healthy_expelled", "campaign_closest_approach"],
+    );
+    let svg = std::fs::read_to_string(out.join("campaign_closest_approach.svg")).unwrap();
+    let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&f).unwrap()).unwrap();
+    let c = &doc["aggregate"]["closest_approach"];
+    let want = format!(
+        "{:.3} m at least (seed {}, vehicles {}–{} at {:.1} s)",
+        c["min_separation_m"].as_f64().unwrap(),
+        c["seed"],
+        c["vehicles"][0],
+        c["vehicles"][1],
+        c["time_s"].as_f64().unwrap()
+    );
+    assert!(svg.contains(&want), "the title names the closest approach: {want}");
     let svg = std::fs::read_to_string(out.join("campaign_false_alarms.svg")).unwrap();
     assert!(svg.contains("monitor (vehicle id)") && svg.contains("changed per 15 s window"), "axis labels");
     let svg = std::fs::read_to_string(out.join("campaign_healthy_expelled.svg")).unwrap();
