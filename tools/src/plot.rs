@@ -7,7 +7,8 @@
 //! font embedded in the binary (`tools/fonts/`), PNG encoded by the `image` crate. No system font
 //! or C library is involved. Figures:
 //! - `trajectories_2d`: x–y paths of every vehicle, the leaders' planned paths, threat discs,
-//!   detections marked where the suspect was (as the paper's Fig. 7(b), Fig. 8);
+//!   detections marked where the suspect was (as the paper's Fig. 7(b), Fig. 8), and the closest
+//!   approach of two vehicles (ringed, with its distance, pair and time);
 //! - `trajectories_3d`: the same in 3D with altitude (Fig. 7(a));
 //! - `snapshots`: the formation at chosen times (`--at`, default: just before the first fault,
 //!   10 s after it, and 100 s after it; Fig. 8(a)–(b));
@@ -178,9 +179,37 @@ fn detections(d: &Data) -> Vec<(f64, String, u32, u32)> {
         .filter_map(|(t, m)| {
             let (det, rest) = m.split_once(": vehicle ")?;
             let (mon, sus) = rest.split_once(" flags vehicle ")?;
+            // "DAFD: vehicle 3 flags vehicle 2 at 241.9 s" (tools/src/trace/log.rs).
+            let sus = sus.split_whitespace().next()?;
             Some((*t, det.to_owned(), mon.parse().ok()?, sus.parse().ok()?))
         })
         .collect()
+}
+
+/// The closest approach of two vehicles' centres in the trace (3D, at the samples both were
+/// traced): (distance m, vehicle a, vehicle b, time s, where a was, where b was).
+type Closest = (f64, u32, u32, f64, (f64, f64), (f64, f64));
+
+fn closest_approach(d: &Data) -> Option<Closest> {
+    let mut at = BTreeMap::<i64, Vec<(u32, f64, f64, f64)>>::new();
+    for (&id, tr) in &d.tracks {
+        for p in tr {
+            at.entry(libm::round(p.0 * 1000.0) as i64).or_default().push((id, p.1, p.2, p.3));
+        }
+    }
+    let mut best: Option<Closest> = None;
+    for (ms, vs) in &at {
+        for (k, a) in vs.iter().enumerate() {
+            for b in &vs[k + 1..] {
+                let dist = libm::sqrt((a.1 - b.1).powi(2) + (a.2 - b.2).powi(2) + (a.3 - b.3).powi(2));
+                if best.is_none_or(|x| dist < x.0) {
+                    best =
+                        Some((dist, a.0.min(b.0), a.0.max(b.0), *ms as f64 / 1000.0, (a.1, a.2), (b.1, b.2)));
+                }
+            }
+        }
+    }
+    best
 }
 
 fn faults(d: &Data) -> Vec<f64> {
@@ -247,6 +276,17 @@ fn trajectories_2d<DB: DrawingBackend>(
             )))
             .map_err(e2s)?;
         }
+    }
+    if let Some((dist, a, b, t, pa, pb)) = closest_approach(d) {
+        for p in [pa, pb] {
+            c.draw_series(std::iter::once(Circle::new(p, 7, BLUE.stroke_width(2)))).map_err(e2s)?;
+        }
+        c.draw_series(std::iter::once(Text::new(
+            format!("closest approach {dist:.2} m ({a}–{b} at {t:.1} s)"),
+            pa,
+            ("sans-serif", 16),
+        )))
+        .map_err(e2s)?;
     }
     c.configure_series_labels()
         .position(SeriesLabelPosition::MiddleMiddle)

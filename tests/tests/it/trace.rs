@@ -317,6 +317,10 @@ fn plot_writes_every_figure_as_svg_and_png() {
     }
     let snap = std::fs::read_to_string(out.join("snapshots.svg")).unwrap();
     assert!(snap.contains("t = 239.0 s") && snap.contains("t = 245.0 s"), "the --at times are the panels");
+    // The x–y figure marks case B's detections (parsed back from /log) and the closest approach.
+    let xy = std::fs::read_to_string(out.join("trajectories_2d.svg")).unwrap();
+    assert!(xy.contains("DAFD → 2") && xy.contains("→ 6"), "detections marked");
+    assert!(xy.contains("closest approach ") && xy.contains(" m ("), "closest approach marked");
     // Not a trace: exit 3.
     let scenario = format!("{}/../scenarios/case_b.ron", env!("CARGO_MANIFEST_DIR"));
     let (code, _, err) = idcfd(&["plot", &scenario, "--out", out.to_str().unwrap()]);

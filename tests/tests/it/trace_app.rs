@@ -167,7 +167,11 @@ fn the_case_b_trace_gives_the_panels_whole_pictures_attitude_and_exact_log_lines
     let logs: Vec<(u64, &str)> =
         messages(&t, "/log").map(|(ns, v)| (ns, v["message"].as_str().unwrap())).collect();
     let fault = logs.iter().find(|(_, m)| m.starts_with("fault 0: vehicle ")).expect("the first fault");
-    assert!(fault.1.contains(", motor ") && fault.1.contains("begins at "), "{fault:?}");
+    // Case B's first fault: vehicle 2, motor 1 (as the scenario numbers it), a 3.5 N hard-over.
+    assert!(
+        fault.1.starts_with("fault 0: vehicle 2, motor 1, HardOver") && fault.1.contains("begins at "),
+        "{fault:?}"
+    );
     let detection = logs.iter().find(|(_, m)| m.starts_with("DAFD: vehicle 3 flags vehicle 2 at ")).unwrap();
     assert!(
         detection.1.ends_with(&format!(" at {}", engine::SimDuration::from_ns(detection.0))),

@@ -88,7 +88,9 @@ impl LogBook {
             Ev::FaultOnset { fault } => {
                 let msg = match self.faults.get(*fault as usize) {
                     Some(f) => {
-                        let motor = f.motor.map_or(String::new(), |m| format!(", motor {m}"));
+                        // Motors as the scenario numbers them (1..4; the model's index is 0..3).
+                        let motor =
+                            f.motor.map_or(String::new(), |m| format!(", motor {}", u32::from(m) + 1));
                         format!(
                             "fault {fault}: vehicle {}{motor}, {:?} begins at {}",
                             scene.id(f.vehicle),
