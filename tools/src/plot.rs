@@ -201,7 +201,8 @@ fn closest_approach(d: &Data) -> Option<Closest> {
     for (ms, vs) in &at {
         for (k, a) in vs.iter().enumerate() {
             for b in &vs[k + 1..] {
-                let dist = libm::sqrt((a.1 - b.1).powi(2) + (a.2 - b.2).powi(2) + (a.3 - b.3).powi(2));
+                let (dx, dy, dz) = (a.1 - b.1, a.2 - b.2, a.3 - b.3);
+                let dist = libm::sqrt(dx * dx + dy * dy + dz * dz);
                 if best.is_none_or(|x| dist < x.0) {
                     best =
                         Some((dist, a.0.min(b.0), a.0.max(b.0), *ms as f64 / 1000.0, (a.1, a.2), (b.1, b.2)));
