@@ -121,8 +121,8 @@ const IDENTITY: Quat = Quat { x: 0.0, y: 0.0, z: 0.0, w: 1.0 };
 /// A pose.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Pose {
-    position: Vec3,
-    orientation: Quat,
+    pub(super) position: Vec3,
+    pub(super) orientation: Quat,
 }
 
 fn at(x: f64, y: f64, z: f64) -> Pose {
@@ -132,10 +132,10 @@ fn at(x: f64, y: f64, z: f64) -> Pose {
 /// A colour.
 #[derive(Clone, Copy, Debug, Serialize)]
 pub struct Color {
-    r: f64,
-    g: f64,
-    b: f64,
-    a: f64,
+    pub(super) r: f64,
+    pub(super) g: f64,
+    pub(super) b: f64,
+    pub(super) a: f64,
 }
 
 const fn rgba(r: f64, g: f64, b: f64, a: f64) -> Color {
@@ -291,63 +291,63 @@ pub fn frame_transforms<'a>(transforms: &'a [FrameTransform<'a>]) -> FrameTransf
 /// `foxglove.SpherePrimitive`.
 #[derive(Debug, Serialize)]
 pub struct Sphere {
-    pose: Pose,
-    size: Vec3,
-    color: Color,
+    pub(super) pose: Pose,
+    pub(super) size: Vec3,
+    pub(super) color: Color,
 }
 
 /// `foxglove.TextPrimitive`.
 #[derive(Debug, Serialize)]
 pub struct Text {
-    pose: Pose,
-    billboard: bool,
-    font_size: f64,
-    scale_invariant: bool,
-    color: Color,
-    text: String,
+    pub(super) pose: Pose,
+    pub(super) billboard: bool,
+    pub(super) font_size: f64,
+    pub(super) scale_invariant: bool,
+    pub(super) color: Color,
+    pub(super) text: String,
 }
 
 /// `foxglove.CylinderPrimitive`.
 #[derive(Debug, Serialize)]
 pub struct Cylinder {
-    pose: Pose,
-    size: Vec3,
-    bottom_scale: f64,
-    top_scale: f64,
-    color: Color,
+    pub(super) pose: Pose,
+    pub(super) size: Vec3,
+    pub(super) bottom_scale: f64,
+    pub(super) top_scale: f64,
+    pub(super) color: Color,
 }
 
 /// `foxglove.LinePrimitive` (a line strip).
 #[derive(Debug, Serialize)]
 pub struct Line {
     #[serde(rename = "type")]
-    kind: u8,
-    pose: Pose,
-    thickness: f64,
-    scale_invariant: bool,
-    points: Vec<Vec3>,
-    color: Color,
-    colors: [Color; 0],
-    indices: [u32; 0],
+    pub(super) kind: u8,
+    pub(super) pose: Pose,
+    pub(super) thickness: f64,
+    pub(super) scale_invariant: bool,
+    pub(super) points: Vec<Vec3>,
+    pub(super) color: Color,
+    pub(super) colors: [Color; 0],
+    pub(super) indices: [u32; 0],
 }
 
 /// `foxglove.SceneEntity`, with the primitives idcfd draws.
 #[derive(Debug, Serialize)]
 pub struct Entity<'a> {
-    timestamp: Stamp,
-    frame_id: &'a str,
-    id: String,
-    lifetime: Stamp,
-    frame_locked: bool,
-    metadata: [u8; 0],
-    arrows: [u8; 0],
-    cubes: [u8; 0],
-    spheres: Vec<Sphere>,
-    cylinders: Vec<Cylinder>,
-    lines: Vec<Line>,
-    triangles: [u8; 0],
-    texts: Vec<Text>,
-    models: [u8; 0],
+    pub(super) timestamp: Stamp,
+    pub(super) frame_id: &'a str,
+    pub(super) id: String,
+    pub(super) lifetime: Stamp,
+    pub(super) frame_locked: bool,
+    pub(super) metadata: [u8; 0],
+    pub(super) arrows: [u8; 0],
+    pub(super) cubes: [u8; 0],
+    pub(super) spheres: Vec<Sphere>,
+    pub(super) cylinders: Vec<Cylinder>,
+    pub(super) lines: Vec<Line>,
+    pub(super) triangles: [u8; 0],
+    pub(super) texts: Vec<Text>,
+    pub(super) models: [u8; 0],
 }
 
 fn entity(t_ns: u64, frame_id: &str, id: String, frame_locked: bool) -> Entity<'_> {
@@ -372,17 +372,17 @@ fn entity(t_ns: u64, frame_id: &str, id: String, frame_locked: bool) -> Entity<'
 /// `foxglove.SceneEntityDeletion`.
 #[derive(Debug, Serialize)]
 pub struct Deletion {
-    timestamp: Stamp,
+    pub(super) timestamp: Stamp,
     #[serde(rename = "type")]
-    kind: u8,
-    id: &'static str,
+    pub(super) kind: u8,
+    pub(super) id: &'static str,
 }
 
 /// `foxglove.SceneUpdate`.
 #[derive(Debug, Serialize)]
 pub struct SceneUpdate<'a> {
-    deletions: [Deletion; 1],
-    entities: &'a [Entity<'a>],
+    pub(super) deletions: [Deletion; 1],
+    pub(super) entities: &'a [Entity<'a>],
 }
 
 /// A scene message that replaces everything its topic drew before: a deletion of every entity

@@ -1,6 +1,7 @@
-//! The per-sample JSON messages (`/airship/{id}/state`, `/airship/{id}/detector`, `/tf`) written
-//! by hand: the same JSON values serde gives for the structures of `foxglove.rs`, without its
-//! key escaping and shortest-float search (a third of the JSON time of a case B trace,
+//! The frequent JSON messages (`/airship/{id}/state`, `/airship/{id}/detector`, `/tf`, `/scene`)
+//! written by hand: the same JSON values serde gives for the structures of `foxglove.rs`, without
+//! its key escaping and shortest-float search (a third of the JSON time of a case B trace; for
+//! `/scene`, 17.7 MB of JSON in case B, 6 % of a traced run's time through serde,
 //! docs/benchmarks.md, "Traces").
 //!
 //! Numbers: a value rounded to `1 / 10^k` (`foxglove.rs`, [`super::foxglove::round_to`]) is
@@ -12,8 +13,8 @@
 use serde::Serialize;
 
 use super::foxglove::{
-    AirshipState, DEGREE_DECIMALS, DetectorState, FrameTransforms, LENGTH_DECIMALS, RESIDUAL_DECIMALS, Stamp,
-    UNIT_DECIMALS,
+    AirshipState, Color, Cylinder, DEGREE_DECIMALS, DetectorState, Entity, FrameTransforms, LENGTH_DECIMALS,
+    Line, Pose, Quat, RESIDUAL_DECIMALS, SceneUpdate, Sphere, Stamp, Text, UNIT_DECIMALS, Vec3,
 };
 
 /// A message the writer formats by hand.
@@ -208,6 +209,166 @@ impl HandJson for FrameTransforms<'_> {
     }
 }
 
+/// Appends `{"x":..,"y":..,"z":..}` (lengths).
+fn vec3(out: &mut Vec<u8>, v: &Vec3) {
+    numbers(
+        out,
+        &[
+            (b"{\"x\":", v.x, LENGTH_DECIMALS),
+            (b",\"y\":", v.y, LENGTH_DECIMALS),
+            (b",\"z\":", v.z, LENGTH_DECIMALS),
+        ],
+    );
+    out.push(b'}');
+}
+
+fn quat(out: &mut Vec<u8>, q: &Quat) {
+    numbers(
+        out,
+        &[
+            (b"{\"x\":", q.x, UNIT_DECIMALS),
+            (b",\"y\":", q.y, UNIT_DECIMALS),
+            (b",\"z\":", q.z, UNIT_DECIMALS),
+            (b",\"w\":", q.w, UNIT_DECIMALS),
+        ],
+    );
+    out.push(b'}');
+}
+
+fn pose(out: &mut Vec<u8>, p: &Pose) {
+    out.extend_from_slice(b"{\"position\":");
+    vec3(out, &p.position);
+    out.extend_from_slice(b",\"orientation\":");
+    quat(out, &p.orientation);
+    out.push(b'}');
+}
+
+/// Colour components are multiples of 1e-4 where idcfd sets them (any other value is written
+/// as serde writes it, [`num`]).
+fn color(out: &mut Vec<u8>, c: &Color) {
+    numbers(
+        out,
+        &[
+            (b"{\"r\":", c.r, UNIT_DECIMALS),
+            (b",\"g\":", c.g, UNIT_DECIMALS),
+            (b",\"b\":", c.b, UNIT_DECIMALS),
+            (b",\"a\":", c.a, UNIT_DECIMALS),
+        ],
+    );
+    out.push(b'}');
+}
+
+/// Appends `[item, item, ...]`, each written by `each`.
+fn list<T>(out: &mut Vec<u8>, items: &[T], each: impl Fn(&mut Vec<u8>, &T)) {
+    out.push(b'[');
+    for (i, x) in items.iter().enumerate() {
+        if i > 0 {
+            out.push(b',');
+        }
+        each(out, x);
+    }
+    out.push(b']');
+}
+
+fn sphere(out: &mut Vec<u8>, s: &Sphere) {
+    out.extend_from_slice(b"{\"pose\":");
+    pose(out, &s.pose);
+    out.extend_from_slice(b",\"size\":");
+    vec3(out, &s.size);
+    out.extend_from_slice(b",\"color\":");
+    color(out, &s.color);
+    out.push(b'}');
+}
+
+fn cylinder(out: &mut Vec<u8>, c: &Cylinder) {
+    out.extend_from_slice(b"{\"pose\":");
+    pose(out, &c.pose);
+    out.extend_from_slice(b",\"size\":");
+    vec3(out, &c.size);
+    numbers(
+        out,
+        &[
+            (b",\"bottom_scale\":", c.bottom_scale, UNIT_DECIMALS),
+            (b",\"top_scale\":", c.top_scale, UNIT_DECIMALS),
+        ],
+    );
+    out.extend_from_slice(b",\"color\":");
+    color(out, &c.color);
+    out.push(b'}');
+}
+
+fn line(out: &mut Vec<u8>, l: &Line) {
+    out.extend_from_slice(b"{\"type\":");
+    uint(out, u64::from(l.kind));
+    out.extend_from_slice(b",\"pose\":");
+    pose(out, &l.pose);
+    out.extend_from_slice(b",\"thickness\":");
+    num(out, l.thickness, LENGTH_DECIMALS);
+    out.extend_from_slice(b",\"scale_invariant\":");
+    bool(out, l.scale_invariant);
+    out.extend_from_slice(b",\"points\":");
+    list(out, &l.points, vec3);
+    out.extend_from_slice(b",\"color\":");
+    color(out, &l.color);
+    out.extend_from_slice(b",\"colors\":[],\"indices\":[]}");
+}
+
+fn label(out: &mut Vec<u8>, t: &Text) {
+    out.extend_from_slice(b"{\"pose\":");
+    pose(out, &t.pose);
+    out.extend_from_slice(b",\"billboard\":");
+    bool(out, t.billboard);
+    out.extend_from_slice(b",\"font_size\":");
+    num(out, t.font_size, LENGTH_DECIMALS);
+    out.extend_from_slice(b",\"scale_invariant\":");
+    bool(out, t.scale_invariant);
+    out.extend_from_slice(b",\"color\":");
+    color(out, &t.color);
+    out.extend_from_slice(b",\"text\":");
+    text(out, &t.text);
+    out.push(b'}');
+}
+
+fn entity(out: &mut Vec<u8>, e: &Entity<'_>) {
+    out.extend_from_slice(b"{\"timestamp\":");
+    stamp(out, &e.timestamp);
+    out.extend_from_slice(b",\"frame_id\":");
+    text(out, e.frame_id);
+    out.extend_from_slice(b",\"id\":");
+    text(out, &e.id);
+    out.extend_from_slice(b",\"lifetime\":");
+    stamp(out, &e.lifetime);
+    out.extend_from_slice(b",\"frame_locked\":");
+    bool(out, e.frame_locked);
+    out.extend_from_slice(b",\"metadata\":[],\"arrows\":[],\"cubes\":[],\"spheres\":");
+    list(out, &e.spheres, sphere);
+    out.extend_from_slice(b",\"cylinders\":");
+    list(out, &e.cylinders, cylinder);
+    out.extend_from_slice(b",\"lines\":");
+    list(out, &e.lines, line);
+    out.extend_from_slice(b",\"triangles\":[],\"texts\":");
+    list(out, &e.texts, label);
+    out.extend_from_slice(b",\"models\":[]}");
+}
+
+impl HandJson for SceneUpdate<'_> {
+    fn write_json(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(b"{\"deletions\":");
+        list(out, &self.deletions, |out, d| {
+            out.extend_from_slice(b"{\"timestamp\":");
+            stamp(out, &d.timestamp);
+            out.extend_from_slice(b",\"type\":");
+            uint(out, u64::from(d.kind));
+            out.extend_from_slice(b",\"id\":");
+            text(out, d.id);
+            out.push(b'}');
+        });
+        out.extend_from_slice(b",\"entities\":");
+        list(out, self.entities, entity);
+        out.push(b'}');
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -319,5 +480,38 @@ mod tests {
         let mut out = Vec::new();
         msg.write_json(&mut out);
         assert_eq!(value_of(&out), serde_json::to_value(&msg).unwrap());
+    }
+
+    #[test]
+    fn the_hand_written_scene_is_the_value_serde_writes() {
+        use super::super::foxglove::{self, Status, Vec3};
+        let entities = [
+            foxglove::airship_entity(1_500_000_000, 3, "airship_3", 0.748_35, Status::Healthy, false),
+            foxglove::airship_entity(7, 12, "airship_\"12\"", 1.0 / 3.0, Status::Faulty, true),
+            foxglove::airship_entity(7, 4, "airship_4", 0.7, Status::Lost, false),
+            foxglove::disc(9, "threat_1".to_owned(), [120.123_456_789, -0.1], 25.0, [1.0, 0.2, 0.2, 0.3]),
+            foxglove::label(
+                9,
+                "collision_1".to_owned(),
+                Vec3 { x: 1.0, y: -2.5, z: 3.0 },
+                "1–2 at 9 s".to_owned(),
+            ),
+            foxglove::path_entity(
+                11,
+                8,
+                vec![Vec3 { x: 0.0, y: 0.0, z: 5.0 }, Vec3 { x: 1e-9, y: f64::NAN, z: 123_456.789_1 }],
+            ),
+        ];
+        for n in [0, 1, entities.len()] {
+            let msg = foxglove::scene_update(1_234_567_890_123, &entities[..n]);
+            let mut out = Vec::new();
+            msg.write_json(&mut out);
+            assert_eq!(
+                value_of(&out),
+                serde_json::to_value(&msg).unwrap(),
+                "{}",
+                String::from_utf8_lossy(&out)
+            );
+        }
     }
 }

@@ -296,12 +296,12 @@ impl<W: Write + Seek> TraceWriter<W> {
         }
         self.scene.place_collisions(plant);
         if let Some(paths) = self.scene.paths_if_changed(built, plant, t) {
-            self.out.put_json(self.paths_ch, t, &foxglove::scene_update(t, &paths));
+            self.out.put_hand(self.paths_ch, t, &foxglove::scene_update(t, &paths));
         }
         if t >= self.next_scene_ns {
             self.next_scene_ns = t.saturating_add(SCENE_NS);
             let entities = self.scene.entities(built, t);
-            self.out.put_json(self.scene_ch, t, &foxglove::scene_update(t, &entities));
+            self.out.put_hand(self.scene_ch, t, &foxglove::scene_update(t, &entities));
         }
     }
 
