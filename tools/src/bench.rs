@@ -67,7 +67,7 @@ pub struct TraceBenchArgs {
     #[arg(long)]
     pub trace_rate_hz: Option<f64>,
     /// The trace's event log, `full` or `digest` (as `idcfd run --trace-events`).
-    #[arg(long, default_value = "full", value_parser = crate::run::parse_event_detail)]
+    #[arg(long, default_value = "digest", value_parser = crate::run::parse_event_detail)]
     pub trace_events: crate::trace::EventDetail,
 }
 

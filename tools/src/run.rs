@@ -33,10 +33,11 @@ pub struct RunArgs {
     /// sample T_s. Messages fall on samples: a rate above 1/T_s gives one per sample.
     #[arg(long, requires = "trace", value_parser = parse_rate_hz)]
     pub trace_rate_hz: Option<f64>,
-    /// What the trace's event log keeps of each event: `full` (every byte) or `digest` (payloads
-    /// over 24 bytes as length and 64-bit digest: about half the size; `replay` and `diff` find
-    /// the first divergent event all the same, but print such payloads only from a full side).
-    #[arg(long, requires = "trace", default_value = "full", value_parser = parse_event_detail)]
+    /// What the trace's event log keeps of each event: `digest` (payloads over 24 bytes as length
+    /// and 64-bit digest: about half the size; `replay` and `diff` find the first divergent event
+    /// all the same and re-simulate its bytes from a trace of this version) or `full` (every
+    /// byte, for diffs across engine versions that print both payloads).
+    #[arg(long, requires = "trace", default_value = "digest", value_parser = parse_event_detail)]
     pub trace_events: crate::trace::EventDetail,
 }
 

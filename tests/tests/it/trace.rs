@@ -16,14 +16,24 @@ pub(crate) fn dir() -> PathBuf {
     d
 }
 
-/// case_b to 250 s: both faults and the DAFD detection happen; written once per test binary.
+/// case_b to 250 s with the exact event log (`--trace-events full`): both faults and the DAFD
+/// detection happen; written once per test binary.
 pub(crate) fn case_b_trace() -> PathBuf {
     static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     ONCE.get_or_init(|| {
         let p = dir().join("case_b.mcap");
         let scenario = format!("{}/../scenarios/case_b.ron", env!("CARGO_MANIFEST_DIR"));
-        let (code, out, err) =
-            idcfd(&["run", &scenario, "--until", "250", "--trace", p.to_str().unwrap(), "--json"]);
+        let (code, out, err) = idcfd(&[
+            "run",
+            &scenario,
+            "--until",
+            "250",
+            "--trace",
+            p.to_str().unwrap(),
+            "--trace-events",
+            "full",
+            "--json",
+        ]);
         assert_eq!(code, 0, "{err}");
         let traced: Value = serde_json::from_str(&out).unwrap();
         let (_, plain, _) = idcfd(&["run", &scenario, "--until", "250", "--json"]);
@@ -127,14 +137,13 @@ fn one_changed_payload_byte_is_named_by_replay_and_diff() {
     assert!(err.contains(&format!("first divergent event: index {target}")), "{err}");
 }
 
-/// case_b to 250 s as [`case_b_trace`], with `--trace-events digest`.
+/// case_b to 250 s as [`case_b_trace`], with the default event log (`--trace-events digest`).
 fn case_b_digest_trace() -> PathBuf {
     static ONCE: std::sync::OnceLock<PathBuf> = std::sync::OnceLock::new();
     ONCE.get_or_init(|| {
         let p = dir().join("case_b_digest.mcap");
         let scenario = format!("{}/../scenarios/case_b.ron", env!("CARGO_MANIFEST_DIR"));
-        let args =
-            ["run", &scenario, "--until", "250", "--trace", p.to_str().unwrap(), "--trace-events", "digest"];
+        let args = ["run", &scenario, "--until", "250", "--trace", p.to_str().unwrap()];
         let (code, _, err) = idcfd(&args);
         assert_eq!(code, 0, "{err}");
         p
@@ -174,7 +183,13 @@ fn a_digest_trace_replays_and_diffs_as_exactly_as_a_full_one() {
     let (code, _, err) = idcfd(&["diff", digest.to_str().unwrap(), bad.to_str().unwrap()]);
     assert_eq!(code, 5, "{err}");
     assert!(err.contains(&format!("first divergent event: index {target}\n")), "{err}");
-    assert!(err.contains("payload digest: expected") && err.contains("bytes not stored"), "{err}");
+    // The digest side's bytes are re-simulated: the report is the one between two full traces.
+    let len = f.events[target as usize].payload().len();
+    assert!(err.contains(&format!("differs: payload byte {}: expected", len - 1)), "{err}");
+    assert!(!err.contains("bytes not stored") && !err.contains("note:"), "{err}");
+    let (_, _, full_err) = idcfd(&["diff", full.to_str().unwrap(), bad.to_str().unwrap()]);
+    let from = |r: &str| r[r.find("first divergent").unwrap()..].to_owned();
+    assert_eq!(from(&err), from(&full_err), "the same report as from the full trace");
     // A changed digest in the digest trace itself: replay finds it against the re-simulation.
     let bad = dir().join("one_bit_digest.mcap");
     rewrite(&digest, &bad, |e| {
@@ -185,6 +200,12 @@ fn a_digest_trace_replays_and_diffs_as_exactly_as_a_full_one() {
     let (code, _, err) = idcfd(&["replay", bad.to_str().unwrap()]);
     assert_eq!(code, 5, "{err}");
     assert!(err.contains(&format!("first divergent event: index {target}\n")), "{err}");
+    // diff names it too; that digest is not what the run gives, so it stays a digest, and says so.
+    let (code, _, err) = idcfd(&["diff", full.to_str().unwrap(), bad.to_str().unwrap()]);
+    assert_eq!(code, 5, "{err}");
+    assert!(err.contains(&format!("first divergent event: index {target}\n")), "{err}");
+    assert!(err.contains("payload digest: expected") && err.contains("bytes not stored"), "{err}");
+    assert!(err.contains("note: ") && err.contains("does not give its event"), "{err}");
 }
 
 #[test]

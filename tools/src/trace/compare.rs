@@ -4,9 +4,11 @@
 //! Events compare by kind and canonical record bytes ([`LoggedEvent::same_as`]); a report names
 //! the first index that differs, each side's header fields and the first payload byte that
 //! differs. A payload a trace kept as its digest (`--trace-events digest`) compares by length
-//! and digest: the first divergent event is found all the same, but its bytes can be printed
-//! only from a side that holds them (a full trace, or `replay`'s re-simulation); the other side
-//! shows its length and digest.
+//! and digest: the first divergent event is found all the same; `replay` prints the bytes of its
+//! re-simulation, and `diff` re-simulates a digest side up to that event (a trace of this engine
+//! version, from its own scenario and seed) and prints the bytes it gives when they are the
+//! trace's (the same length and digest), so a report shows both payloads as between two full
+//! traces. A side it cannot re-simulate shows its length and digest, with a note why.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,7 +18,7 @@ use engine::{Delivery, Event, Recorder, SimTime};
 use models::{Built, Ev, lanes};
 
 use super::format::LoggedEvent;
-use super::read::load_trace;
+use super::read::{Trace, load_trace};
 use crate::exit::BadInput;
 
 /// The first difference between two event logs: a report and its index, or None.
@@ -26,71 +28,75 @@ pub fn first_divergence(
     name_of: &dyn Fn(u32) -> String,
 ) -> Option<String> {
     let n = expected.len().min(found.len());
-    let i = (0..n).find(|&i| !expected[i].same_as(&found[i]));
-    let describe = |e: &LoggedEvent| {
-        format!(
-            "seq {}, t={:.9} s, lane {}, target {} ({}), kind {}",
-            e.seq(),
-            e.time_ns() as f64 * 1e-9,
-            lanes::name(engine::Lane(e.lane())),
-            e.target(),
-            name_of(e.target()),
-            e.kind
-        )
-    };
-    match i {
-        Some(i) => {
-            let (a, b) = (&expected[i], &found[i]);
-            let mut fields = Vec::new();
-            for (name, x, y) in [
-                ("time_ns", a.time_ns(), b.time_ns()),
-                ("lane", u64::from(a.lane()), u64::from(b.lane())),
-                ("seq", a.seq(), b.seq()),
-                ("target", u64::from(a.target()), u64::from(b.target())),
-            ] {
-                if x != y {
-                    fields.push(format!("{name}: expected {x}, found {y}"));
-                }
-            }
-            if a.kind != b.kind {
-                fields.push(format!("kind: expected {}, found {}", a.kind, b.kind));
-            }
-            let (pa, pb) = (a.payload(), b.payload());
-            let (da, db) = (a.payload_digest(), b.payload_digest());
-            if a.digest.is_none() && b.digest.is_none() {
-                if let Some(k) = (0..pa.len().min(pb.len())).find(|&k| pa[k] != pb[k]) {
-                    fields.push(format!("payload byte {k}: expected 0x{:02x}, found 0x{:02x}", pa[k], pb[k]));
-                } else if pa.len() != pb.len() {
-                    fields.push(format!("payload length: expected {}, found {}", pa.len(), pb.len()));
-                }
-            } else if da.len != db.len {
-                fields.push(format!("payload length: expected {}, found {}", da.len, db.len));
-            } else if da.xxh3 != db.xxh3 {
-                fields.push(format!(
-                    "payload digest: expected {:016x}, found {:016x} (bytes not stored)",
-                    da.xxh3, db.xxh3
-                ));
-            }
-            Some(format!(
-                "first divergent event: index {i}\n  expected: {}\n  found:    {}\n  differs: {}\n  expected payload: {}\n  found payload:    {}",
-                describe(a),
-                describe(b),
-                fields.join("; "),
-                shown(a),
-                shown(b)
-            ))
-        }
+    match (0..n).find(|&i| !expected[i].same_as(&found[i])) {
+        Some(i) => Some(report(i, &expected[i], &found[i], name_of)),
         None if expected.len() != found.len() => {
             let (longer, which) =
                 if expected.len() > found.len() { (expected, "missing from") } else { (found, "extra in") };
             Some(format!(
                 "first divergent event: index {n} ({} the second log)\n  {}",
                 which,
-                describe(&longer[n])
+                describe(&longer[n], name_of)
             ))
         }
         None => None,
     }
+}
+
+/// An event's header fields and kind, as a report names it.
+fn describe(e: &LoggedEvent, name_of: &dyn Fn(u32) -> String) -> String {
+    format!(
+        "seq {}, t={:.9} s, lane {}, target {} ({}), kind {}",
+        e.seq(),
+        e.time_ns() as f64 * 1e-9,
+        lanes::name(engine::Lane(e.lane())),
+        e.target(),
+        name_of(e.target()),
+        e.kind
+    )
+}
+
+/// The report of event `i`, `a` expected and `b` found: both sides, the fields that differ and
+/// both payloads.
+fn report(i: usize, a: &LoggedEvent, b: &LoggedEvent, name_of: &dyn Fn(u32) -> String) -> String {
+    let mut fields = Vec::new();
+    for (name, x, y) in [
+        ("time_ns", a.time_ns(), b.time_ns()),
+        ("lane", u64::from(a.lane()), u64::from(b.lane())),
+        ("seq", a.seq(), b.seq()),
+        ("target", u64::from(a.target()), u64::from(b.target())),
+    ] {
+        if x != y {
+            fields.push(format!("{name}: expected {x}, found {y}"));
+        }
+    }
+    if a.kind != b.kind {
+        fields.push(format!("kind: expected {}, found {}", a.kind, b.kind));
+    }
+    let (pa, pb) = (a.payload(), b.payload());
+    let (da, db) = (a.payload_digest(), b.payload_digest());
+    if a.digest.is_none() && b.digest.is_none() {
+        if let Some(k) = (0..pa.len().min(pb.len())).find(|&k| pa[k] != pb[k]) {
+            fields.push(format!("payload byte {k}: expected 0x{:02x}, found 0x{:02x}", pa[k], pb[k]));
+        } else if pa.len() != pb.len() {
+            fields.push(format!("payload length: expected {}, found {}", pa.len(), pb.len()));
+        }
+    } else if da.len != db.len {
+        fields.push(format!("payload length: expected {}, found {}", da.len, db.len));
+    } else if da.xxh3 != db.xxh3 {
+        fields.push(format!(
+            "payload digest: expected {:016x}, found {:016x} (bytes not stored)",
+            da.xxh3, db.xxh3
+        ));
+    }
+    format!(
+        "first divergent event: index {i}\n  expected: {}\n  found:    {}\n  differs: {}\n  expected payload: {}\n  found payload:    {}",
+        describe(a, name_of),
+        describe(b, name_of),
+        fields.join("; "),
+        shown(a),
+        shown(b)
+    )
 }
 
 /// A payload as a report shows it: its bytes in hex, or its length and digest.
@@ -129,11 +135,9 @@ impl Recorder<Ev> for Collect {
     }
 }
 
-/// `idcfd replay`: re-simulates a trace and compares event by event. Ok(report) when identical;
-/// an error with the divergence (exit 5) or the damage (exit 3) otherwise.
-pub fn replay(path: &Path, force: bool) -> Result<String> {
-    let t = load_trace(path, false)?;
-    let name = path.display().to_string();
+/// A trace's run rebuilt from its own metadata and scenario: the built run, its end, the scenario
+/// name and the seed. A trace of another engine version is refused unless `force`.
+fn rebuild(t: &Trace, name: &str, force: bool) -> Result<(Built, SimTime, String, u64)> {
     let version = t.run.get("engine_version").cloned().unwrap_or_default();
     if version != crate::VERSION && !force {
         bail!(BadInput(format!(
@@ -150,8 +154,17 @@ pub fn replay(path: &Path, force: bool) -> Result<String> {
         .ok_or_else(|| BadInput(format!("{name}: idcfd.run metadata has no seed")))?;
     let scenario_name = t.run.get("scenario_name").cloned().unwrap_or_default();
     let scenario = models::Scenario::parse(&text, &format!("{name}:scenario.ron"))?;
-    let mut built = Built::new(&scenario, seed)?;
+    let built = Built::new(&scenario, seed)?;
     let end = t.run.get("until_ns").and_then(|s| s.parse().ok()).map_or(built.end(), SimTime::from_ns);
+    Ok((built, end, scenario_name, seed))
+}
+
+/// `idcfd replay`: re-simulates a trace and compares event by event. Ok(report) when identical;
+/// an error with the divergence (exit 5) or the damage (exit 3) otherwise.
+pub fn replay(path: &Path, force: bool) -> Result<String> {
+    let t = load_trace(path, false)?;
+    let name = path.display().to_string();
+    let (mut built, end, scenario_name, seed) = rebuild(&t, &name, force)?;
     let mut found = Collect::default();
     // The run may end in an abort: that is part of what is compared.
     let _ = built.sim.run_until(end, &mut found);
@@ -182,7 +195,50 @@ pub fn replay(path: &Path, force: bool) -> Result<String> {
     Ok(format!("replay identical: events={} fingerprint={fp}", found.0.len()))
 }
 
-/// `idcfd diff`: the first divergent event of two traces.
+/// Keeps the delivered event of one index.
+#[derive(Debug)]
+struct KeepOne {
+    index: u64,
+    kept: Option<LoggedEvent>,
+}
+
+impl Recorder<Ev> for KeepOne {
+    fn record(&mut self, d: &Delivery<'_, Ev>) {
+        if d.index == self.index {
+            self.kept = Some(LoggedEvent {
+                index: d.index,
+                kind: d.event.kind().to_owned(),
+                record: d.record.to_vec(),
+                digest: None,
+            });
+        }
+    }
+}
+
+/// Event `i` of trace `t` with its payload bytes when the trace kept only their digest: the run
+/// re-simulated from the trace's scenario and seed up to that event's time (this engine version
+/// only), and its bytes taken if they are the trace's event (the same kind and header, bytes of
+/// the recorded length and digest). Otherwise the event as the trace has it, and why.
+fn with_bytes(t: &Trace, i: usize, name: &str) -> (LoggedEvent, Option<String>) {
+    let e = t.events[i].clone();
+    if e.digest.is_none() {
+        return (e, None);
+    }
+    let Ok((mut built, _, _, _)) = rebuild(t, name, false) else {
+        let why = "its bytes are not re-simulated: another engine version, or no scenario or seed";
+        return (e, Some(format!("{name}: {why}")));
+    };
+    let mut keep = KeepOne { index: i as u64, kept: None };
+    let _ = built.sim.run_until(SimTime::from_ns(e.time_ns()), &mut keep);
+    match keep.kept {
+        Some(k) if k.same_as(&e) => (k, None),
+        _ => (e, Some(format!("{name}: its re-simulation does not give its event {i} (replay it)"))),
+    }
+}
+
+/// `idcfd diff`: the first divergent event of two traces. A side that kept the divergent event's
+/// payload as its digest has its bytes re-simulated ([`with_bytes`]), so the report prints both
+/// payloads and their first differing byte as between two full traces.
 pub fn diff(a: &Path, b: &Path) -> Result<String> {
     let (ta, tb) = (load_trace(a, false)?, load_trace(b, false)?);
     for (p, t) in [(a, &ta), (b, &tb)] {
@@ -195,12 +251,22 @@ pub fn diff(a: &Path, b: &Path) -> Result<String> {
         }
     }
     let names = |id: u32| format!("model {id}");
-    match first_divergence(&ta.events, &tb.events, &names) {
-        Some(report) => {
-            bail!(crate::exit::Diverged(format!("{} and {} diverge\n{report}", a.display(), b.display())))
-        }
-        None => Ok(format!("diff identical: events={}", ta.events.len())),
+    let n = ta.events.len().min(tb.events.len());
+    let Some(i) = (0..n).find(|&i| !ta.events[i].same_as(&tb.events[i])) else {
+        return match first_divergence(&ta.events, &tb.events, &names) {
+            Some(report) => {
+                bail!(crate::exit::Diverged(format!("{} and {} diverge\n{report}", a.display(), b.display())))
+            }
+            None => Ok(format!("diff identical: events={}", ta.events.len())),
+        };
+    };
+    let (ea, why_a) = with_bytes(&ta, i, &a.display().to_string());
+    let (eb, why_b) = with_bytes(&tb, i, &b.display().to_string());
+    let mut report = report(i, &ea, &eb, &names);
+    for why in [why_a, why_b].into_iter().flatten() {
+        report.push_str(&format!("\n  note: {why}"));
     }
+    bail!(crate::exit::Diverged(format!("{} and {} diverge\n{report}", a.display(), b.display())))
 }
 
 #[cfg(test)]

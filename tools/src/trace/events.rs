@@ -320,7 +320,7 @@ mod tests {
             ("Measured", record(u64::MAX, 2, u64::MAX, u32::MAX, &[9; 300])),
             ("Step", record(5, 0, 0, 1, &[])),
         ];
-        let mut e = BatchEncoder::default();
+        let mut e = BatchEncoder::new(EventDetail::Full);
         for (k, r) in &events {
             e.push(k, r);
         }

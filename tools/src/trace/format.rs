@@ -40,10 +40,11 @@ pub const RECORD_BYTES_MAX: usize = 64 << 20;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum EventDetail {
     /// Every payload byte for byte.
-    #[default]
     Full,
     /// Payloads longer than [`DIGEST_PAYLOAD_BYTES_MIN`] as their length and 64-bit digest;
-    /// headers and shorter payloads byte for byte.
+    /// headers and shorter payloads byte for byte. The default (docs/benchmarks.md, "Traces":
+    /// why replay and diff stay exact).
+    #[default]
     Digest,
 }
 
