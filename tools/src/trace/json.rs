@@ -30,9 +30,9 @@ const PAIRS: &[u8; 200] = b"0001020304050607080910111213141516171819\
 6061626364656667686970717273747576777879\
 8081828384858687888990919293949596979899";
 
-/// Appends `n` in decimal, two digits a step.
-fn uint(out: &mut Vec<u8>, mut n: u64) {
-    let mut digits = [0u8; 20];
+/// Writes `n` in decimal at the end of `digits`, two digits a step; returns where it starts
+/// (the bytes before are left as they were).
+fn decimal(digits: &mut [u8; 24], mut n: u64) -> usize {
     let mut at = digits.len();
     while n >= 100 {
         let k = (n % 100) as usize * 2;
@@ -48,6 +48,13 @@ fn uint(out: &mut Vec<u8>, mut n: u64) {
         at -= 1;
         digits[at] = b'0' + n as u8;
     }
+    at
+}
+
+/// Appends `n` in decimal.
+fn uint(out: &mut Vec<u8>, n: u64) {
+    let mut digits = [0u8; 24];
+    let at = decimal(&mut digits, n);
     out.extend_from_slice(&digits[at..]);
 }
 
@@ -66,22 +73,18 @@ fn num(out: &mut Vec<u8>, x: f64, decimals: usize) {
     if steps < 0.0 || (steps == 0.0 && x.is_sign_negative()) {
         out.push(b'-');
     }
-    let n = steps.abs() as u64;
-    let unit = 10u64.pow(decimals as u32);
-    uint(out, n / unit);
+    // The step count's digits, zero-padded to one more than `decimals`; the point goes before
+    // the last `decimals`, and trailing zeros after it go, down to one.
+    let mut digits = [b'0'; 24];
+    let start = decimal(&mut digits, steps.abs() as u64).min(digits.len() - decimals - 1);
+    let point = digits.len() - decimals;
+    let mut end = digits.len();
+    while end > point + 1 && digits[end - 1] == b'0' {
+        end -= 1;
+    }
+    out.extend_from_slice(&digits[start..point]);
     out.push(b'.');
-    let mut frac = n % unit;
-    let mut width = decimals;
-    while width > 1 && frac.is_multiple_of(10) {
-        frac /= 10;
-        width -= 1;
-    }
-    let mut digits = [b'0'; 8];
-    for d in digits[..width].iter_mut().rev() {
-        *d = b'0' + (frac % 10) as u8;
-        frac /= 10;
-    }
-    out.extend_from_slice(&digits[..width]);
+    out.extend_from_slice(&digits[point..end]);
 }
 
 fn stamp(out: &mut Vec<u8>, s: &Stamp) {
