@@ -225,17 +225,18 @@ fn vec3(out: &mut Vec<u8>, v: &Vec3) {
     out.push(b'}');
 }
 
-fn quat(out: &mut Vec<u8>, q: &Quat) {
-    numbers(
-        out,
-        &[
-            (b"{\"x\":", q.x, UNIT_DECIMALS),
-            (b",\"y\":", q.y, UNIT_DECIMALS),
-            (b",\"z\":", q.z, UNIT_DECIMALS),
-            (b",\"w\":", q.w, UNIT_DECIMALS),
-        ],
-    );
+/// Appends `{k0 x0, k1 x1, k2 x2, k3 x3}` (keys with their quotes, commas and colons), numbers
+/// of [`UNIT_DECIMALS`].
+fn four(out: &mut Vec<u8>, keys: [&[u8]; 4], xs: [f64; 4]) {
+    for (key, x) in keys.into_iter().zip(xs) {
+        out.extend_from_slice(key);
+        num(out, x, UNIT_DECIMALS);
+    }
     out.push(b'}');
+}
+
+fn quat(out: &mut Vec<u8>, q: &Quat) {
+    four(out, [b"{\"x\":", b",\"y\":", b",\"z\":", b",\"w\":"], [q.x, q.y, q.z, q.w]);
 }
 
 fn pose(out: &mut Vec<u8>, p: &Pose) {
@@ -246,19 +247,10 @@ fn pose(out: &mut Vec<u8>, p: &Pose) {
     out.push(b'}');
 }
 
-/// Colour components are multiples of 1e-4 where idcfd sets them (any other value is written
-/// as serde writes it, [`num`]).
+/// Colour components (multiples of 1e-7 where idcfd sets them; any other value is written as
+/// serde writes it, [`num`]).
 fn color(out: &mut Vec<u8>, c: &Color) {
-    numbers(
-        out,
-        &[
-            (b"{\"r\":", c.r, UNIT_DECIMALS),
-            (b",\"g\":", c.g, UNIT_DECIMALS),
-            (b",\"b\":", c.b, UNIT_DECIMALS),
-            (b",\"a\":", c.a, UNIT_DECIMALS),
-        ],
-    );
-    out.push(b'}');
+    four(out, [b"{\"r\":", b",\"g\":", b",\"b\":", b",\"a\":"], [c.r, c.g, c.b, c.a]);
 }
 
 /// Appends `[item, item, ...]`, each written by `each`.
@@ -273,21 +265,23 @@ fn list<T>(out: &mut Vec<u8>, items: &[T], each: impl Fn(&mut Vec<u8>, &T)) {
     out.push(b']');
 }
 
-fn sphere(out: &mut Vec<u8>, s: &Sphere) {
+/// Appends `{"pose":..,"size":..` (the start of a sphere or a cylinder).
+fn pose_and_size(out: &mut Vec<u8>, p: &Pose, size: &Vec3) {
     out.extend_from_slice(b"{\"pose\":");
-    pose(out, &s.pose);
+    pose(out, p);
     out.extend_from_slice(b",\"size\":");
-    vec3(out, &s.size);
+    vec3(out, size);
+}
+
+fn sphere(out: &mut Vec<u8>, s: &Sphere) {
+    pose_and_size(out, &s.pose, &s.size);
     out.extend_from_slice(b",\"color\":");
     color(out, &s.color);
     out.push(b'}');
 }
 
 fn cylinder(out: &mut Vec<u8>, c: &Cylinder) {
-    out.extend_from_slice(b"{\"pose\":");
-    pose(out, &c.pose);
-    out.extend_from_slice(b",\"size\":");
-    vec3(out, &c.size);
+    pose_and_size(out, &c.pose, &c.size);
     numbers(
         out,
         &[
