@@ -30,7 +30,7 @@ use models::phold::{Hold, PholdEvent, PholdLp, PholdParams, increment_ns, lp_nam
 use models::plant::PlantCore;
 use models::{Built, Ev, Scenario, World};
 
-use crate::clock::Stopwatch;
+use crate::clock::{Stopwatch, thread_cpu_ns};
 
 mod game;
 
@@ -458,8 +458,9 @@ fn check(a: &CheckBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
 
 /// `idcfd bench trace`: the scenario run to its end without a trace and with one, in turn,
 /// `--reps` times; each pair's wall-time ratio (traced / untraced, from after `Built::new` to the
-/// trace closed), their median, and the trace's bytes, compressed and not, and messages by
-/// topic. Both runs of every pair must end in the same fingerprint.
+/// trace closed) and CPU-time ratio (the thread's, which does all the work: zstd runs on it
+/// too), their medians, and the trace's bytes, compressed and not, and messages by topic. Both
+/// runs of every pair must end in the same fingerprint.
 fn trace(a: &TraceBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
     if a.reps == 0 {
         bail!("--reps must be at least 1");
@@ -467,26 +468,36 @@ fn trace(a: &TraceBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
     let (name, text, scenario) = crate::run::load_with_text(a.scenario.as_ref())?;
     let seed = a.seed.unwrap_or(scenario.seed);
     let options = crate::run::trace_options(a.trace_rate_hz, a.trace_events);
-    let (mut plain, mut traced, mut ratio) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut plain, mut traced, mut ratio, mut cpu_ratio) = (Vec::new(), Vec::new(), Vec::new(), Vec::new());
     let mut events = 0;
     for rep in 0..a.reps {
         let mut b = Built::new(&scenario, seed)?;
         let end = b.end();
-        let watch = Stopwatch::start();
+        let (watch, cpu) = (Stopwatch::start(), thread_cpu_ns());
         let _ = b.sim.run_until(end, &mut NoRecorder);
-        let p = watch.seconds();
+        let (p, p_cpu) = (watch.seconds(), thread_cpu_ns().zip(cpu).map(|(b, a)| b - a));
         let mut t = Built::new(&scenario, seed)?;
-        let watch = Stopwatch::start();
+        let (watch, cpu) = (Stopwatch::start(), thread_cpu_ns());
         let _ = crate::trace::run_traced(&mut t, &text, end, &a.out, options)?;
-        let q = watch.seconds();
+        let (q, q_cpu) = (watch.seconds(), thread_cpu_ns().zip(cpu).map(|(b, a)| b - a));
         if b.sim.fingerprint() != t.sim.fingerprint() {
             bail!("the traced run ended in another fingerprint: the benchmark would compare different work");
         }
         events = t.sim.stats().delivered;
-        writeln!(err, "rep {rep}: untraced {p:.4} s, traced {q:.4} s, ratio {:.3}", q / p)?;
+        let cpu = |ns: Option<u64>| ns.map_or("na".to_owned(), |ns| format!("{:.4}", ns as f64 * 1e-9));
+        writeln!(
+            err,
+            "rep {rep}: untraced {p:.4} s (cpu {}), traced {q:.4} s (cpu {}), ratio {:.3}",
+            cpu(p_cpu),
+            cpu(q_cpu),
+            q / p
+        )?;
         plain.push(p);
         traced.push(q);
         ratio.push(q / p);
+        if let (Some(p_cpu), Some(q_cpu)) = (p_cpu, q_cpu) {
+            cpu_ratio.push(q_cpu as f64 / p_cpu.max(1) as f64);
+        }
     }
     let bytes = std::fs::read(&a.out)?;
     let summary = mcap::Summary::read(&bytes)?.ok_or_else(|| anyhow::anyhow!("the trace has no summary"))?;
@@ -516,8 +527,9 @@ fn trace(a: &TraceBenchArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result
     )?;
     writeln!(
         out,
-        "trace scenario={name} seed={seed} events={events} ratio={:.3} bytes={} same_fingerprint=yes",
+        "trace scenario={name} seed={seed} events={events} ratio={:.3} cpu_ratio={} bytes={} same_fingerprint=yes",
         median(&ratio),
+        if cpu_ratio.is_empty() { "na".to_owned() } else { format!("{:.3}", median(&cpu_ratio)) },
         bytes.len()
     )?;
     Ok(())
