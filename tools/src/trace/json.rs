@@ -95,9 +95,16 @@ fn stamp(out: &mut Vec<u8>, s: &Stamp) {
     out.push(b'}');
 }
 
-/// Appends a string through serde_json (statuses and frame names: short, escaped as serde does).
+/// Appends a string as serde_json does: quoted as it is when no byte needs escaping (printable
+/// ASCII other than `"` and `\`, as frame names, ids and statuses are), else through serde_json.
 fn text(out: &mut Vec<u8>, s: &str) {
-    let _ = s.serialize(&mut serde_json::Serializer::new(&mut *out));
+    if s.bytes().all(|b| (b' '..=b'~').contains(&b) && b != b'"' && b != b'\\') {
+        out.push(b'"');
+        out.extend_from_slice(s.as_bytes());
+        out.push(b'"');
+    } else {
+        let _ = s.serialize(&mut serde_json::Serializer::new(&mut *out));
+    }
 }
 
 fn bool(out: &mut Vec<u8>, b: bool) {
@@ -509,6 +516,16 @@ mod tests {
                 "{}",
                 String::from_utf8_lossy(&out)
             );
+        }
+    }
+
+    #[test]
+    fn a_string_is_written_as_serde_writes_it() {
+        for t in ["", "world", "airship_12", "a \"quoted\" \\ name", "tab\there", "é–ü", "\u{7f}", "~ }"]
+        {
+            let mut out = Vec::new();
+            text(&mut out, t);
+            assert_eq!(out, serde_json::to_vec(t).unwrap(), "{t:?}");
         }
     }
 }
