@@ -3,9 +3,9 @@
 //!
 //! An event's record is the canonical bytes the fingerprint hashes: time ns u64, lane u8, seq
 //! u64, target u32 (little-endian), then the event's own encoding; `events.rs` packs them into
-//! the `/idcfd/events` messages. A trace written with `--trace-events digest` keeps, for each
-//! payload longer than [`DIGEST_PAYLOAD_BYTES_MIN`], its length and its 64-bit digest
-//! ([`payload_digest`]) instead of its bytes ([`PayloadDigest`]).
+//! the `/idcfd/events` messages. A trace written with `--trace-events digest` (the default)
+//! keeps, for each payload longer than [`DIGEST_PAYLOAD_BYTES_MIN`], its length and its 64-bit
+//! digest ([`payload_digest`]) instead of its bytes ([`PayloadDigest`]).
 
 /// The private event log's topic.
 pub const EVENT_TOPIC: &str = "/idcfd/events";

@@ -7,10 +7,11 @@
 //! - in zstd chunks of [`CHUNK_BYTES`], flushed to the file as they fill:
 //!   - `/idcfd/events` (for `replay` and `diff`; encoding `protobuf`, schema
 //!     `idcfd.EventBatch`, `events.rs`): the delivered events in batches, one message per
-//!     sample T_s (or per 64 KiB), each event's canonical record (the bytes the fingerprint
-//!     hashes) recoverable byte for byte, or with `--trace-events digest` its header byte for
-//!     byte and a payload over 24 bytes as its length and xxh3-64 digest; log time = the
-//!     batch's first event time, sequence = its index (mod 2³²);
+//!     sample T_s (or per 64 KiB): by default (`--trace-events digest`) each event's header byte
+//!     for byte and a payload over 24 bytes as its length and xxh3-64 digest, shorter payloads
+//!     byte for byte; with `--trace-events full` each event's canonical record (the bytes the
+//!     fingerprint hashes) byte for byte; log time = the batch's first event time, sequence =
+//!     its index (mod 2³²);
 //!   - `/idcfd/checkpoints` (JSON, `idcfd.Checkpoint`): `{index, time_s, fingerprint}` every
 //!     [`CHECKPOINT_EVERY`] events;
 //!   - Foxglove topics (JSON, `jsonschema` schemas with the well-known names, copied in
@@ -27,7 +28,7 @@
 //!
 //! The files, by concern, each using only those above it: `format` (constants and the event
 //! record's layout), `events` (the compact event batches), `foxglove` (the JSON messages),
-//! `json` (the per-sample messages' JSON written by hand),
+//! `json` (the frequent messages' JSON written by hand: state, detector, `/tf`, `/scene`),
 //! `scene` (what the 3D panel shows), `log` (the `/log` lines), `write` (the writer and
 //! `run_traced`), `read` (the reader that stops at damage), `compare` (`replay`, `diff`).
 
