@@ -24,7 +24,7 @@
 //!  Measured  │ [SENSOR]                  │ Command {forces} [CONTROL]
 //!            ▼                           │
 //!   airship/{id}/onboard ────────────────┘   DetectTick [DETECT], ControlTick [CONTROL] (to itself)
-//!   (guidance, PID, mixer, eq. (9),          Alarm [DETECT] to every onboard
+//!   (guidance, PID, mixer, eq. (9),          Alarm [DETECT] to every onboard and the mission
 //!    DAFD, DNFD, proximity)
 //!       │  ▲
 //!  Send │  │ Deliver [NETWORK]
@@ -33,7 +33,8 @@
 //!   network: per-link loss, bursts, outages, delay
 //!
 //!   mission ── Route, Detached [DECISION] ──▶ onboards;  Hit [DECISION] ──▶ plant
-//!   (epochs, the game's policy, Engage and ScriptedHit to itself)
+//!   (epochs, the game's policy, Engage and ScriptedHit to itself; it knows of losses and
+//!    faults only from the alarms)
 //! ```
 
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
@@ -46,17 +47,18 @@ use crate::event::Ev;
 use crate::faults::Fault;
 use crate::formation::Role;
 use crate::mission::model::{MissionCore, MissionModel};
+use crate::mission::summary::Truth;
 use crate::network::NetworkModel;
 use crate::network::alarm_latency;
 use crate::onboard::{OnboardCore, OnboardModel};
 use crate::ph::{C64, Pose};
 use crate::phold::{PholdLp, lp_name};
-use crate::plant::{PlantCore, PlantModel, VehicleInit};
+use crate::plant::{PlantCore, PlantModel, Status, VehicleInit};
 use crate::scenario::{AirshipWorld, Scenario, World};
 use crate::summary::{
-    DecisionSummary, DetectionSummary, DrawnSummary, EngagementSummary, MissionFormationSummary,
-    MissionSummary, MonitorStats, NetworkSummary, ReconfigurationSummary, ReplanSummary, RunSummary,
-    SuspectStats, collision_summaries, fault_summaries, formation_summary, vehicle_summaries,
+    DetectionSummary, DrawnSummary, MissionSummary, MonitorStats, NetworkSummary, ReconfigurationSummary,
+    ReplanSummary, RunSummary, SuspectStats, collision_summaries, fault_summaries, formation_summary,
+    vehicle_summaries,
 };
 
 /// The plant and onboard cores of an airship world: what the engine wires, and what a plain
@@ -258,8 +260,12 @@ impl Built {
                 let (delay_ms, tick_ns) =
                     w.network.as_ref().map_or((0.0, 1_000_000), |n| (n.delay_ms, n.tick_ns));
                 let latency = alarm_latency(w.sample, w.network_period_samples, delay_ms, tick_ns);
+                // Alarms go to every onboard computer and, last, to the mission: the decisions
+                // learn of losses and faults from them alone (mission::belief).
+                let listeners: Vec<ModelId> = onboards.iter().copied().chain(mission).collect();
                 for (id, core) in onboards.iter().zip(onboard_cores) {
-                    let model = OnboardModel::new(core, plant, network).with_peers(onboards.clone(), latency);
+                    let model =
+                        OnboardModel::new(core, plant, network).with_peers(listeners.clone(), latency);
                     init.install(*id, model)?;
                 }
                 if let (Some(id), Some(options)) = (network, &w.network) {
@@ -358,60 +364,21 @@ impl Built {
         }
     }
 
-    /// The mission part of the summary.
+    /// The mission part of the summary, against the plant's losses.
     pub fn mission_summary(&self) -> Option<MissionSummary> {
         let m = self.mission()?;
-        let name = |n: usize| m.world.nodes[n].0.clone();
-        let names = |r: &[usize]| r.iter().map(|&n| name(n)).collect::<Vec<_>>();
-        let formations = m
-            .world
-            .formations
-            .iter()
-            .enumerate()
-            .map(|(f, mf)| {
-                let tracks: Vec<_> = m.tracks.iter().filter(|t| t.formation == f).collect();
-                MissionFormationSummary {
-                    id: mf.id,
-                    route: tracks.first().map(|t| names(&t.route)).unwrap_or_default(),
-                    split_routes: tracks.iter().skip(1).map(|t| names(&t.route)).collect(),
-                    survivors: tracks.iter().map(|t| t.members.len() as u32).sum(),
-                    reached_target_at_s: tracks.first().and_then(|t| t.reached_target_s),
-                }
-            })
-            .collect();
-        Some(MissionSummary {
-            policy: m.world.policy.name(),
-            info: m.world.info.name(),
-            truth: m.world.game.configs[m.truth].iter().map(|c| c.name()).collect(),
-            munitions_delivered: m.delivered(),
-            munitions_fired: m.fired,
-            vehicles_lost: m.hits.len() as u32,
-            formations,
-            engagements: m
-                .engagements
+        let truth = self.plant().map_or_else(Truth::default, |p| Truth {
+            ids: p.vehicles.iter().map(|v| v.id).collect(),
+            lost_at_s: p
+                .vehicles
                 .iter()
-                .map(|e| EngagementSummary {
-                    time_s: e.time_s,
-                    zone: e.zone,
-                    formation: m.world.formations[e.formation].id,
-                    hit: e.hit,
+                .map(|v| match v.status {
+                    Status::Lost { at_s } => Some(at_s),
+                    Status::Healthy => None,
                 })
                 .collect(),
-            decisions: m
-                .decisions
-                .iter()
-                .map(|d| DecisionSummary {
-                    time_s: d.time_s,
-                    formation: d.formation,
-                    node: name(d.node),
-                    next: d.next.iter().map(|&n| name(n)).collect(),
-                    sizes: d.sizes.clone(),
-                    fired: d.fired,
-                    reason: d.reason.name(),
-                })
-                .collect(),
-            unflyable_legs: m.unflyable_legs,
-        })
+        });
+        Some(MissionSummary::of(m, &truth))
     }
 
     /// Every alarm raised, by time then monitor, with the paper's ids.

@@ -489,7 +489,7 @@ pub struct OnboardModel {
     pub core: OnboardCore,
     plant: ModelId,
     network: Option<ModelId>,
-    /// Every onboard computer (by vehicle index): where alarms go.
+    /// Where alarms go: every onboard computer (by vehicle index), then the mission if any.
     peers: Vec<ModelId>,
     /// How long an alarm takes to reach every vehicle.
     alarm_latency: engine::SimDuration,
@@ -501,7 +501,7 @@ impl OnboardModel {
         OnboardModel { core, plant, network, peers: Vec::new(), alarm_latency: engine::SimDuration::ZERO }
     }
 
-    /// The onboard computers that receive this one's alarms (every vehicle, itself included),
+    /// The models that receive this one's alarms (every vehicle, itself included, and the mission),
     /// `latency` after they are raised ([`crate::network::alarm_latency`]; positive, so that every vehicle
     /// applies an alarm after the DETECT lane of the instant that raised it).
     pub fn with_peers(mut self, peers: Vec<ModelId>, latency: engine::SimDuration) -> OnboardModel {

@@ -5,6 +5,10 @@
 
 use serde::{Deserialize, Serialize};
 
+pub use crate::mission::summary::{
+    DecisionSummary, EngagementSummary, KnownFaultSummary, KnownLossSummary, MissionFormationSummary,
+    MissionSummary, UsableSummary,
+};
 use crate::plant::{PlantCore, Status};
 
 /// What a finished run reports, independent of the machine it ran on.
@@ -57,78 +61,6 @@ pub struct DrawnSummary {
     pub path: String,
     /// The value drawn, in the field's unit (a vehicle as its id).
     pub value: f64,
-}
-
-/// The mission's outcome.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct MissionSummary {
-    /// Blue's policy.
-    pub policy: &'static str,
-    /// What blue knew: `"perfect"` or `"noisy"`.
-    pub info: &'static str,
-    /// What each zone held.
-    pub truth: Vec<&'static str>,
-    /// m_p per healthy vehicle at its target, minus the munitions fired (−J of eq. (16)).
-    pub munitions_delivered: f64,
-    /// Munitions fired at zones.
-    pub munitions_fired: u32,
-    /// Vehicles hit (body damage).
-    pub vehicles_lost: u32,
-    /// Per formation.
-    pub formations: Vec<MissionFormationSummary>,
-    /// Every engagement by a ground unit (attrition MDP only).
-    pub engagements: Vec<EngagementSummary>,
-    /// Every decision, in time order.
-    pub decisions: Vec<DecisionSummary>,
-    /// Legs flown with k = 1.25 because no tangent scale met κ_max.
-    pub unflyable_legs: u32,
-}
-
-/// One engagement.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct EngagementSummary {
-    /// When the group passes the zone, s.
-    pub time_s: f64,
-    /// The zone (index in the scenario).
-    pub zone: usize,
-    /// Formation id.
-    pub formation: u32,
-    /// Vehicles hit.
-    pub hit: u8,
-}
-
-/// One formation's mission.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct MissionFormationSummary {
-    /// Formation id.
-    pub id: u32,
-    /// Nodes its leading group visited, from the base.
-    pub route: Vec<String>,
-    /// Routes of the groups split off it.
-    pub split_routes: Vec<Vec<String>>,
-    /// Healthy vehicles at the end.
-    pub survivors: u32,
-    /// When its leading group's reference reached the target (the group then holds there), s.
-    pub reached_target_at_s: Option<f64>,
-}
-
-/// One mission decision.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct DecisionSummary {
-    /// When, s.
-    pub time_s: f64,
-    /// Formation id.
-    pub formation: u32,
-    /// Node it is taken at.
-    pub node: String,
-    /// The next nodes (two after a split, head first).
-    pub next: Vec<String>,
-    /// Vehicles in each part.
-    pub sizes: Vec<u8>,
-    /// Munitions fired.
-    pub fired: u32,
-    /// `"arrival"`, `"loss"` or `"override"`.
-    pub reason: &'static str,
 }
 
 /// Network counters over every link.

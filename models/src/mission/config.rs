@@ -5,6 +5,7 @@
 
 use serde::{Deserialize, Serialize};
 
+use super::belief::OnFaulty;
 use super::game::{Content, Info, Policy};
 
 /// The mission of an airship world: decisions over a route graph.
@@ -61,6 +62,10 @@ pub struct MissionSpec {
     pub truth: Option<Vec<Content>>,
     /// How vehicles are lost.
     pub losses: LossesSpec,
+    /// What becomes of a vehicle a DAFD or DNFD alarm names (default CountAsLost: the paper's
+    /// N^v counts healthy vehicles only).
+    #[serde(default = "count_as_lost")]
+    pub on_faulty: OnFaulty,
     /// Speed of the leaders along their routes, m/s (default 0.8).
     #[serde(default = "speed")]
     pub speed_mps: f64,
@@ -161,6 +166,9 @@ fn report_range() -> f64 {
 }
 fn perfect() -> Info {
     Info::Perfect
+}
+fn count_as_lost() -> OnFaulty {
+    OnFaulty::CountAsLost
 }
 fn rollout() -> Policy {
     Policy::Rollout

@@ -9,11 +9,16 @@
 //!   The decision is the game's move: suppression, red's answer (its configuration's DP) and
 //!   the Binomial losses are drawn at once; the losses strike when the leg passes the zone
 //!   (`Engage`), so the game state is updated at the epoch and the airships at the crossing.
-//! - `Engage` / `ScriptedHit`: the victims are drawn uniformly among the group's (formation's)
-//!   healthy members and the plant gets `Hit` (a sudden loss of all buoyancy, paper §III).
-//!   The proximity sensors of the followers see the loss and re-attach (detection model); the
-//!   policy is re-derived at once with the new N (logged as a decision with reason "loss": the
-//!   group's next choice, applied on arrival where it is computed again with what was learnt).
+//! - `Engage` / `ScriptedHit`: the combat world (this model's truth, which its decisions never
+//!   read): the victims are drawn uniformly among the group's (formation's) members not hit yet
+//!   and the plant gets `Hit` (a sudden loss of all buoyancy, paper §III). An engagement is seen
+//!   by the engaged group when it crosses the zone (the filter and the shots blue knows of).
+//! - `Alarm` (lane DETECT, from every monitor, the alarm latency after it was raised): the only
+//!   way the decisions learn of a lost or faulty vehicle ([`super::belief`]). A suspect taken as
+//!   lost, or faulty and not kept, leaves its group's members, which are what the game state
+//!   counts; the policy is re-derived at once with the new N (logged as a decision with reason
+//!   "loss": the group's next choice, applied on arrival where it is computed again with what
+//!   was learnt). A faulty vehicle sent home is detached and flies a leg back to the base.
 //!
 //! Headings at the nodes: a leg ends at its node heading along the bisector of the leg's own
 //! direction and the direction from the node to the group's target (the direction of the leg at
@@ -22,83 +27,13 @@
 use engine::{Context, Model, ModelId, SimDuration, SimTime, Stream};
 
 use super::bayes::Belief;
+use super::belief::{Beliefs, OnFaulty, Taken};
 use super::game::{Action, Group, Info, Player, State};
+pub use super::record::{Decision, DecisionReason, Engagement, Track};
 use super::world::{Losses, MissionWorld};
-use crate::event::{Ev, RouteOrder};
+use crate::event::{Alarm, Ev, RouteOrder};
 use crate::ph::{C64, PhPath, PhReference, Pose, Tangents};
 use crate::reference::Reference;
-
-/// One group's track.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Track {
-    /// Formation (index into the mission's).
-    pub formation: usize,
-    /// Healthy members, chain order.
-    pub members: Vec<u32>,
-    /// The node its current leg ends at (the base before the first epoch).
-    pub node: usize,
-    /// Nodes visited, from the base.
-    pub route: Vec<usize>,
-    /// Where and how the current leg ends.
-    pub end: Pose,
-    /// When it reached its target, s.
-    pub reached_target_s: Option<f64>,
-}
-
-/// One decision, for the summary.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Decision {
-    /// When, s.
-    pub time_s: f64,
-    /// Formation id.
-    pub formation: u32,
-    /// The node it is taken at.
-    pub node: usize,
-    /// The next nodes: one, or two after a split (head first).
-    pub next: Vec<usize>,
-    /// Vehicles in each part.
-    pub sizes: Vec<u8>,
-    /// Munitions fired.
-    pub fired: u32,
-    /// Why it was taken.
-    pub reason: DecisionReason,
-}
-
-/// Why a decision was taken.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum DecisionReason {
-    /// A decision epoch: the group's leg ended at its node.
-    Arrival,
-    /// Re-derived after a vehicle of the group was hit (the group's next choice, applied on
-    /// arrival where it is computed again with what was learnt).
-    Loss,
-    /// An action imposed through [`MissionCore::overrides`].
-    Override,
-}
-
-impl DecisionReason {
-    /// Its name in summaries: `"arrival"`, `"loss"` or `"override"`.
-    pub fn name(self) -> &'static str {
-        match self {
-            DecisionReason::Arrival => "arrival",
-            DecisionReason::Loss => "loss",
-            DecisionReason::Override => "override",
-        }
-    }
-}
-
-/// One engagement by a ground unit (attrition MDP only).
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Engagement {
-    /// When the group passes the zone, s.
-    pub time_s: f64,
-    /// The zone (index in the game).
-    pub zone: usize,
-    /// The formation engaged (index into the mission's).
-    pub formation: usize,
-    /// Vehicles hit.
-    pub hit: u8,
-}
 
 /// The mission's state and math.
 #[derive(Debug)]
@@ -111,8 +46,20 @@ pub struct MissionCore {
     true_mask: u8,
     /// One track per group, in creation order.
     pub tracks: Vec<Track>,
+    /// Shots left per zone, as red has them (the combat world).
     shots: Vec<u8>,
+    /// Shots left per zone as blue knows them: suppression seen at once, engagements when the
+    /// engaged group crosses the zone.
+    known_shots: Vec<u8>,
+    /// The zone whose unit engages each track's current leg, until it crosses it.
+    pending_engagements: std::collections::BTreeMap<usize, usize>,
     belief: Belief,
+    /// What the decisions know of the vehicles: the alarms they accepted.
+    pub beliefs: Beliefs,
+    /// Vehicles the combat world hit (truth: never read by a decision).
+    hit: std::collections::BTreeSet<u32>,
+    /// (time s, vehicle index) of every faulty vehicle sent home.
+    pub sent_home: Vec<(f64, u32)>,
     reports: Stream,
     suppress: Stream,
     losses: Stream,
@@ -121,7 +68,7 @@ pub struct MissionCore {
     pub fired: u32,
     /// Every decision, in time order.
     pub decisions: Vec<Decision>,
-    /// (time s, vehicle index) of every hit.
+    /// (time s, vehicle index) of every hit (truth).
     pub hits: Vec<(f64, u32)>,
     /// Every engagement, in the order the decisions drew them.
     pub engagements: Vec<Engagement>,
@@ -170,6 +117,11 @@ impl MissionCore {
         let kappa_max = lateral_accel_mps2 / (world.speed_mps * world.speed_mps);
         MissionCore {
             shots: vec![world.game.def.shots_per_unit; world.game.def.zones.len()],
+            known_shots: vec![world.game.def.shots_per_unit; world.game.def.zones.len()],
+            pending_engagements: std::collections::BTreeMap::new(),
+            beliefs: Beliefs::default(),
+            hit: std::collections::BTreeSet::new(),
+            sent_home: Vec::new(),
             player,
             truth,
             true_mask,
@@ -191,8 +143,9 @@ impl MissionCore {
         }
     }
 
-    /// The game state seen by group `t` deciding: every group with members, those before it
-    /// having moved this round. Returns the state and `t`'s position in it.
+    /// The game state seen by group `t` deciding: every group with members (those the mission
+    /// believes usable), those before it having moved this round, and the shots blue knows of.
+    /// Returns the state and `t`'s position in it.
     fn state_for(&self, t: usize, node: usize) -> (State, usize) {
         let mut groups = Vec::new();
         let mut at = 0;
@@ -210,7 +163,7 @@ impl MissionCore {
                 moved: i < t,
             });
         }
-        (State { groups, shots: self.shots.clone() }, at)
+        (State { groups, shots: self.known_shots.clone() }, at)
     }
 
     fn heading_at(&self, from: [f64; 2], node: usize, target: usize) -> f64 {
@@ -323,8 +276,11 @@ impl MissionCore {
             }
         };
         self.record(t, track.node, &a, now_s, reason);
-        // The game's move, drawn now: suppression, red's answer, losses.
-        let (x, _) = self.state_for(t, track.node);
+        // The game's move, drawn now: suppression, red's answer (with the shots red has), losses.
+        // The move is the one ordered: a vehicle lost without the mission knowing still counts
+        // in it (for red's answer and the Binomial draw), but cannot be hit twice.
+        let (mut x, _) = self.state_for(t, track.node);
+        x.shots = self.shots.clone();
         let markov = self.world.losses == Losses::Markov;
         let r = self.player.resolve(
             &x,
@@ -334,12 +290,18 @@ impl MissionCore {
             &mut self.losses,
         );
         self.shots = r.shots.clone();
-        self.fired += a.fired();
         for z in r.engaged_zones() {
-            if self.world.info == Info::Noisy {
-                let _ = self.belief.update(self.player.engaged_likelihood(z), 0);
+            self.shots[z] = self.shots[z].saturating_sub(1);
+        }
+        // Blue sees at once whether a zone it fired at was cleared.
+        for m in [Some(a.head), a.tail].into_iter().flatten().filter(|m| m.fire) {
+            if let Some(z) = self.world.game.zone_of(m.edge)
+                && r.shots[z] == 0
+            {
+                self.known_shots[z] = 0;
             }
         }
+        self.fired += a.fired();
         // Split the members: the head keeps the first ones (and the leader).
         let mut parts = vec![(t, a.head)];
         if let Some(tail) = a.tail {
@@ -370,9 +332,8 @@ impl MissionCore {
                     formation: track.formation,
                     hit: r.lost[k],
                 });
-                if r.lost[k] > 0
-                    && let Ok(d) = SimDuration::from_secs_f64(at)
-                {
+                if let Ok(d) = SimDuration::from_secs_f64(at) {
+                    self.pending_engagements.insert(ti, z);
                     fx.engagements.push((d, ti as u32, r.lost[k]));
                 }
             }
@@ -394,64 +355,119 @@ impl MissionCore {
         fx
     }
 
-    /// `lost` vehicles of track `t` are hit now: the victims (indices), drawn uniformly.
+    /// Group `t` crosses the zone whose unit engages it, and `lost` of its vehicles are hit now:
+    /// the victims (indices), drawn uniformly among its members not hit yet. The group sees the
+    /// engagement (the filter, the shots blue knows of), not whom it hit.
     pub fn engage(&mut self, t: usize, lost: u8, now_s: f64) -> Vec<u32> {
+        if let Some(z) = self.pending_engagements.remove(&t) {
+            self.known_shots[z] = self.known_shots[z].saturating_sub(1);
+            if self.world.info == Info::Noisy {
+                let _ = self.belief.update(self.player.engaged_likelihood(z), 0);
+            }
+        }
+        let mut left: Vec<u32> =
+            self.tracks[t].members.iter().copied().filter(|v| !self.hit.contains(v)).collect();
         let mut out = Vec::new();
         for _ in 0..lost {
-            let members = &mut self.tracks[t].members;
-            if members.is_empty() {
+            if left.is_empty() {
                 break;
             }
-            let k = self.victims.below(members.len() as u64) as usize;
-            out.push(members.remove(k));
+            let k = self.victims.below(left.len() as u64) as usize;
+            out.push(left.remove(k));
         }
-        self.after_hits(t, &out, now_s);
+        self.struck(&out, now_s);
         out
     }
 
-    /// Scripted hit on formation `f`: one victim drawn uniformly among its healthy members.
+    /// Scripted hit on formation `f`: one victim drawn uniformly among its members not hit yet.
     pub fn scripted_hit(&mut self, f: usize, now_s: f64) -> Option<u32> {
-        let alive: Vec<(usize, usize)> = self
+        let alive: Vec<u32> = self
             .tracks
             .iter()
-            .enumerate()
-            .filter(|(_, t)| t.formation == f)
-            .flat_map(|(ti, t)| (0..t.members.len()).map(move |k| (ti, k)))
+            .filter(|t| t.formation == f)
+            .flat_map(|t| t.members.iter().copied())
+            .filter(|v| !self.hit.contains(v))
             .collect();
         if alive.is_empty() {
             return None;
         }
-        let (ti, k) = alive[self.victims.below(alive.len() as u64) as usize];
-        let v = self.tracks[ti].members.remove(k);
-        self.after_hits(ti, &[v], now_s);
+        let v = alive[self.victims.below(alive.len() as u64) as usize];
+        self.struck(&[v], now_s);
         Some(v)
     }
 
-    fn after_hits(&mut self, t: usize, victims: &[u32], now_s: f64) {
+    fn struck(&mut self, victims: &[u32], now_s: f64) {
         for &v in victims {
+            self.hit.insert(v);
             self.hits.push((now_s, v));
         }
-        // Re-derive the group's next choice with the new N.
-        let tr = &self.tracks[t];
-        if victims.is_empty() || tr.members.is_empty() || tr.reached_target_s.is_some() {
-            return;
+    }
+
+    /// Munitions delivered: m_p per member of the groups at their targets that is not lost
+    /// (`lost`, by vehicle index: the plant's truth, for the summary), minus the munitions fired.
+    pub fn delivered(&self, lost: &[bool]) -> f64 {
+        let at_target = self.at_target(lost);
+        f64::from(self.world.game.def.munitions_per_vehicle) * at_target.len() as f64 - f64::from(self.fired)
+    }
+
+    /// The members of the groups at their targets that are not lost (`lost` by vehicle index).
+    pub fn at_target(&self, lost: &[bool]) -> Vec<u32> {
+        self.tracks
+            .iter()
+            .filter(|t| t.reached_target_s.is_some())
+            .flat_map(|t| t.members.iter().copied())
+            .filter(|&v| !lost.get(v as usize).copied().unwrap_or(false))
+            .collect()
+    }
+}
+
+impl MissionCore {
+    /// An alarm reaches the mission at `now_s` ([`super::belief`]): a suspect taken as lost, or as
+    /// faulty and not kept, leaves its group (sent home under [`OnFaulty::SendHome`]), and the
+    /// group re-derives its next choice with the new N. The effects have routes and detachments
+    /// only.
+    pub fn alarm(&mut self, a: &Alarm, now_s: f64) -> EpochEffects {
+        let mut fx = EpochEffects::default();
+        let Some(r) = self.beliefs.accept(a, now_s, self.world.on_faulty) else { return fx };
+        let Some(t) = self.tracks.iter().position(|tr| tr.members.contains(&r.vehicle)) else { return fx };
+        if !r.removed {
+            return fx;
         }
+        self.tracks[t].members.retain(|&v| v != r.vehicle);
+        if r.taken == Taken::Faulty
+            && self.world.on_faulty == OnFaulty::SendHome
+            && let Some(home) = self.home_leg(t, now_s)
+        {
+            fx.detached.push(r.vehicle);
+            fx.routes.push(RouteOrder {
+                vehicle: r.vehicle,
+                reference: Reference::Ph(home),
+                lead: true,
+                hold: false,
+            });
+            self.sent_home.push((now_s, r.vehicle));
+        }
+        let tr = &self.tracks[t];
         let target = self.world.formations[tr.formation].target;
-        if tr.node == target {
-            return;
+        if tr.members.is_empty() || tr.reached_target_s.is_some() || tr.node == target {
+            return fx;
         }
         let node = tr.node;
         if let Some(a) = self.choose(t, node) {
             self.record(t, node, &a, now_s, DecisionReason::Loss);
+            self.beliefs.replanned(now_s);
         }
+        fx
     }
 
-    /// Munitions delivered: m_p per healthy vehicle of the groups at their targets, minus the
-    /// munitions fired.
-    pub fn delivered(&self) -> f64 {
-        let at_target: usize =
-            self.tracks.iter().filter(|t| t.reached_target_s.is_some()).map(|t| t.members.len()).sum();
-        f64::from(self.world.game.def.munitions_per_vehicle) * at_target as f64 - f64::from(self.fired)
+    /// A leg from where group `t`'s reference is at `now_s` back to the base (None before its
+    /// first leg, or if no leg can be made).
+    fn home_leg(&mut self, t: usize, now_s: f64) -> Option<PhReference> {
+        let Some(Reference::Ph(leg)) = self.legs.get(&t) else { return None };
+        let s = ((now_s - leg.start_s) * leg.speed_mps).clamp(0.0, leg.path.length());
+        let start = Pose { pos: leg.path.position_at(s), heading_rad: leg.path.tangent_at(s).arg() };
+        let base = self.world.game.def.base;
+        self.leg(start, base, base, now_s)
     }
 }
 
@@ -484,6 +500,19 @@ impl MissionModel {
     pub fn new(core: MissionCore, plant: ModelId, onboards: Vec<ModelId>) -> MissionModel {
         MissionModel { core, plant, onboards }
     }
+
+    /// Sends the detachments (to every onboard and the plant) and the routes of `fx`.
+    fn orders(&self, fx: &EpochEffects, cx: &mut Context<'_, Ev>) {
+        for &v in &fx.detached {
+            for &o in &self.onboards {
+                cx.send(o, Ev::Detached { vehicle: v });
+            }
+            cx.send(self.plant, Ev::Detached { vehicle: v });
+        }
+        for r in &fx.routes {
+            cx.send(self.onboards[r.vehicle as usize], Ev::Route(Box::new(r.clone())));
+        }
+    }
 }
 
 impl Model<Ev> for MissionModel {
@@ -503,17 +532,13 @@ impl Model<Ev> for MissionModel {
         let me = cx.me();
         let now_s = cx.now().as_secs_f64();
         match event {
+            Ev::Alarm(a) => {
+                let fx = self.core.alarm(&a, now_s);
+                self.orders(&fx, cx);
+            }
             Ev::Epoch { group } => {
                 let fx = self.core.epoch(group as usize, now_s);
-                for v in fx.detached {
-                    for &o in &self.onboards {
-                        cx.send(o, Ev::Detached { vehicle: v });
-                    }
-                    cx.send(self.plant, Ev::Detached { vehicle: v });
-                }
-                for r in fx.routes {
-                    cx.send(self.onboards[r.vehicle as usize], Ev::Route(Box::new(r)));
-                }
+                self.orders(&fx, cx);
                 for (d, t, lost) in fx.engagements {
                     cx.schedule_in(d, me, Ev::Engage { group: t, lost });
                 }
@@ -543,7 +568,6 @@ impl Model<Ev> for MissionModel {
             | Ev::Measured(_)
             | Ev::ControlTick
             | Ev::DetectTick
-            | Ev::Alarm(_)
             | Ev::Reattached(_)
             | Ev::Command { .. }
             | Ev::Send(_)

@@ -4,6 +4,7 @@
 
 use engine::SimDuration;
 
+use super::belief::OnFaulty;
 use super::game::{Game, Info, Policy};
 
 /// A formation as the mission sees it.
@@ -45,6 +46,8 @@ pub struct MissionWorld {
     pub truth: Option<usize>,
     /// How losses happen.
     pub losses: Losses,
+    /// What becomes of a vehicle a DAFD or DNFD alarm names.
+    pub on_faulty: OnFaulty,
     /// Leader speed, m/s.
     pub speed_mps: f64,
     /// Departure time, s.

@@ -59,6 +59,7 @@ pub(crate) fn mission(
         policy: m.policy,
         truth,
         losses,
+        on_faulty: m.on_faulty,
         speed_mps: m.speed_mps,
         start_s: m.start_s,
     })

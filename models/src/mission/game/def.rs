@@ -326,6 +326,11 @@ fn check_p(what: &'static str, p: f64) -> Result<(), GameError> {
 }
 
 impl Game {
+    /// The zone on edge `edge`, if any.
+    pub fn zone_of(&self, edge: usize) -> Option<usize> {
+        self.zone_of_edge.get(edge).copied().flatten()
+    }
+
     /// Validates `def` and enumerates the configurations.
     pub fn new(def: GameDef) -> Result<Game, GameError> {
         let limit = |what, n: usize, max: usize| {
