@@ -10,6 +10,7 @@ mod draws;
 mod kernel;
 mod lanes;
 mod mission;
+mod mission_beliefs;
 mod ph;
 mod physics;
 mod plot_summary;

@@ -132,6 +132,19 @@ fn case_a_scripted_loses_exactly_three_and_the_survivors_reform_and_deliver() {
             d["time_s"].as_f64().unwrap()
         );
     }
+    // What told the mission of each loss, and when it re-planned (issue 17).
+    for k in m["known_losses"].as_array().unwrap() {
+        pinned += &format!(
+            "known: vehicle {} lost {:.2} s, raised {:.2} s by {} on {}, known {:.3} s, re-plan {}\n",
+            k["vehicle"],
+            k["lost_at_s"].as_f64().unwrap(),
+            k["raised_at_s"].as_f64().unwrap(),
+            k["by"].as_str().unwrap(),
+            k["monitor"],
+            k["known_at_s"].as_f64().unwrap(),
+            k["replan_delay_s"].as_f64().map_or("none (at its last leg)".to_owned(), |d| format!("{d:.3} s after the loss")),
+        );
+    }
     for f in m["formations"].as_array().unwrap() {
         pinned += &format!(
             "F{}: {} reached at {:.3} s with {}\n",

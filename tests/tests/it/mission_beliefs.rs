@@ -1,0 +1,161 @@
+//! The mission learns of losses from the vehicles' alarms only (issue 17): in no shipped mission
+//! scenario does a decision count a vehicle as gone before an alarm told the mission, or count one
+//! that an alarm took out; a loss nobody detected never reaches a decision, a false alarm does.
+
+use models::event::{Alarm, Detector};
+use models::summary::MissionSummary;
+use models::{Built, Scenario};
+
+fn scenario_path(name: &str) -> String {
+    format!("{}/../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
+}
+
+fn built(text: &str, seed: u64) -> Built {
+    let scenario = Scenario::parse(text, "test.ron").unwrap();
+    Built::new(&scenario, seed).unwrap()
+}
+
+fn run(text: &str, seed: u64) -> models::RunSummary {
+    let mut b = built(text, seed);
+    let end = b.end();
+    b.sim.run_until(end, &mut engine::NoRecorder).unwrap();
+    b.summary()
+}
+
+/// Every decision of formation `f` counts exactly its members less those an accepted alarm had
+/// taken out by then (the alarms that remove are `known_losses` taken as lost and, unless kept,
+/// `known_faults`); every "loss" re-plan is at the instant such an alarm arrived. Returns the
+/// decisions checked after a vehicle of `f` was truly lost.
+fn decisions_count_only_what_alarms_told(m: &MissionSummary, f: usize, members: &[u32]) -> usize {
+    let fm = &m.formations[f];
+    assert!(fm.split_routes.is_empty(), "a split: this check follows one group per formation");
+    let removed: Vec<f64> = members
+        .iter()
+        .filter_map(|&v| {
+            let loss = m.known_losses.iter().find(|k| k.vehicle == v && k.taken_as == Some("lost"));
+            let fault = m.known_faults.iter().find(|k| k.vehicle == v && k.action != "kept");
+            loss.and_then(|k| k.known_at_s).or(fault.map(|k| k.known_at_s))
+        })
+        .collect();
+    let first_loss = m
+        .known_losses
+        .iter()
+        .filter(|k| members.contains(&k.vehicle))
+        .filter_map(|k| k.lost_at_s)
+        .fold(f64::INFINITY, f64::min);
+    let mut after_loss = 0;
+    for d in m.decisions.iter().filter(|d| d.formation == fm.id) {
+        let gone = removed.iter().filter(|&&t| t <= d.time_s).count();
+        let n: u32 = d.sizes.iter().map(|&s| u32::from(s)).sum();
+        assert_eq!(n as usize, members.len() - gone, "F{} at {} s: {d:?}; alarms at {removed:?}", fm.id, d.time_s);
+        if d.reason == "loss" {
+            assert!(removed.contains(&d.time_s), "a re-plan at {} s that no alarm caused: {removed:?}", d.time_s);
+        }
+        after_loss += usize::from(d.time_s > first_loss);
+    }
+    after_loss
+}
+
+fn check_scenario(text: &str, seeds: &[u64]) -> usize {
+    let scenario = Scenario::parse(text, "test.ron").unwrap();
+    let models::World::Airships(w) = &scenario.world else { panic!("not an airship world") };
+    let ids: Vec<u32> = w.vehicles.iter().map(|v| v.id).collect();
+    let formations: Vec<Vec<u32>> = w
+        .mission
+        .as_ref()
+        .unwrap()
+        .formations
+        .iter()
+        .map(|f| f.members.iter().map(|&i| ids[i as usize]).collect())
+        .collect();
+    let mut checked = 0;
+    for &seed in seeds {
+        let s = run(text, seed);
+        let m = s.mission.unwrap();
+        for (f, members) in formations.iter().enumerate() {
+            checked += decisions_count_only_what_alarms_told(&m, f, members);
+        }
+    }
+    checked
+}
+
+#[test]
+fn in_every_shipped_mission_scenario_decisions_count_only_what_alarms_told() {
+    let dir = format!("{}/../scenarios", env!("CARGO_MANIFEST_DIR"));
+    let mut files: Vec<_> = std::fs::read_dir(&dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "ron"))
+        .collect();
+    files.sort();
+    let mut scenarios = 0;
+    let mut checked = 0;
+    for path in files {
+        let text = std::fs::read_to_string(&path).unwrap();
+        let Ok(scenario) = Scenario::parse(&text, "test.ron") else { continue };
+        let models::World::Airships(w) = &scenario.world else { continue };
+        let Some(m) = &w.mission else { continue };
+        scenarios += 1;
+        // Seeds 7 and 9 of case A Markov: a collision loss the mission learns of, and two losses
+        // (a chain's middle and tail in one engagement) that nobody can see (measured).
+        let seeds: Vec<u64> = match m.losses {
+            models::mission::world::Losses::Scripted(_) => vec![scenario.seed],
+            models::mission::world::Losses::Markov => vec![1, 4, 7, 9],
+        };
+        checked += check_scenario(&text, &seeds);
+    }
+    assert!(scenarios >= 2, "case_a.ron and case_a_markov.ron at least");
+    assert!(checked >= 4, "decisions after a loss must be checked: {checked}");
+}
+
+#[test]
+fn a_loss_nobody_detects_never_reaches_a_decision() {
+    // Case A without its detectors: the same three hits, and nobody tells the mission.
+    let text = std::fs::read_to_string(scenario_path("case_a.ron")).unwrap();
+    let blind = text.replace("        detection: (\n            start_s: 20.0,\n            dafd: None,\n            dnfd: None,\n        ),\n", "");
+    assert_ne!(blind, text, "case_a.ron's detection section moved: update this test");
+    let s = run(&blind, 1);
+    let lost: Vec<u32> = s.vehicles.iter().filter(|v| v.status == "lost").map(|v| v.id).collect();
+    assert_eq!(lost, [2, 4, 7]);
+    let m = s.mission.unwrap();
+    assert!(m.decisions.iter().all(|d| d.reason != "loss"), "{:?}", m.decisions);
+    assert!(m.decisions.iter().all(|d| d.sizes == [3]), "{:?}", m.decisions);
+    // F1 decides at n1 after its loss (61.8 s) with all three.
+    assert!(m.decisions.iter().any(|d| d.formation == 1 && d.node == "n1" && d.time_s > 62.0), "{:?}", m.decisions);
+    let known: Vec<(u32, Option<f64>)> = m.known_losses.iter().map(|k| (k.vehicle, k.known_at_s)).collect();
+    assert_eq!(known, [(2, None), (4, None), (7, None)]);
+    let f1 = &m.formations[0].usable;
+    let last = f1.last().unwrap();
+    assert_eq!((last.believed.as_slice(), last.truth.as_slice()), ([1, 2, 3].as_slice(), [1, 3].as_slice()));
+    // What is delivered is the truth: two of each formation.
+    assert_eq!(m.munitions_delivered, 12.0);
+}
+
+#[test]
+fn a_false_alarm_reaches_the_decision_and_the_summary_says_it_was_one() {
+    let text = std::fs::read_to_string(scenario_path("case_a.ron")).unwrap();
+    let mut b = built(&text, 1);
+    let t = engine::SimTime::ZERO + engine::SimDuration::from_secs_f64(30.0).unwrap();
+    b.sim.run_until(t, &mut engine::NoRecorder).unwrap();
+    let m = b.mission_mut().unwrap();
+    let before = m.decisions.len();
+    // Vehicle 3 (index 2) says vehicle 2 (index 1), healthy, is lost.
+    let a = Alarm { detector: Detector::Proximity, monitor: 2, suspect: 1, time_ns: 29_500_000_000 };
+    let fx = m.alarm(&a, 30.0);
+    assert!(fx.routes.is_empty() && fx.detached.is_empty());
+    assert_eq!(m.tracks[0].members, [0, 2]);
+    let d = &m.decisions[before..];
+    assert_eq!((d.len(), d[0].sizes.as_slice(), d[0].reason.name()), (1, [2u8].as_slice(), "loss"), "{d:?}");
+    // The same alarm again, or one from the vehicle now taken for lost, is ignored (the views'
+    // trust rule).
+    m.alarm(&a, 31.0);
+    let from_suspect = Alarm { detector: Detector::Dafd, monitor: 1, suspect: 0, time_ns: 31_000_000_000 };
+    m.alarm(&from_suspect, 31.5);
+    assert_eq!((m.tracks[0].members.as_slice(), m.decisions.len() - before), ([0u32, 2].as_slice(), 1));
+    assert_eq!(m.beliefs.reports.len(), 1);
+    let end = b.end();
+    b.sim.run_until(end, &mut engine::NoRecorder).unwrap();
+    let m = b.summary().mission.unwrap();
+    let k = m.known_losses.iter().find(|k| k.vehicle == 2).unwrap();
+    assert_eq!((k.lost_at_s, k.known_at_s, k.by, k.monitor), (None, Some(30.0), Some("PROXIMITY"), Some(3)), "{k:?}");
+}
