@@ -113,6 +113,10 @@ case("mission_unknown_node", sub(M, "(\"s2\", \"T3\"),", "(\"s2\", \"T4\"),"))
 case("mission_route_cycle", sub(M, "(\"s2\", \"T3\"),", "(\"s2\", \"T3\"), (\"T3\", \"s2\"),"))
 case("mission_truth_wrong_count", sub(M, "truth: [Empty, Unit, Decoy, Unit],", "truth: [Unit, Unit, Decoy, Unit],"))
 case("mission_hit_unknown_formation", sub(M, "(at_s: 150.0, formation: 3),", "(at_s: 150.0, formation: 4),"))
+# What becomes of a detected-faulty vehicle (issue 17): an action that does not exist, and one
+# written as a string.
+case("mission_on_faulty_unknown_action", sub(M, "losses: Scripted([", "on_faulty: Abandon,\n            losses: Scripted(["))
+case("mission_on_faulty_string", sub(M, "losses: Scripted([", "on_faulty: \"keep\",\n            losses: Scripted(["))
 # One cause, named once (issue 19): a formation whose graph or reference is invalid is not laid out,
 # and the sections that name its vehicles (faults, monitors, links) say nothing more of them.
 faulted = sub(sub(B, "        network: (", "        faults: [(vehicle: 8, motor: 1, kind: Float, onset_s: 300.0)],\n        network: ("), "dafd: (threshold_m: 0.3210),", "dafd: (threshold_m: 0.3210), dnfd: (monitors: [8]),")
