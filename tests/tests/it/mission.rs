@@ -44,10 +44,11 @@ fn case_a_scripted_loses_exactly_three_and_the_survivors_reform_and_deliver() {
         assert!((alt - layer).abs() < 0.15, "vehicle {}: {alt} m, layer {layer} m", v["id"]);
         assert!(v["takeoff_s"].as_f64().unwrap() < 15.0, "{v}");
     }
-    // Each loss seen by the proximity sensors of the lost vehicle's follower, and re-formed.
+    // Each loss seen by the detectors of the vehicle behind it (DAFD, before the proximity check:
+    // the fall is an abrupt change of the relative motion), no false alarm, and re-formed.
     let detections = s["detections"].as_array().unwrap();
     let suspects: Vec<u64> = detections.iter().map(|d| d["suspect"].as_u64().unwrap()).collect();
-    assert!(detections.iter().all(|d| d["detector"] == "PROXIMITY"), "{detections:?}");
+    assert!(suspects.iter().all(|v| lost.contains(v)), "a false alarm: {detections:?}");
     for id in &lost {
         // A vehicle at the tail of its chain has no follower to see it go.
         if id % 3 != 0 {
@@ -142,7 +143,9 @@ fn case_a_scripted_loses_exactly_three_and_the_survivors_reform_and_deliver() {
             k["by"].as_str().unwrap(),
             k["monitor"],
             k["known_at_s"].as_f64().unwrap(),
-            k["replan_delay_s"].as_f64().map_or("none (at its last leg)".to_owned(), |d| format!("{d:.3} s after the loss")),
+            k["replan_delay_s"]
+                .as_f64()
+                .map_or("none (at its last leg)".to_owned(), |d| format!("{d:.3} s after the loss")),
         );
     }
     for f in m["formations"].as_array().unwrap() {

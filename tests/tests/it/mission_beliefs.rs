@@ -47,9 +47,19 @@ fn decisions_count_only_what_alarms_told(m: &MissionSummary, f: usize, members: 
     for d in m.decisions.iter().filter(|d| d.formation == fm.id) {
         let gone = removed.iter().filter(|&&t| t <= d.time_s).count();
         let n: u32 = d.sizes.iter().map(|&s| u32::from(s)).sum();
-        assert_eq!(n as usize, members.len() - gone, "F{} at {} s: {d:?}; alarms at {removed:?}", fm.id, d.time_s);
+        assert_eq!(
+            n as usize,
+            members.len() - gone,
+            "F{} at {} s: {d:?}; alarms at {removed:?}",
+            fm.id,
+            d.time_s
+        );
         if d.reason == "loss" {
-            assert!(removed.contains(&d.time_s), "a re-plan at {} s that no alarm caused: {removed:?}", d.time_s);
+            assert!(
+                removed.contains(&d.time_s),
+                "a re-plan at {} s that no alarm caused: {removed:?}",
+                d.time_s
+            );
         }
         after_loss += usize::from(d.time_s > first_loss);
     }
@@ -112,8 +122,10 @@ fn in_every_shipped_mission_scenario_decisions_count_only_what_alarms_told() {
 fn a_loss_nobody_detects_never_reaches_a_decision() {
     // Case A without its detectors: the same three hits, and nobody tells the mission.
     let text = std::fs::read_to_string(scenario_path("case_a.ron")).unwrap();
-    let blind = text.replace("        detection: (\n            start_s: 20.0,\n            dafd: None,\n            dnfd: None,\n        ),\n", "");
-    assert_ne!(blind, text, "case_a.ron's detection section moved: update this test");
+    let from = text.find("        detection: (\n").expect("case_a.ron has a detection section");
+    let to = from + text[from..].find("\n        ),\n").unwrap() + "\n        ),\n".len();
+    let blind = format!("{}{}", &text[..from], &text[to..]);
+    assert!(!blind.contains("detection") && blind.contains("mission: ("), "{blind}");
     let s = run(&blind, 1);
     let lost: Vec<u32> = s.vehicles.iter().filter(|v| v.status == "lost").map(|v| v.id).collect();
     assert_eq!(lost, [2, 4, 7]);
@@ -121,7 +133,11 @@ fn a_loss_nobody_detects_never_reaches_a_decision() {
     assert!(m.decisions.iter().all(|d| d.reason != "loss"), "{:?}", m.decisions);
     assert!(m.decisions.iter().all(|d| d.sizes == [3]), "{:?}", m.decisions);
     // F1 decides at n1 after its loss (61.8 s) with all three.
-    assert!(m.decisions.iter().any(|d| d.formation == 1 && d.node == "n1" && d.time_s > 62.0), "{:?}", m.decisions);
+    assert!(
+        m.decisions.iter().any(|d| d.formation == 1 && d.node == "n1" && d.time_s > 62.0),
+        "{:?}",
+        m.decisions
+    );
     let known: Vec<(u32, Option<f64>)> = m.known_losses.iter().map(|k| (k.vehicle, k.known_at_s)).collect();
     assert_eq!(known, [(2, None), (4, None), (7, None)]);
     let f1 = &m.formations[0].usable;
@@ -157,5 +173,56 @@ fn a_false_alarm_reaches_the_decision_and_the_summary_says_it_was_one() {
     b.sim.run_until(end, &mut engine::NoRecorder).unwrap();
     let m = b.summary().mission.unwrap();
     let k = m.known_losses.iter().find(|k| k.vehicle == 2).unwrap();
-    assert_eq!((k.lost_at_s, k.known_at_s, k.by, k.monitor), (None, Some(30.0), Some("PROXIMITY"), Some(3)), "{k:?}");
+    assert_eq!(
+        (k.lost_at_s, k.known_at_s, k.by, k.monitor),
+        (None, Some(30.0), Some("PROXIMITY"), Some(3)),
+        "{k:?}"
+    );
+}
+
+/// Case A with a float of motor 2 of vehicle 5 (F2's middle) at 40 s, which DNFD on 6 flags
+/// (measured), under the mission setting `on_faulty`.
+fn case_a_with_a_fault(on_faulty: &str) -> String {
+    let text = std::fs::read_to_string(scenario_path("case_a.ron")).unwrap();
+    let faulty = text
+        .replace(
+            "        metrics_from_s: 60.0,",
+            "        metrics_from_s: 60.0,\n        faults: [(vehicle: 5, motor: 2, kind: Float, onset_s: 40.0)],",
+        )
+        .replace("            losses: Scripted([", &format!("            on_faulty: {on_faulty},\n            losses: Scripted(["));
+    assert_eq!(faulty.matches("on_faulty").count(), 1, "case_a.ron moved: update this test");
+    faulty
+}
+
+#[test]
+fn each_on_faulty_setting_is_what_the_policies_see() {
+    for (on, action, at_m) in
+        [("Keep", "kept", 3), ("SendHome", "sent_home", 2), ("CountAsLost", "counted_lost", 2)]
+    {
+        let mut b = built(&case_a_with_a_fault(on), 1);
+        let end = b.end();
+        b.sim.run_until(end, &mut engine::NoRecorder).unwrap();
+        let m = b.summary().mission.unwrap();
+        let f = &m.known_faults[0];
+        assert_eq!(
+            (f.vehicle, f.by, f.monitor, f.action),
+            (5, "DNFD", 6, action),
+            "{on}: {:?}",
+            m.known_faults
+        );
+        // F2's decision at m (65 s, after the alarm) counts the faulty vehicle only if kept.
+        let at_m_decision = m.decisions.iter().find(|d| d.formation == 2 && d.node == "m").unwrap();
+        assert_eq!(at_m_decision.sizes, [at_m], "{on}: {at_m_decision:?}");
+        let replanned =
+            m.decisions.iter().any(|d| d.formation == 2 && d.reason == "loss" && d.time_s == f.known_at_s);
+        assert_eq!(replanned, on != "Keep", "{on}: {:?}", m.decisions);
+        // Sent home: detached and given a leg to the base (whether a vehicle with a floating motor
+        // can fly it is another matter: this one cannot, docs/mission.md).
+        let sent = b.mission().unwrap().sent_home.iter().map(|h| h.1).collect::<Vec<_>>();
+        assert_eq!(sent.contains(&4), on == "SendHome", "{on}: {sent:?}");
+        // What the game state counted for F2 at the end: 5 only if kept (4, hit at 110 s, is
+        // flagged by DAFD as faulty, so it too stays counted under Keep: the risk of keeping).
+        let believed = &m.formations[1].usable.last().unwrap().believed;
+        assert_eq!(believed.contains(&5), on == "Keep", "{on}: {:?}", m.formations[1].usable);
+    }
 }
