@@ -291,6 +291,25 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
                 e.zone, e.formation, e.time_s, e.hit
             )?;
         }
+        // What told the mission of each loss (issue 17): the decisions know of no other.
+        for k in &m.known_losses {
+            let lost =
+                k.lost_at_s.map_or("not lost (a false alarm)".to_owned(), |t| format!("lost at {t:.2} s"));
+            let known = match (k.known_at_s, k.by, k.monitor) {
+                (Some(t), Some(by), Some(monitor)) => format!("known at {t:.3} s ({by} by {monitor})"),
+                _ => "never known".to_owned(),
+            };
+            let replan =
+                k.replan_delay_s.map_or(String::new(), |d| format!(", re-plan {d:.3} s after the loss"));
+            writeln!(out, "  vehicle {} {lost}: {known}{replan}", k.vehicle)?;
+        }
+        for f in &m.known_faults {
+            writeln!(
+                out,
+                "  vehicle {} flagged {} by {} at {:.2} s, known at {:.3} s: {}",
+                f.vehicle, f.by, f.monitor, f.raised_at_s, f.known_at_s, f.action
+            )?;
+        }
         writeln!(
             out,
             "  munitions delivered {} ({} fired), {} vehicles lost, {} decisions",

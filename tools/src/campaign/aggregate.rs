@@ -181,6 +181,45 @@ fn mission_aggregate(runs: &[RunRecord]) -> Value {
         "vehicles_lost_mean": mean(&col(|m| f64::from(m.vehicles_lost))),
         "munitions_fired_mean": mean(&col(|m| f64::from(m.munitions_fired))),
         "runs_all_targets_reached": all_reached,
+        "beliefs": beliefs_aggregate(&missions),
+    })
+}
+
+/// What the mission knew of its losses, pooled over the runs: how many were lost, known (by
+/// detector), never known, taken for lost without being lost; the faults reported (DAFD, DNFD),
+/// and those on vehicles not lost; the delay from a loss to the mission knowing and to the re-plan
+/// it caused (median and range).
+fn beliefs_aggregate(missions: &[&MissionRecord]) -> Value {
+    let all: Vec<_> = missions.iter().flat_map(|m| m.known_losses.iter()).collect();
+    let lost: Vec<_> = all.iter().filter(|k| k.lost_at_s.is_some()).collect();
+    let mut by: BTreeMap<String, u64> = BTreeMap::new();
+    for k in &lost {
+        if let (Some(_), Some(d)) = (k.known_at_s, &k.by) {
+            *by.entry(d.clone()).or_default() += 1;
+        }
+    }
+    let spread = |xs: Vec<f64>| {
+        let lo = xs.iter().copied().reduce(f64::min);
+        let hi = xs.iter().copied().reduce(f64::max);
+        json!({ "n": xs.len(), "median": median(&xs), "min": lo, "max": hi })
+    };
+    let known: Vec<f64> = lost.iter().filter_map(|k| Some(k.known_at_s? - k.lost_at_s?)).collect();
+    json!({
+        "losses": lost.len(),
+        "known": known.len(),
+        "known_by": by,
+        "never_known": lost.len() - known.len(),
+        "taken_for_lost_not_lost": all.len() - lost.len(),
+        "faults_reported": missions.iter().map(|m| m.known_faults.len()).sum::<usize>(),
+        "faults_reported_not_lost": missions
+            .iter()
+            .flat_map(|m| {
+                let lost = |v: u32| m.known_losses.iter().any(|k| k.vehicle == v && k.lost_at_s.is_some());
+                m.known_faults.iter().filter(move |f| !lost(f.vehicle))
+            })
+            .count(),
+        "known_after_loss_s": spread(known),
+        "replan_after_loss_s": spread(lost.iter().filter_map(|k| k.replan_delay_s).collect()),
     })
 }
 

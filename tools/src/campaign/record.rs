@@ -138,6 +138,36 @@ pub struct MissionRecord {
     pub vehicles_lost: u32,
     /// Per formation.
     pub formations: Vec<MissionFormationRecord>,
+    /// Every vehicle lost or taken for lost, and what the mission knew of it.
+    pub known_losses: Vec<KnownLossRecord>,
+    /// Every vehicle a DAFD or DNFD alarm named to the mission.
+    pub known_faults: Vec<KnownFaultRecord>,
+}
+
+/// One vehicle a DAFD or DNFD alarm named to the mission.
+#[derive(Clone, Debug, Deserialize)]
+pub struct KnownFaultRecord {
+    /// Vehicle id.
+    pub vehicle: u32,
+}
+
+/// What the mission knew of one lost vehicle (or one it took for lost).
+#[derive(Clone, Debug, Deserialize)]
+pub struct KnownLossRecord {
+    /// Vehicle id.
+    pub vehicle: u32,
+    /// When it was lost, s; null: it was not (a false alarm).
+    #[serde(deserialize_with = "Option::deserialize")]
+    pub lost_at_s: Option<f64>,
+    /// When the mission had the alarm that named it, s; null: nobody detected it.
+    #[serde(deserialize_with = "Option::deserialize")]
+    pub known_at_s: Option<f64>,
+    /// The detector of that alarm.
+    #[serde(deserialize_with = "Option::deserialize")]
+    pub by: Option<String>,
+    /// From the loss to the re-plan it caused, s.
+    #[serde(deserialize_with = "Option::deserialize")]
+    pub replan_delay_s: Option<f64>,
 }
 
 /// One formation's mission.
