@@ -8,7 +8,8 @@
 //!   to the next node (`Route` to every member; a split's tail leader is `Detached` first).
 //!   The decision is the game's move: suppression, red's answer (its configuration's DP) and
 //!   the Binomial losses are drawn at once; the losses strike when the leg passes the zone
-//!   (`Engage`), so the game state is updated at the epoch and the airships at the crossing.
+//!   (`Engage`): red's shots are spent at the epoch, blue learns of the engagement at the
+//!   crossing and of the losses from the alarms.
 //! - `Engage` / `ScriptedHit`: the combat world (this model's truth, which its decisions never
 //!   read): the victims are drawn uniformly among the group's (formation's) members not hit yet
 //!   and the plant gets `Hit` (a sudden loss of all buoyancy, paper §III). An engagement is seen

@@ -1,7 +1,8 @@
 //! Warnings about a valid scenario that probably does not do what its author meant: detection
 //! that cannot flag, vehicles and faults no detector watches, DNFD monitors that never hear k,
-//! faults placed where the detectors are off. `idcfd check` prints them (and fails on them with
-//! `--deny-warnings`); a run does not stop for them.
+//! faults placed where the detectors are off, a mission that cannot learn of its losses.
+//! `idcfd check` prints them (and fails on them with `--deny-warnings`); a run does not stop for
+//! them.
 //!
 //! Who watches whom (docs/detection.md): DAFD and DNFD run on a follower i and watch j, the
 //! vehicle i follows (its first edge); DNFD also needs k, j's own leader (or the reference when
@@ -10,6 +11,7 @@
 
 use crate::detect::config::DetectionSpec;
 use crate::formation::Role;
+use crate::mission::belief::OnFaulty;
 use crate::network::LossModel;
 
 use super::airships::AirshipWorld;
@@ -184,6 +186,30 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
                     );
                 }
             }
+        }
+    }
+    // The mission learns of losses and faults only from the alarms (docs/mission.md).
+    if let Some(m) = &w.mission {
+        let mission = "world.Airships.mission";
+        if det.is_none() {
+            warn(
+                "mission_without_detection",
+                mission,
+                "the mission learns of lost vehicles only from the detectors' alarms, and detection is off:                  it will count every vehicle to the end. Add a `detection` section (the proximity check                  needs nothing more)"
+                    .to_owned(),
+            );
+        } else if m.on_faulty != OnFaulty::CountAsLost
+            && !dafd_flags
+            && det.is_some_and(|(d, _)| d.dnfd.is_none())
+        {
+            warn(
+                "on_faulty_without_fault_detector",
+                &format!("{mission}.on_faulty"),
+                format!(
+                    "on_faulty is {:?} but neither DAFD (with a threshold) nor DNFD runs: no alarm will name a                      vehicle faulty, so the setting never applies",
+                    m.on_faulty
+                ),
+            );
         }
     }
     out

@@ -226,3 +226,37 @@ fn each_on_faulty_setting_is_what_the_policies_see() {
         assert_eq!(believed.contains(&5), on == "Keep", "{on}: {:?}", m.formations[1].usable);
     }
 }
+
+#[test]
+fn check_warns_of_a_mission_that_cannot_learn_of_its_losses_or_faults() {
+    let text = std::fs::read_to_string(scenario_path("case_a.ron")).unwrap();
+    let codes = |t: &str| -> Vec<&'static str> {
+        models::scenario::warnings::warnings(&Scenario::parse(t, "test.ron").unwrap())
+            .iter()
+            .map(|w| w.code)
+            .collect()
+    };
+    assert!(
+        !codes(&text).iter().any(|c| c.starts_with("mission") || c.starts_with("on_faulty")),
+        "{:?}",
+        codes(&text)
+    );
+    let from = text.find("        detection: (\n").unwrap();
+    let to = from + text[from..].find("\n        ),\n").unwrap() + "\n        ),\n".len();
+    let blind = format!("{}{}", &text[..from], &text[to..]);
+    assert!(codes(&blind).contains(&"mission_without_detection"), "{:?}", codes(&blind));
+    let proximity_only = text
+        .replace(
+            "            dafd: (threshold_m: 0.2143),\n",
+            "            dafd: None,\n            dnfd: None,\n",
+        )
+        .replace(
+            "            losses: Scripted([",
+            "            on_faulty: Keep,\n            losses: Scripted([",
+        );
+    assert!(
+        codes(&proximity_only).contains(&"on_faulty_without_fault_detector"),
+        "{:?}",
+        codes(&proximity_only)
+    );
+}
