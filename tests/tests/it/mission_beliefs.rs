@@ -66,7 +66,8 @@ fn decisions_count_only_what_alarms_told(m: &MissionSummary, f: usize, members: 
     after_loss
 }
 
-fn check_scenario(text: &str, seeds: &[u64]) -> usize {
+/// Decisions checked after a loss, losses nobody detected, reports on vehicles not lost.
+fn check_scenario(text: &str, seeds: &[u64]) -> (usize, usize, usize) {
     let scenario = Scenario::parse(text, "test.ron").unwrap();
     let models::World::Airships(w) = &scenario.world else { panic!("not an airship world") };
     let ids: Vec<u32> = w.vehicles.iter().map(|v| v.id).collect();
@@ -78,15 +79,19 @@ fn check_scenario(text: &str, seeds: &[u64]) -> usize {
         .iter()
         .map(|f| f.members.iter().map(|&i| ids[i as usize]).collect())
         .collect();
-    let mut checked = 0;
+    let (mut checked, mut unseen, mut false_reports) = (0, 0, 0);
     for &seed in seeds {
         let s = run(text, seed);
         let m = s.mission.unwrap();
         for (f, members) in formations.iter().enumerate() {
             checked += decisions_count_only_what_alarms_told(&m, f, members);
         }
+        unseen += m.known_losses.iter().filter(|k| k.lost_at_s.is_some() && k.known_at_s.is_none()).count();
+        let lost = |v: u32| m.known_losses.iter().any(|k| k.vehicle == v && k.lost_at_s.is_some());
+        false_reports += m.known_faults.iter().filter(|f| !lost(f.vehicle)).count()
+            + m.known_losses.iter().filter(|k| k.lost_at_s.is_none()).count();
     }
-    checked
+    (checked, unseen, false_reports)
 }
 
 #[test]
@@ -99,23 +104,29 @@ fn in_every_shipped_mission_scenario_decisions_count_only_what_alarms_told() {
         .collect();
     files.sort();
     let mut scenarios = 0;
-    let mut checked = 0;
+    let (mut checked, mut unseen, mut false_reports) = (0, 0, 0);
     for path in files {
         let text = std::fs::read_to_string(&path).unwrap();
         let Ok(scenario) = Scenario::parse(&text, "test.ron") else { continue };
         let models::World::Airships(w) = &scenario.world else { continue };
         let Some(m) = &w.mission else { continue };
         scenarios += 1;
-        // Seeds 7 and 9 of case A Markov: a collision loss the mission learns of, and two losses
-        // (a chain's middle and tail in one engagement) that nobody can see (measured).
+        // Case A Markov (measured): seed 7 has a collision loss the mission learns of, seed 16 two
+        // losses (a chain's middle and tail in one engagement) that nobody can see, seed 73 a false
+        // DAFD alarm from a falling monitor.
         let seeds: Vec<u64> = match m.losses {
             models::mission::world::Losses::Scripted(_) => vec![scenario.seed],
-            models::mission::world::Losses::Markov => vec![1, 4, 7, 9],
+            models::mission::world::Losses::Markov => vec![1, 4, 7, 16, 73],
         };
-        checked += check_scenario(&text, &seeds);
+        let (c, u, f) = check_scenario(&text, &seeds);
+        (checked, unseen, false_reports) = (checked + c, unseen + u, false_reports + f);
     }
-    assert!(scenarios >= 2, "case_a.ron and case_a_markov.ron at least");
+    assert!(scenarios >= 3, "case_a.ron, case_a_markov.ron and case_a_nofault.ron at least");
     assert!(checked >= 4, "decisions after a loss must be checked: {checked}");
+    assert!(
+        unseen >= 2 && false_reports >= 1,
+        "the seeds must hold unseen losses ({unseen}) and a false report ({false_reports})"
+    );
 }
 
 #[test]
