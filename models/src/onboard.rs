@@ -22,7 +22,7 @@ use engine::{Context, Model, ModelId, SimTime};
 
 use crate::airship::control::{
     AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, alpha_beta_gains, formation_error,
-    leader_tilt, ramp_slot, with_separation,
+    leader_tilt, plan_trim, ramp_slot, with_separation,
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
@@ -404,25 +404,27 @@ impl OnboardCore {
         &self.estimator
     }
 
-    /// The speed and course that rotate a follower's formation offsets at `now_s` (docs/model.md,
-    /// "The heading that lays out the slots"): its own eq. (9) estimate (the paper's eq. (2)),
-    /// held (speed 0) while the formation's reference at this vehicle's slot, `slot_behind_m / V`
-    /// earlier, is at rest: before it starts and after an open reference ends the formation
-    /// hovers, and a hovering follower's own course is only its own correction (the loop of
-    /// docs/model.md). With `slot_heading_from_plan`, the reference's planned course there.
-    fn formation_course(&self, now_s: f64) -> (f64, f64) {
-        let own = (self.estimator.speed_mps(), self.estimator.course_rad());
+    /// The speed and course that rotate a follower's slots at `now_s`, and the trim (docs/model.md):
+    /// its own eq. (9) estimate, held (speed 0) while the reference at its slot (`slot_behind_m /
+    /// V` earlier) is at rest, or the plan's course there (`slot_heading_from_plan`).
+    fn formation_course(&self, now_s: f64) -> (f64, f64, Vec2) {
+        let own = (self.estimator.speed_mps(), self.estimator.course_rad(), Vec2::zeros());
+        if let Role::Leader(r) = &self.role {
+            let d = self.reference_delay_s;
+            return (own.0, own.1, plan_trim(&self.params, &self.gains, r, now_s, d, self.period_s));
+        }
         let (Role::Follower(_), Some(r)) = (&self.role, &self.backup_reference) else { return own };
         let speed = r.cruise_speed_mps();
         let delay_s = if speed > 0.0 { self.slot_behind_m / speed } else { 0.0 };
+        let trim = plan_trim(&self.params, &self.gains, r, now_s, delay_s, self.period_s);
         let v = r.sample(now_s - delay_s).vel_mps;
         let planned = libm::hypot(v[0], v[1]);
         if self.gains.slot_heading_from_plan {
-            (planned, libm::atan2(v[1], v[0]))
+            (planned, libm::atan2(v[1], v[0]), trim)
         } else if planned < self.gains.heading_speed_mps_min {
-            (0.0, own.1)
+            (0.0, own.1, trim)
         } else {
-            own
+            (own.0, own.1, trim)
         }
     }
 
@@ -430,7 +432,7 @@ impl OnboardCore {
     pub fn control(&mut self, now_s: f64) -> Option<[f64; 4]> {
         let m = self.last.take()?;
         let g = &self.gains;
-        let (speed, course) = self.formation_course(now_s);
+        let (speed, course, trim) = self.formation_course(now_s);
         let speed = if self.heading_held { 0.0 } else { speed };
         let heading = self.heading.update(speed, course, g.heading_speed_mps_min);
         let pos = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
@@ -438,7 +440,7 @@ impl OnboardCore {
             Role::Leader(reference) => {
                 let r = reference.sample_behind(now_s, self.reference_delay_s);
                 self.slot_error_m = length(r.pos_m - pos);
-                leader_tilt(g, r.pos_m, r.vel_mps, pos, self.estimator.velocity_mps())
+                leader_tilt(g, r.pos_m, r.vel_mps, pos, self.estimator.velocity_mps(), trim)
             }
             Role::Follower(follows) => {
                 self.terms.clear();
@@ -469,7 +471,7 @@ impl OnboardCore {
                             && !excluded.is_some_and(|x| x.get(n.vehicle as usize).copied().unwrap_or(false))
                     });
                     let e = with_separation(e, sensed.map(|n| n.rel_m), g.separation_m);
-                    self.follower.tilt(g, e)
+                    self.follower.tilt(g, e, trim)
                 }
             }
         };

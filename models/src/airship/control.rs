@@ -19,6 +19,7 @@
 use super::mixer::{mix, saturate};
 use super::params::{ControlGains, PlantParams};
 use crate::geom::Vec2;
+use crate::reference::Reference;
 
 /// What the flight controller reads of its own vehicle at a sample (already noisy).
 #[derive(Clone, Copy, Debug, PartialEq, Default)]
@@ -38,17 +39,19 @@ fn clamp_tilt(u: Vec2, max: f64) -> Vec2 {
     u.map(|v| v.clamp(-max, max))
 }
 
-/// The leader's outer loop: tilt commands toward the reference.
+/// The leader's outer loop: tilt commands toward the reference, plus the reference's trim
+/// `trim_rad` ([`plan_trim`]).
 pub fn leader_tilt(
     g: &ControlGains,
     ref_pos_m: Vec2,
     ref_vel_mps: Vec2,
     pos_meas_m: Vec2,
     vel_est_mps: Vec2,
+    trim_rad: Vec2,
 ) -> Vec2 {
     let ff = if g.leader_velocity_feedforward { 1.0 } else { 0.0 };
     let u = Vec2::from_fn(|i, _| {
-        g.leader_kp_rad_per_m * (ref_pos_m[i] - pos_meas_m[i])
+        trim_rad[i] + g.leader_kp_rad_per_m * (ref_pos_m[i] - pos_meas_m[i])
             - g.leader_kd_rads_per_m * (vel_est_mps[i] - ff * ref_vel_mps[i])
     });
     clamp_tilt(u, g.tilt_rad_max)
@@ -133,6 +136,42 @@ pub fn ramp_slot(
     Some(d)
 }
 
+/// The plan's trim ([DEPARTURE], docs/model.md "The plan's trim"): the tilt that flies the
+/// formation reference's velocity v and acceleration a at the follower's slot on the nominal
+/// plant, from eq. (1)'s `M ẍ = T sin γ − C_x ẋ` at hover thrust: `sin γ = (M a + C v)/(M g − F_B)`
+/// per axis. v is the velocity of reference `r` at the slot, `delay_s` behind it at `now_s`
+/// (`Reference::sample_behind`: the slot stops its delay short of an open end); a is its
+/// central difference over ±`h_s`, bounded by what the tilt limit gives (a plan that starts at
+/// full speed asks a step). Every vehicle carries the reference, so this is what the formation
+/// knows, not a faulty vehicle's word: a follower no longer has to be out of its slot to hold
+/// the cruise tilt (eq. (2) alone flies `γ_ss/k_p` behind, per link), and the followers no longer
+/// learn of a turn only from their leader's error, which is what amplified a turn down a string
+/// (the leader information of Swaroop and Hedrick 1996). Zero unless `follower_plan_trim`.
+pub fn plan_trim(
+    p: &PlantParams,
+    g: &ControlGains,
+    r: &Reference,
+    now_s: f64,
+    delay_s: f64,
+    h_s: f64,
+) -> Vec2 {
+    if !g.follower_plan_trim {
+        return Vec2::zeros();
+    }
+    let vel_at = |dt: f64| r.sample_behind(now_s + dt, delay_s).vel_mps;
+    let v = vel_at(0.0);
+    let a = (vel_at(h_s) - vel_at(-h_s)) / (2.0 * h_s);
+    let thrust = p.hover_thrust_n();
+    let a_max = thrust * libm::sin(g.tilt_rad_max) / p.mass_kg;
+    let a_len = libm::hypot(a[0], a[1]);
+    let a = if a_len > a_max { a * (a_max / a_len) } else { a };
+    let u = Vec2::from_fn(|i, _| {
+        let f = p.mass_kg * a[i] + p.drag_ns_per_m[i] * v[i];
+        libm::asin((f / thrust).clamp(-1.0, 1.0))
+    });
+    clamp_tilt(u, g.tilt_rad_max)
+}
+
 /// The follower's SPR operator h(s) = k_p + k_d s/(τ s + 1), per axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FollowerLaw {
@@ -151,11 +190,13 @@ impl FollowerLaw {
         self.lowpass = None;
     }
 
-    /// Tilt commands from the formation error of this sample.
-    pub fn tilt(&mut self, g: &ControlGains, error_m: Vec2) -> Vec2 {
+    /// Tilt commands from the formation error of this sample, plus the plan's trim `trim_rad`
+    /// (zero without [`plan_trim`]).
+    pub fn tilt(&mut self, g: &ControlGains, error_m: Vec2, trim_rad: Vec2) -> Vec2 {
         let w = self.lowpass.unwrap_or(error_m);
         let u = Vec2::from_fn(|i, _| {
-            g.follower_kp_rad_per_m * error_m[i]
+            trim_rad[i]
+                + g.follower_kp_rad_per_m * error_m[i]
                 + g.follower_kd_rads_per_m * (error_m[i] - w[i]) / g.follower_tau_s
         });
         let a = self.decay;
@@ -310,16 +351,16 @@ mod tests {
         };
         let mut h = FollowerLaw::new(&g, 0.1);
         // A constant error gives exactly k_p e (no derivative kick at the first sample).
-        assert!((h.tilt(&g, Vec2::new(1.0, 0.0))[0] - 0.15).abs() < 1e-12);
-        assert!((h.tilt(&g, Vec2::new(1.0, 0.0))[0] - 0.15).abs() < 1e-12);
+        assert!((h.tilt(&g, Vec2::new(1.0, 0.0), Vec2::zeros())[0] - 0.15).abs() < 1e-12);
+        assert!((h.tilt(&g, Vec2::new(1.0, 0.0), Vec2::zeros())[0] - 0.15).abs() < 1e-12);
         // A step adds k_d/τ on its first sample, then decays geometrically by e^{−T/τ}.
-        let u1 = h.tilt(&g, Vec2::new(1.05, 0.0))[0];
-        let u2 = h.tilt(&g, Vec2::new(1.05, 0.0))[0];
+        let u1 = h.tilt(&g, Vec2::new(1.05, 0.0), Vec2::zeros())[0];
+        let u2 = h.tilt(&g, Vec2::new(1.05, 0.0), Vec2::zeros())[0];
         let a = libm::exp(-0.1 / 0.2);
         assert!((u1 - (0.15 * 1.05 + 0.3 * 0.05 / 0.2)).abs() < 1e-12, "{u1}");
         assert!((u2 - (0.15 * 1.05 + 0.3 * 0.05 * a / 0.2)).abs() < 1e-12, "{u2}");
         // and the command is clamped to the tilt bound
-        assert_eq!(h.tilt(&g, Vec2::new(9.0, -9.0)), Vec2::new(0.25, -0.25));
+        assert_eq!(h.tilt(&g, Vec2::new(9.0, -9.0), Vec2::zeros()), Vec2::new(0.25, -0.25));
     }
 
     #[test]

@@ -92,7 +92,8 @@ pub struct ControlGains {
     pub leader_kp_rad_per_m: f64,
     /// Leader outer loop k_d, rad·s/m. Default 0.3.
     pub leader_kd_rads_per_m: f64,
-    /// Leader velocity feed-forward k_d ẋ* (docs/model-reference.md A8; not in the paper). Default false.
+    /// Leader velocity feed-forward k_d ẋ* (docs/model-reference.md A8; not in the paper). Default true
+    /// (with the plan's trim the leader then holds its reference; docs/model.md "The plan's trim").
     pub leader_velocity_feedforward: bool,
     /// Follower SPR operator h(s) = k_p + k_d s/(τ s + 1): k_p, rad/m. Default 0.3 (docs/model-reference.md
     /// A7's alternative to 0.15: halves the drag bias γ_ss/k_p; docs/model.md).
@@ -134,6 +135,10 @@ pub struct ControlGains {
     /// "Re-attachment at a bounded speed"). Default 0.4 (half the cruise speed); a large
     /// value is the paper's jump.
     pub reattach_speed_mps: f64,
+    /// Whether a follower adds the plan's trim to eq. (2)'s tilt: the tilt that flies the
+    /// formation reference's velocity and acceleration at its slot on the nominal plant
+    /// ([DEPARTURE], docs/model.md "The plan's trim"). Default true; false is the paper's eq. (2).
+    pub follower_plan_trim: bool,
 }
 
 impl Default for ControlGains {
@@ -151,7 +156,7 @@ impl Default for ControlGains {
             yaw_kd_nms_per_rad: 0.5,
             leader_kp_rad_per_m: 0.15,
             leader_kd_rads_per_m: 0.3,
-            leader_velocity_feedforward: false,
+            leader_velocity_feedforward: true,
             follower_kp_rad_per_m: 0.3,
             follower_kd_rads_per_m: 0.6,
             follower_tau_s: 0.2,
@@ -163,6 +168,7 @@ impl Default for ControlGains {
             separation_m: 2.25,
             slot_heading_from_plan: true,
             reattach_speed_mps: 0.4,
+            follower_plan_trim: true,
         }
     }
 }

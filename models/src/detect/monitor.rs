@@ -338,8 +338,7 @@ impl Detectors {
         let prox = spec.proximity;
         let far = self_ok
             && rel.is_some_and(|r| {
-                length(r) > prox.range_factor * j.range_m
-                    && self.leaves_slot(j.vehicle, j.vehicle, m, now_ns, plan)
+                length(r) > prox.range_factor * j.range_m && self.leaves_slot(j.vehicle, m, now_ns, plan)
             });
         self.missing = if rel.is_none() || (far && !held) { self.missing + 1 } else { 0 };
         if started && self.missing >= prox.missing_samples {
@@ -394,8 +393,7 @@ impl Detectors {
         // Missing decisions (lost packets, too few samples) are missing information, not change: gaps
         // up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
         let k_constant = self.k_log.constant_over(now_ns, self.t_dc_ns(), 10 * rt.tn_ns);
-        let f = decision_function(e.changed, k_constant)
-            && self.leaves_slot(j.vehicle, j.vehicle, m, now_ns, plan);
+        let f = decision_function(e.changed, k_constant) && self.leaves_slot(j.vehicle, m, now_ns, plan);
         self.telemetry.f = f;
         let st = self.pairs.entry(j.vehicle).or_default();
         st.dnfd_evaluations += 1;
@@ -407,21 +405,15 @@ impl Detectors {
         alarms
     }
 
-    /// Whether suspect `s` (this vehicle's leader or follower; `upper` is the one of the pair
-    /// that the other follows) is out of its slot by at least `dnfd.slot_error_m`, and by
-    /// `dnfd.slot_margin_m` more than this monitor is out of its own. Both are measured by this
-    /// monitor's own sensors against a third party, the vehicle `upper` follows (its proximity
-    /// sensor sees it), or, when `upper` leads, the formation's plan (its own position fix):
-    /// never on the suspect's word. Of two vehicles that drift apart, only the one that left
-    /// the third party is accused.
-    fn leaves_slot(
-        &self,
-        s: u32,
-        upper: u32,
-        m: &Measurement,
-        now_ns: u64,
-        plan: Option<&Reference>,
-    ) -> bool {
+    /// Whether suspect `s` (this vehicle's leader or follower) is out of its slot by at least
+    /// `dnfd.slot_error_m`, and by `dnfd.slot_margin_m` more than this monitor is out of its
+    /// own. Each vehicle's slot is judged against the vehicle it follows (eq. (2)'s own
+    /// objective), or the formation's plan when it leads (this monitor's position fix), and
+    /// every position is this monitor's own measurement: never the suspect's word. Of two
+    /// vehicles that drift apart, the one that left the vehicle it follows is accused; a healthy
+    /// monitor that keeps its slot behind a leader drifting away from the formation (and drags
+    /// the rest of the string with it) accuses that leader.
+    fn leaves_slot(&self, s: u32, m: &Measurement, now_ns: u64, plan: Option<&Reference>) -> bool {
         let Some(plan) = plan else { return false };
         let n = self.rt.spec.dnfd.clone().unwrap_or_default();
         let rel = |v: u32| {
@@ -431,25 +423,21 @@ impl Detectors {
                 m.neighbours.iter().find(|x| x.vehicle == v).map(|x| x.rel_m)
             }
         };
-        let errors = match self.view.j(upper) {
+        let error = |v: u32| match self.view.j(v) {
             Some(w) => {
-                let Some(rel_w) = rel(w.vehicle) else { return false };
-                let psi = self.slot_plan(w.vehicle, now_ns, plan).1;
-                let (sn, cs) = libm::sincos(psi);
-                let error = |v: u32| {
-                    let d = self.slot_offsets[v as usize] - self.slot_offsets[w.vehicle as usize];
-                    rel(v)
-                        .map(|r| length(r - rel_w + Vec2::new(cs * d[0] - sn * d[1], sn * d[0] + cs * d[1])))
-                };
-                error(s).zip(error(self.me))
+                let rel_w = rel(w.vehicle)?;
+                let (sn, cs) = libm::sincos(self.slot_plan(w.vehicle, now_ns, plan).1);
+                let d = self.slot_offsets[v as usize] - self.slot_offsets[w.vehicle as usize];
+                rel(v).map(|r| length(r - rel_w + Vec2::new(cs * d[0] - sn * d[1], sn * d[0] + cs * d[1])))
             }
             None => {
                 let own = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
-                let error = |v: u32| rel(v).map(|r| length(own + r - self.slot_m(v, now_ns, plan)));
-                error(s).zip(error(self.me))
+                rel(v).map(|r| length(own + r - self.slot_m(v, now_ns, plan)))
             }
         };
-        errors.is_some_and(|(e_s, e_me)| e_s >= n.slot_error_m && e_s >= e_me + n.slot_margin_m)
+        error(s)
+            .zip(error(self.me))
+            .is_some_and(|(e_s, e_me)| e_s >= n.slot_error_m && e_s >= e_me + n.slot_margin_m)
     }
 
     /// The first follower of this vehicle (by index) that nobody follows.
@@ -489,7 +477,7 @@ impl Detectors {
             let rel = m.neighbours.iter().find(|n| n.vehicle == f).map(|n| n.rel_m);
             let far = self_ok
                 && rel.is_some_and(|r| {
-                    length(r) > prox.range_factor * range_m && self.leaves_slot(f, me, m, now_ns, plan)
+                    length(r) > prox.range_factor * range_m && self.leaves_slot(f, m, now_ns, plan)
                 });
             let count = self.follower_missing.entry(f).or_default();
             *count = if rel.is_none() || (far && !held) { *count + 1 } else { 0 };
