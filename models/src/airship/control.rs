@@ -146,7 +146,7 @@ pub fn ramp_slot(
 /// knows, not a faulty vehicle's word: a follower no longer has to be out of its slot to hold
 /// the cruise tilt (eq. (2) alone flies `γ_ss/k_p` behind, per link), and the followers no longer
 /// learn of a turn only from their leader's error, which is what amplified a turn down a string
-/// (the leader information of Swaroop and Hedrick 1996). Zero unless `follower_plan_trim`.
+/// (the leader information of Swaroop and Hedrick 1996). Zero unless `plan_trim`.
 pub fn plan_trim(
     p: &PlantParams,
     g: &ControlGains,
@@ -155,7 +155,7 @@ pub fn plan_trim(
     delay_s: f64,
     h_s: f64,
 ) -> Vec2 {
-    if !g.follower_plan_trim {
+    if !g.plan_trim {
         return Vec2::zeros();
     }
     let vel_at = |dt: f64| r.sample_behind(now_s + dt, delay_s).vel_mps;

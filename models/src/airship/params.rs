@@ -135,10 +135,11 @@ pub struct ControlGains {
     /// "Re-attachment at a bounded speed"). Default 0.4 (half the cruise speed); a large
     /// value is the paper's jump.
     pub reattach_speed_mps: f64,
-    /// Whether a follower adds the plan's trim to eq. (2)'s tilt: the tilt that flies the
-    /// formation reference's velocity and acceleration at its slot on the nominal plant
-    /// ([DEPARTURE], docs/model.md "The plan's trim"). Default true; false is the paper's eq. (2).
-    pub follower_plan_trim: bool,
+    /// Whether every vehicle adds the plan's trim to its tilt: the tilt that flies the formation
+    /// reference's velocity and acceleration at its slot on the nominal plant (a leader: its own
+    /// reference's) ([DEPARTURE], docs/model.md "The plan's trim"). Default true; false is the
+    /// paper's eq. (2) and leader law alone.
+    pub plan_trim: bool,
 }
 
 impl Default for ControlGains {
@@ -168,7 +169,7 @@ impl Default for ControlGains {
             separation_m: 2.25,
             slot_heading_from_plan: true,
             reattach_speed_mps: 0.4,
-            follower_plan_trim: true,
+            plan_trim: true,
         }
     }
 }

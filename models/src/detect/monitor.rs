@@ -69,6 +69,8 @@ pub struct Detectors {
     tail_dafd: Option<(u32, Dafd)>,
     tail_dafd_over: u32,
     own_seq: HeadingSequence,
+    /// (j, time, j's slot error) over the last 5 s ([`Self::leaving`]).
+    slot_history: std::collections::VecDeque<(u32, u64, f64)>,
     paper_seq: HeadingSequence,
     k_seq: HeadingSequence,
     k_log: DecisionLog,
@@ -142,6 +144,7 @@ impl Detectors {
             tail_dafd: None,
             tail_dafd_over: 0,
             own_seq: HeadingSequence::new(),
+            slot_history: std::collections::VecDeque::new(),
             paper_seq: HeadingSequence::new(),
             k_seq: HeadingSequence::new(),
             k_log: DecisionLog::default(),
@@ -336,10 +339,11 @@ impl Detectors {
         // Proximity: the followed vehicle is missing, or much farther than its slot while this
         // vehicle keeps its own.
         let prox = spec.proximity;
+        let errors = self.slot_errors(j.vehicle, m, now_ns, plan);
+        let left = self.leaving(j.vehicle, errors, now_ns, prox.range_factor * j.range_m);
         let far = self_ok
-            && rel.is_some_and(|r| {
-                length(r) > prox.range_factor * j.range_m && self.leaves_slot(j.vehicle, m, now_ns, plan)
-            });
+            && errors.is_some_and(|e| self.accuses(e))
+            && rel.is_some_and(|r| length(r) > prox.range_factor * j.range_m || left);
         self.missing = if rel.is_none() || (far && !held) { self.missing + 1 } else { 0 };
         if started && self.missing >= prox.missing_samples {
             alarms.push(self.raise(Detector::Proximity, j.vehicle, now_ns));
@@ -407,15 +411,32 @@ impl Detectors {
 
     /// Whether suspect `s` (this vehicle's leader or follower) is out of its slot by at least
     /// `dnfd.slot_error_m`, and by `dnfd.slot_margin_m` more than this monitor is out of its
-    /// own. Each vehicle's slot is judged against the vehicle it follows (eq. (2)'s own
-    /// objective), or the formation's plan when it leads (this monitor's position fix), and
+    /// own. Each vehicle's slot is judged against the vehicle it follows, with the offsets turned
+    /// by the plan's heading at its own slot (eq. (2) as that vehicle flies it), or against the
+    /// formation's plan when it leads (this monitor's position fix), and
     /// every position is this monitor's own measurement: never the suspect's word. Of two
     /// vehicles that drift apart, the one that left the vehicle it follows is accused; a healthy
     /// monitor that keeps its slot behind a leader drifting away from the formation (and drags
     /// the rest of the string with it) accuses that leader.
     fn leaves_slot(&self, s: u32, m: &Measurement, now_ns: u64, plan: Option<&Reference>) -> bool {
-        let Some(plan) = plan else { return false };
+        self.slot_errors(s, m, now_ns, plan).is_some_and(|e| self.accuses(e))
+    }
+
+    /// Whether errors (suspect, monitor) from [`Self::slot_errors`] accuse the suspect.
+    fn accuses(&self, (e_s, e_me): (f64, f64)) -> bool {
         let n = self.rt.spec.dnfd.clone().unwrap_or_default();
+        e_s >= n.slot_error_m && e_s >= e_me + n.slot_margin_m
+    }
+
+    /// The slot errors of suspect `s` and of this monitor, as [`Self::leaves_slot`] measures them.
+    fn slot_errors(
+        &self,
+        s: u32,
+        m: &Measurement,
+        now_ns: u64,
+        plan: Option<&Reference>,
+    ) -> Option<(f64, f64)> {
+        let plan = plan?;
         let rel = |v: u32| {
             if v == self.me {
                 Some(Vec2::zeros())
@@ -426,7 +447,7 @@ impl Detectors {
         let error = |v: u32| match self.view.j(v) {
             Some(w) => {
                 let rel_w = rel(w.vehicle)?;
-                let (sn, cs) = libm::sincos(self.slot_plan(w.vehicle, now_ns, plan).1);
+                let (sn, cs) = libm::sincos(self.slot_plan(v, now_ns, plan).1);
                 let d = self.slot_offsets[v as usize] - self.slot_offsets[w.vehicle as usize];
                 rel(v).map(|r| length(r - rel_w + Vec2::new(cs * d[0] - sn * d[1], sn * d[0] + cs * d[1])))
             }
@@ -435,9 +456,24 @@ impl Detectors {
                 rel(v).map(|r| length(own + r - self.slot_m(v, now_ns, plan)))
             }
         };
-        error(s)
-            .zip(error(self.me))
-            .is_some_and(|(e_s, e_me)| e_s >= n.slot_error_m && e_s >= e_me + n.slot_margin_m)
+        error(s).zip(error(self.me))
+    }
+
+    /// Whether followed vehicle `j` has left its slot: farther than `far_m` from it and not
+    /// closing on it (its error has not fallen by 1 m in the last 5 s: a vehicle re-attaching
+    /// closes at `reattach_speed_mps`, 2 m in 5 s at the default). Keeps the history of j's error.
+    fn leaving(&mut self, j: u32, errors: Option<(f64, f64)>, now_ns: u64, far_m: f64) -> bool {
+        const SPAN_NS: u64 = 5_000_000_000;
+        if self.slot_history.front().is_some_and(|h| h.0 != j) {
+            self.slot_history.clear();
+        }
+        let Some((e, _)) = errors else { return false };
+        self.slot_history.push_back((j, now_ns, e));
+        while self.slot_history.front().is_some_and(|h| now_ns - h.1 > SPAN_NS) {
+            self.slot_history.pop_front();
+        }
+        let oldest = self.slot_history.front().filter(|h| now_ns - h.1 >= SPAN_NS * 4 / 5);
+        e > far_m && oldest.is_some_and(|h| e > h.2 - 1.0)
     }
 
     /// The first follower of this vehicle (by index) that nobody follows.
