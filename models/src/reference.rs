@@ -143,6 +143,20 @@ impl Reference {
         }
     }
 
+    /// The planned course at `t_s`, rad: the direction of motion; at rest, the direction it last
+    /// moved in after an open reference's end (where the formation holds, each vehicle keeping the
+    /// heading it had), or the one it starts in before its start.
+    pub fn course_at(&self, t_s: f64) -> f64 {
+        let moving = |v: Vec2| (libm::hypot(v[0], v[1]) > 1e-9).then(|| libm::atan2(v[1], v[0]));
+        if let Some(c) = moving(self.sample(t_s).vel_mps) {
+            return c;
+        }
+        let (start, speed) = (self.start_s(), self.cruise_speed_mps());
+        let end = if speed > 0.0 { start + self.length_m() / speed } else { start };
+        let last = (t_s > start).then(|| moving(self.sample(end.min(t_s) - 1e-3).vel_mps)).flatten();
+        last.unwrap_or_else(|| self.initial_heading_rad())
+    }
+
     /// The speed it moves at once started, m/s.
     pub fn cruise_speed_mps(&self) -> f64 {
         match self {

@@ -178,17 +178,8 @@ impl Detectors {
     fn slot_plan(&self, v: u32, now_ns: u64, plan: &Reference) -> (crate::reference::RefSample, f64) {
         let d = self.slot_offsets[v as usize];
         let speed = self.rt.cruise_mps.get(v as usize).copied().unwrap_or(1.0).max(0.1);
-        let r = plan.sample(now_ns as f64 * 1e-9 - d[0] / speed);
-        let psi = self.plan_heading_of(&r, plan);
-        (r, psi)
-    }
-
-    fn plan_heading_of(&self, r: &crate::reference::RefSample, plan: &Reference) -> f64 {
-        if libm::hypot(r.vel_mps[0], r.vel_mps[1]) > 1e-9 {
-            libm::atan2(r.vel_mps[1], r.vel_mps[0])
-        } else {
-            plan.initial_heading_rad()
-        }
+        let t = now_ns as f64 * 1e-9 - d[0] / speed;
+        (plan.sample(t), plan.course_at(t))
     }
 
     /// A heading made relative to the plan at `t_ns`, `behind_m` along the track behind the
@@ -199,8 +190,7 @@ impl Detectors {
         match plan {
             Some(plan) if relative => {
                 let speed = self.rt.cruise_mps.get(self.me as usize).copied().unwrap_or(1.0).max(0.1);
-                let r = plan.sample(t_ns as f64 * 1e-9 - behind_m / speed);
-                super::change::wrap(psi_rad - self.plan_heading_of(&r, plan))
+                super::change::wrap(psi_rad - plan.course_at(t_ns as f64 * 1e-9 - behind_m / speed))
             }
             Some(_) | None => psi_rad,
         }
