@@ -72,7 +72,8 @@ fn cruise_tilt_and_motor_forces_agree_with_altav_sanity_py() {
     // altav_sanity.py (truth feedback at 100 Hz, follower gains k_p 0.15, k_d 0.3 on the true
     // velocity difference) cruises at 0.8 m/s with pitch 7.7°, motor forces
     // [1.02, 0.74, 0.46, 0.74] N and a follower gap of 3.90 m (37.51 − 33.61). Here: noise-free,
-    // control at 10 Hz, the script's follower gains, no proximity tracker, a long straight.
+    // control at 10 Hz, the script's follower gains, no proximity tracker, the paper's laws (no
+    // plan trim, no leader feed-forward), a long straight.
     let square = "reference: RoundedSquare(\n                    speed_mps: 0.8,\n                    start_s: 20.0,\n                    origin_m: (0.0, 0.0),\n                    straight_m: 84.0,\n                    corner_m: 8.0,\n                ),";
     let straight =
         "reference: Polyline(speed_mps: 0.8, start_s: 20.0, waypoints: [(0.0, 0.0), (1000.0, 0.0)]),";
@@ -80,7 +81,8 @@ fn cruise_tilt_and_motor_forces_agree_with_altav_sanity_py() {
         "formations: [",
         "plant: (dispersion_pct: 0.0),\n        sensors: (gps_m: 0.0, altitude_m: 0.0, attitude_rad: 0.0, gyro_radps: 0.0, \
          vertical_speed_mps: 0.0, proximity_m: 0.0),\n        control: (follower_kp_rad_per_m: 0.15, \
-         follower_kd_rads_per_m: 0.3, proximity_tracker: false),\n        formations: [",
+         follower_kd_rads_per_m: 0.3, proximity_tracker: false, \
+         plan_trim: false, leader_velocity_feedforward: false),\n        formations: [",
         1,
     );
     let (built, _) = run(&text, 1, Some(150.0));

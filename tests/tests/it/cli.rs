@@ -328,7 +328,7 @@ fn the_human_summary_of_an_airship_run_lists_states_faults_and_network() {
     assert_eq!(code, 0, "{err}");
     assert!(out.contains("vehicles: 0 healthy, 5 faulty, 4 lost"), "{out}");
     assert!(out.contains("fault: vehicle 2 motor 1 hard_over at 100.00 s"), "{out}");
-    assert!(out.contains("network: 7304 sent, 5653 delivered, 1651 lost (220 to outages)"), "{out}");
+    assert!(out.contains("network: 7300 sent, 5650 delivered, 1650 lost (220 to outages)"), "{out}");
 }
 
 #[test]
@@ -337,7 +337,7 @@ fn bare_run_is_case_b_and_reports_its_detections() {
     assert_eq!(code, 0, "{err}");
     assert!(out.starts_with("scenario case_b  seed 1"), "{out}");
     assert!(
-        out.contains("detection: DAFD on vehicle 3 flags vehicle 2 at 241.90 s, 1.90 s after its fault"),
+        out.contains("detection: DAFD on vehicle 3 flags vehicle 2 at 241.80 s, 1.80 s after its fault"),
         "{out}"
     );
     assert!(out.contains("detection: DNFD on vehicle 7 flags vehicle 6"), "{out}");
@@ -392,19 +392,21 @@ fn a_campaign_aggregates_detections_per_pair() {
     assert_eq!(code, 0, "{err}");
     let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let d = &doc["aggregate"]["detection"];
-    let dafd = d["true_detections"]
+    let pair = d["true_detections"]
         .as_array()
         .unwrap()
         .iter()
-        .find(|r| r["detector"] == "DAFD" && r["monitor"] == 3 && r["suspect"] == 2)
+        .find(|r| r["detector"] == "PROXIMITY" && r["monitor"] == 3 && r["suspect"] == 2)
         .unwrap_or_else(|| panic!("{d}"));
-    // On seed 1 the 3.5 N hard-over at 120 s drives 2 into its leader 1 at 2.9 m/s 1.9 s later,
-    // before DAFD's three samples: both are lost and 3 names 2 by PROXIMITY (a lost vehicle).
-    assert_eq!(dafd["runs_detected"], 2, "{d}");
-    assert!(dafd["delay_s_max"].as_f64().unwrap() <= 5.0);
-    assert_eq!(dafd["detected"]["of"], 3);
-    let [lo, hi] = [0, 1].map(|i| dafd["detected"]["ci95"][i].as_f64().unwrap());
-    assert!(lo > 0.094 && lo < 0.095 && hi > 0.991 && hi < 0.992, "2 of 3: [0.0943, 0.9916]: {lo} {hi}");
+    // The 3.5 N hard-over at 120 s (on the +x leg) drives 2 into its leader 1 at 2.6-2.7 m/s
+    // about 1.7 s later, before DAFD's three samples, on each of seeds 1-3 (with the plan's trim
+    // the string keeps its 3 m exactly; without it, 0.5 m more, and only seed 1 collided): both
+    // are lost and 3 names 2 by PROXIMITY (a lost vehicle).
+    assert_eq!(pair["runs_detected"], 3, "{d}");
+    assert!(pair["delay_s_max"].as_f64().unwrap() <= 5.0);
+    assert_eq!(pair["detected"]["of"], 3);
+    let [lo, hi] = [0, 1].map(|i| pair["detected"]["ci95"][i].as_f64().unwrap());
+    assert!(lo > 0.292 && lo < 0.293 && hi == 1.0, "3 of 3: [0.2924, 1]: {lo} {hi}");
     assert_eq!(d["runs_with_false_detection"], 0, "{d}");
     assert_eq!(d["runs_naming_healthy"]["count"], 0, "{d}");
     assert_eq!(d["healthy_expelled_runs"], serde_json::json!([3]), "{d}");

@@ -210,10 +210,11 @@ fn after_two_promotions_the_new_leader_flies_its_own_slot_and_alarms_take_one_ne
         assert!((r.time_s - d.time_s - 0.501).abs() < 1e-9, "{r:?} after {d:?}");
     }
     // Vehicle 3 (index 2) at the end against the reference x*(t) = 0.8 (t − 10) along +x: it
-    // flies x*(t − 7.5 s) less the leader law's lag (about 2.5 m).
+    // flies x*(t − 7.5 s): 6 m behind it (the leader law with the plan's trim and the velocity
+    // feed-forward holds its reference; without them it trailed it by about 2.5 m more).
     let now_s = built.sim.now().as_secs_f64();
     assert_eq!(SimTime::from_secs_f64(now_s).unwrap(), built.end());
     let x3 = built.plant().unwrap().vehicles[2].state[X];
     let behind_m = 0.8 * (now_s - 10.0) - x3;
-    assert!((7.0..10.0).contains(&behind_m), "vehicle 3 is {behind_m:.2} m behind the reference (6 m + lag)");
+    assert!((5.7..6.5).contains(&behind_m), "vehicle 3 is {behind_m:.2} m behind the reference (6 m)");
 }
