@@ -330,7 +330,10 @@ impl Detectors {
         // vehicle keeps its own.
         let prox = spec.proximity;
         let errors = self.slot_errors(j.vehicle, m, now_ns, plan);
-        let left = self.leaving(j.vehicle, errors, now_ns, prox.range_factor * j.range_m);
+        // Definition 1 on the slot: j left it while k's heading did not change (a j that cannot
+        // keep up with a k that leaves is not the one who left).
+        let left = self.leaving(j.vehicle, errors, now_ns, prox.range_factor * j.range_m)
+            && self.k_log.constant_over(now_ns, self.t_dc_ns(), 10 * rt.tn_ns) == Some(false);
         let far = self_ok
             && errors.is_some_and(|e| self.accuses(e))
             && rel.is_some_and(|r| length(r) > prox.range_factor * j.range_m || left);
@@ -449,7 +452,7 @@ impl Detectors {
         error(s).zip(error(self.me))
     }
 
-    /// Whether followed vehicle `j` has left its slot: farther than `far_m` from it and not
+    /// Whether followed vehicle `j` is leaving its slot: farther than `far_m` from it and not
     /// closing on it (its error has not fallen by 1 m in the last 5 s: a vehicle re-attaching
     /// closes at `reattach_speed_mps`, 2 m in 5 s at the default). Keeps the history of j's error.
     fn leaving(&mut self, j: u32, errors: Option<(f64, f64)>, now_ns: u64, far_m: f64) -> bool {
