@@ -140,9 +140,10 @@ pub fn ramp_slot(
 /// formation reference's velocity v and acceleration a at the follower's slot on the nominal
 /// plant, from eq. (1)'s `M ẍ = T sin γ − C_x ẋ` at hover thrust: `sin γ = (M a + C v)/(M g − F_B)`
 /// per axis. v is the velocity of reference `r` at the slot, `delay_s` behind it at `now_s`
-/// (`Reference::sample_behind`: the slot stops its delay short of an open end); a is its
-/// central difference over ±`h_s`, bounded by what the tilt limit gives (a plan that starts at
-/// full speed asks a step). Every vehicle carries the reference, so this is what the formation
+/// (`Reference::sample_behind`: the slot stops its delay short of an open end), the mean of its
+/// samples at ±`h_s` (a relative error of (V κ h)²/2 ≈ 5·10⁻⁵ in case B's corners, for one
+/// sample less: reference samples are the run's largest cost), and a their central difference,
+/// bounded by what the tilt limit gives (a plan that starts at full speed asks a step). Every vehicle carries the reference, so this is what the formation
 /// knows, not a faulty vehicle's word: a follower no longer has to be out of its slot to hold
 /// the cruise tilt (eq. (2) alone flies `γ_ss/k_p` behind, per link), and the followers no longer
 /// learn of a turn only from their leader's error, which is what amplified a turn down a string
@@ -158,9 +159,10 @@ pub fn plan_trim(
     if !g.plan_trim {
         return Vec2::zeros();
     }
-    let vel_at = |dt: f64| r.sample_behind(now_s + dt, delay_s).vel_mps;
-    let v = vel_at(0.0);
-    let a = (vel_at(h_s) - vel_at(-h_s)) / (2.0 * h_s);
+    let (before, after) =
+        (r.sample_behind(now_s - h_s, delay_s).vel_mps, r.sample_behind(now_s + h_s, delay_s).vel_mps);
+    let v = (before + after) / 2.0;
+    let a = (after - before) / (2.0 * h_s);
     let thrust = p.hover_thrust_n();
     let a_max = thrust * libm::sin(g.tilt_rad_max) / p.mass_kg;
     let a_len = libm::hypot(a[0], a[1]);

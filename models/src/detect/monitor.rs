@@ -71,6 +71,9 @@ pub struct Detectors {
     own_seq: HeadingSequence,
     /// (j, time, j's slot error) over the last 5 s ([`Self::leaving`]).
     slot_history: std::collections::VecDeque<(u32, u64, f64)>,
+    /// j is leaving its slot (updated at the subsampling instants) / out of range and accused.
+    j_leaving: bool,
+    j_accused_in_range: bool,
     paper_seq: HeadingSequence,
     k_seq: HeadingSequence,
     k_log: DecisionLog,
@@ -145,6 +148,8 @@ impl Detectors {
             tail_dafd_over: 0,
             own_seq: HeadingSequence::new(),
             slot_history: std::collections::VecDeque::new(),
+            j_leaving: false,
+            j_accused_in_range: false,
             paper_seq: HeadingSequence::new(),
             k_seq: HeadingSequence::new(),
             k_log: DecisionLog::default(),
@@ -329,14 +334,26 @@ impl Detectors {
         // Proximity: the followed vehicle is missing, or much farther than its slot while this
         // vehicle keeps its own.
         let prox = spec.proximity;
-        let errors = self.slot_errors(j.vehicle, m, now_ns, plan);
-        // Definition 1 on the slot: j left it while k's heading did not change (a j that cannot
-        // keep up with a k that leaves is not the one who left).
-        let left = self.leaving(j.vehicle, errors, now_ns, prox.range_factor * j.range_m)
-            && self.k_log.constant_over(now_ns, self.t_dc_ns(), 10 * rt.tn_ns) == Some(false);
-        let far = self_ok
-            && errors.is_some_and(|e| self.accuses(e))
-            && rel.is_some_and(|r| length(r) > prox.range_factor * j.range_m || left);
+        let far_m = prox.range_factor * j.range_m;
+        let out_of_range = rel.is_some_and(|r| length(r) > far_m);
+        // The slot errors cost plan samples: every sample only when j is out of range, else at
+        // the subsampling instants, where the leaving state is updated and then held.
+        if out_of_range || subsample {
+            let errors = self.slot_errors(j.vehicle, m, now_ns, plan);
+            let accused = errors.is_some_and(|e| self.accuses(e));
+            if subsample {
+                // Definition 1 on the slot: j left it while k's heading did not change (a j that
+                // cannot keep up with a k that leaves is not the one who left).
+                let leaving = self.leaving(j.vehicle, errors, now_ns, far_m);
+                self.j_leaving = accused
+                    && leaving
+                    && self.k_log.constant_over(now_ns, self.t_dc_ns(), 10 * rt.tn_ns) == Some(false);
+            }
+            self.j_accused_in_range = out_of_range && accused;
+        } else {
+            self.j_accused_in_range = false;
+        }
+        let far = self_ok && rel.is_some() && (self.j_accused_in_range || self.j_leaving);
         self.missing = if rel.is_none() || (far && !held) { self.missing + 1 } else { 0 };
         if started && self.missing >= prox.missing_samples {
             alarms.push(self.raise(Detector::Proximity, j.vehicle, now_ns));
