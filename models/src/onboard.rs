@@ -22,15 +22,17 @@ use engine::{Context, Model, ModelId, SimTime};
 
 use crate::airship::control::{
     AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, alpha_beta_gains, formation_error,
-    leader_tilt, plan_trim, ramp_slot, with_separation,
+    leader_tilt, plan_trim, ramp_slot,
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
+use crate::airship::separation::Separation;
 use crate::detect::monitor::Detectors;
 use crate::detect::view::Reattach;
 use crate::event::{Alarm, Ev, Measurement, Packet, Payload, Reattachment, RouteOrder};
 use crate::formation::Role;
 use crate::geom::{Vec2, length};
+use crate::ph::threat::Replan;
 use crate::ph::{Threat, ThreatEvent};
 use crate::reference::Reference;
 
@@ -53,6 +55,8 @@ pub struct OnboardCore {
     terms: Vec<FormationTerm>,
     /// One tracker per followed vehicle, in the order of the role's list.
     trackers: Vec<AlphaBeta>,
+    /// Keeps clear of every sensed vehicle, by more when closing on it.
+    separation: Separation,
     threats: Vec<ThreatEvent>,
     threat_margin_m: f64,
     known_threats: Vec<Threat>,
@@ -98,19 +102,6 @@ pub struct OnboardCore {
 /// clear of the ground (docs/model.md, "Collisions").
 pub const EXPELLED_ALTITUDE_M: f64 = 2.0;
 
-/// One re-plan of a leader's reference.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Replan {
-    /// When, s.
-    pub time_s: f64,
-    /// The threat that caused it.
-    pub threat: u32,
-    /// Whether a detour was needed.
-    pub detoured: bool,
-    /// Whether a flyable path was found.
-    pub ok: bool,
-}
-
 impl OnboardCore {
     /// A computer at rest, for control period `period_s`, with the formation's initial heading.
     /// The proximity trackers' gains follow from the sensor noise (`alpha_beta_gains`).
@@ -136,6 +127,11 @@ impl OnboardCore {
         };
         OnboardCore {
             trackers: vec![AlphaBeta::new(tracker_gains, period_s); followed],
+            separation: Separation::new(
+                tracker_gains,
+                period_s,
+                params.hover_thrust_n() * libm::sin(gains.tilt_rad_max) / params.mass_kg,
+            ),
             threats: Vec::new(),
             threat_margin_m: 0.0,
             known_threats: Vec::new(),
@@ -466,11 +462,13 @@ impl OnboardCore {
                     self.slot_error_m = libm::hypot(e[0], e[1]);
                     // Vehicles this one knows to be expelled have left the formation's layer.
                     let excluded = self.detectors.as_ref().map(|d| &d.view.excluded);
-                    let sensed = m.neighbours.iter().filter(|n| {
+                    let sensed = m.neighbours.iter().chain(&m.nearby).filter(|n| {
                         n.vehicle != self.vehicle
                             && !excluded.is_some_and(|x| x.get(n.vehicle as usize).copied().unwrap_or(false))
                     });
-                    let e = with_separation(e, sensed.map(|n| n.rel_m), g.separation_m);
+                    let v = self.estimator.velocity_mps();
+                    let near = sensed.map(|n| (n.vehicle, n.rel_m));
+                    let (e, trim) = self.separation.apply(e, trim, v, near, g.separation_m);
                     self.follower.tilt(g, e, trim)
                 }
             }

@@ -3,7 +3,8 @@
 //! Each vehicle has three streams, named after it so that adding a vehicle or a sensor never
 //! shifts another's draws: `airship/{id}/gps` (x, y), `airship/{id}/imu` (z, attitude, gyro
 //! rates, vertical speed) and `airship/{id}/proximity` (relative positions of the neighbours it
-//! senses). Noise is zero-mean Gaussian with the σ of [`SensorNoise`].
+//! senses), and `airship/{id}/nearby` for the other vehicles within the proximity sensor's range
+//! (separation only), so that those never shift the draws the detectors see. Noise is zero-mean Gaussian with the σ of [`SensorNoise`].
 
 use engine::Stream;
 
@@ -18,6 +19,7 @@ pub struct SensorStreams {
     gps: Stream,
     imu: Stream,
     proximity: Stream,
+    nearby: Stream,
 }
 
 impl SensorStreams {
@@ -27,6 +29,7 @@ impl SensorStreams {
             gps: Stream::new(seed, &format!("airship/{id}/gps")),
             imu: Stream::new(seed, &format!("airship/{id}/imu")),
             proximity: Stream::new(seed, &format!("airship/{id}/proximity")),
+            nearby: Stream::new(seed, &format!("airship/{id}/nearby")),
         }
     }
 
@@ -58,6 +61,15 @@ impl SensorStreams {
         Vec2::new(
             self.proximity.normal(other[X] - me[X], n.proximity_m),
             self.proximity.normal(other[Y] - me[Y], n.proximity_m),
+        )
+    }
+
+    /// The same for a vehicle the computer does not follow, within the sensor's range, from
+    /// its own stream.
+    pub fn nearby(&mut self, me: &State, other: &State, n: &SensorNoise) -> Vec2 {
+        Vec2::new(
+            self.nearby.normal(other[X] - me[X], n.proximity_m),
+            self.nearby.normal(other[Y] - me[Y], n.proximity_m),
         )
     }
 }

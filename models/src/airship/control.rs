@@ -92,7 +92,10 @@ pub fn formation_error(terms: &[FormationTerm], heading_rad: f64) -> Vec2 {
 ///
 /// Applied to the formation error `e` itself: for each such vehicle, the part of `e` that points
 /// towards it is removed first (a slot on the far side of a neighbour must not pull the follower
-/// through it, however far the slot), then the shortfall is added.
+/// through it, however far the slot), what is left is bounded by the shortfall, then the
+/// shortfall is added. The bound gives keeping clear the tilt first (Reynolds 1987, prioritised
+/// acceleration allocation): a slot metres away across the neighbour otherwise kept the tilt at
+/// its limit along the neighbour's envelope, and the push away, clamped with it, did not brake.
 pub fn with_separation(mut e: Vec2, rel_m: impl Iterator<Item = Vec2>, separation_m: f64) -> Vec2 {
     for r in rel_m {
         let d = libm::hypot(r[0], r[1]);
@@ -102,7 +105,12 @@ pub fn with_separation(mut e: Vec2, rel_m: impl Iterator<Item = Vec2>, separatio
             if towards > 0.0 {
                 e -= towards * u;
             }
-            e -= (separation_m - d) * u;
+            let shortfall = separation_m - d;
+            let len = libm::hypot(e[0], e[1]);
+            if len > shortfall {
+                e *= shortfall / len;
+            }
+            e -= shortfall * u;
         }
     }
     e
@@ -255,6 +263,11 @@ impl AlphaBeta {
         };
         self.state = Some((pos, vel));
         pos
+    }
+
+    /// The tracked velocity (zero before the second measurement), m/s.
+    pub fn velocity_mps(&self) -> Vec2 {
+        self.state.map_or(Vec2::zeros(), |(_, v)| v)
     }
 }
 

@@ -10,3 +10,4 @@ pub mod dynamics;
 pub mod heading;
 pub mod mixer;
 pub mod params;
+pub mod separation;

@@ -191,6 +191,11 @@ pub struct SensorNoise {
     pub vertical_speed_mps: f64,
     /// Relative position of a sensed neighbour (proximity: video/sonar), m, per axis. Default 0.1.
     pub proximity_m: f64,
+    /// Range within which the proximity sensor also sees vehicles its computer does not follow,
+    /// m (centre to centre). They are used for separation only, never by a detector
+    /// (docs/model.md, "Separation"). Default 5 (3.3 envelope diameters); 0: only the vehicles of
+    /// the formation graph are seen, as before.
+    pub proximity_range_m: f64,
 }
 
 impl Default for SensorNoise {
@@ -202,6 +207,7 @@ impl Default for SensorNoise {
             gyro_radps: 0.01,
             vertical_speed_mps: 0.05,
             proximity_m: 0.1,
+            proximity_range_m: 5.0,
         }
     }
 }

@@ -59,8 +59,12 @@ pub struct Measurement {
     pub vehicle: u32,
     /// Its own state, noisy.
     pub own: OwnMeasurement,
-    /// The neighbours it senses, in the order of its sensing list.
+    /// The neighbours it senses, in the order of its sensing list (the formation graph's:
+    /// what the detectors use).
     pub neighbours: Vec<NeighbourMeasurement>,
+    /// The other vehicles within the proximity sensor's range, by index: for separation only,
+    /// never for detection (docs/model.md, "Separation").
+    pub nearby: Vec<NeighbourMeasurement>,
 }
 
 impl Measurement {
@@ -71,11 +75,13 @@ impl Measurement {
         for v in o.pos_m.iter().chain(&o.att_rad).chain(&o.rates_radps).chain(std::iter::once(&o.vz_mps)) {
             out.extend_from_slice(&v.to_bits().to_le_bytes());
         }
-        out.extend_from_slice(&(self.neighbours.len() as u32).to_le_bytes());
-        for n in &self.neighbours {
-            out.extend_from_slice(&n.vehicle.to_le_bytes());
-            out.extend_from_slice(&n.rel_m[0].to_bits().to_le_bytes());
-            out.extend_from_slice(&n.rel_m[1].to_bits().to_le_bytes());
+        for list in [&self.neighbours, &self.nearby] {
+            out.extend_from_slice(&(list.len() as u32).to_le_bytes());
+            for n in list {
+                out.extend_from_slice(&n.vehicle.to_le_bytes());
+                out.extend_from_slice(&n.rel_m[0].to_bits().to_le_bytes());
+                out.extend_from_slice(&n.rel_m[1].to_bits().to_le_bytes());
+            }
         }
     }
 }

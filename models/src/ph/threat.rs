@@ -280,6 +280,19 @@ impl PhReference {
     }
 }
 
+/// One re-plan of a leader's reference around a threat that appeared (by the onboard computer).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Replan {
+    /// When, s.
+    pub time_s: f64,
+    /// The threat that caused it.
+    pub threat: u32,
+    /// Whether a detour was needed.
+    pub detoured: bool,
+    /// Whether a flyable path was found.
+    pub ok: bool,
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -460,10 +460,23 @@ impl PlantCore {
                     neighbours.push(NeighbourMeasurement { vehicle: j, rel_m });
                 }
             }
+            // Vehicles within the sensor's range that the computer does not follow: after the
+            // graph's, from their own stream, for separation only (docs/model.md).
+            let range = self.noise.proximity_range_m;
+            let mut nearby = Vec::new();
+            for j in 0..self.vehicles.len() {
+                let other = &self.vehicles[j];
+                let s = other.state;
+                let d = libm::hypot(libm::hypot(s[X] - me[X], s[Y] - me[Y]), s[Z] - me[Z]);
+                if j != i && d < range && other.status == Status::Healthy && !senses.contains(&(j as u32)) {
+                    let rel_m = self.vehicles[i].streams.nearby(&me, &s, &self.noise);
+                    nearby.push(NeighbourMeasurement { vehicle: j as u32, rel_m });
+                }
+            }
             let v = &mut self.vehicles[i];
             v.senses = senses;
             let own = v.streams.own(&me, &self.noise);
-            out.push(Measurement { vehicle: i as u32, own, neighbours });
+            out.push(Measurement { vehicle: i as u32, own, neighbours, nearby });
         }
         out
     }

@@ -188,6 +188,7 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
             }
         }
     }
+    drag_limited_speed(w, &mut warn);
     // The mission learns of losses and faults only from the alarms (docs/mission.md).
     if let Some(m) = &w.mission {
         let mission = "world.Airships.mission";
@@ -213,6 +214,44 @@ pub fn warnings(s: &Scenario) -> Vec<Warning> {
         }
     }
     out
+}
+
+/// A formation whose followers cannot fly fast enough to keep up: a follower re-attaching (or
+/// closing a gap) flies at up to the cruise speed plus `reattach_speed_mps`, and eq. (1)'s drag at
+/// that speed, `C_x v`, must stay within what the tilt limit gives, `(M g − F_B) sin γ_max`
+/// (docs/model.md, "The plan's trim"). Beyond it the follower cannot close on its slot and the
+/// slot checks name it.
+fn drag_limited_speed(w: &AirshipWorld, warn: &mut dyn FnMut(&'static str, &str, String)) {
+    let authority_n = w.plant.hover_thrust_n() * libm::sin(w.gains.tilt_rad_max);
+    let drag = w.plant.drag_ns_per_m[0].max(w.plant.drag_ns_per_m[1]);
+    if drag <= 0.0 {
+        return;
+    }
+    let v_max = authority_n / drag - w.gains.reattach_speed_mps;
+    // Formations in file order: the order their ids first appear among the vehicles.
+    let mut formations: Vec<u32> = Vec::new();
+    for v in &w.vehicles {
+        if !formations.contains(&v.formation) {
+            formations.push(v.formation);
+        }
+        let Role::Leader(r) = &v.role else { continue };
+        let speed = r.cruise_speed_mps();
+        let fi = formations.len() - 1;
+        if speed > v_max {
+            warn(
+                "drag_limited_speed",
+                &format!("world.Airships.formations[{fi}].reference.speed_mps"),
+                format!(
+                    "vehicle {} leads at {speed} m/s: a follower closing on its slot flies up to {:.2} m/s (cruise + \
+                     reattach_speed_mps), where drag takes {:.2} N of the {authority_n:.2} N the tilt limit gives: \
+                     its followers cannot keep up; the fastest cruise that leaves the margin is {v_max:.2} m/s",
+                    v.id,
+                    speed + w.gains.reattach_speed_mps,
+                    drag * (speed + w.gains.reattach_speed_mps),
+                ),
+            );
+        }
+    }
 }
 
 /// A DNFD monitor i whose k can never reach it (indegree 1 in G_DNFD): the link k → i loses

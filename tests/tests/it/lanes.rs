@@ -53,7 +53,7 @@ fn every_event_is_named_in_the_row_of_its_lane() {
             relative_speed_mps: 0.5,
         })),
         Ev::Sample,
-        Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new() })),
+        Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new(), nearby: Vec::new() })),
         Ev::ControlTick,
         Ev::DetectTick,
         Ev::Alarm(Box::new(Alarm { detector: Detector::Dafd, monitor: 1, suspect: 0, time_ns: 0 })),

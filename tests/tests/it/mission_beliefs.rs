@@ -258,7 +258,7 @@ fn check_warns_of_a_mission_that_cannot_learn_of_its_losses_or_faults() {
     assert!(codes(&blind).contains(&"mission_without_detection"), "{:?}", codes(&blind));
     let proximity_only = text
         .replace(
-            "            dafd: (threshold_m: 0.2367),\n",
+            "            dafd: (threshold_m: 0.2370),\n",
             "            dafd: None,\n            dnfd: None,\n",
         )
         .replace(

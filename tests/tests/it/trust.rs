@@ -72,8 +72,8 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
     // windows changed against 12.5 %.
     let relative = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 500.0");
     let raw = relative.replace(
-        "dafd: (threshold_m: 0.2898),",
-        "dafd: (threshold_m: 0.2898),\n            dnfd: (plan_relative: false),",
+        "dafd: (threshold_m: 0.2794),",
+        "dafd: (threshold_m: 0.2794),\n            dnfd: (plan_relative: false),",
     );
     assert_ne!(raw, relative);
     let changed = |text: &str| -> (u64, u64) {
@@ -128,5 +128,22 @@ fn a_reduced_safety_sweep_never_cascades_and_no_healthy_pair_collides() {
             let healthy_pairs: Vec<_> = s.collisions.iter().filter(|x| x.faulty.is_empty()).collect();
             assert!(healthy_pairs.is_empty(), "cell {c} seed {seed}: {healthy_pairs:?}");
         }
+    }
+}
+
+#[test]
+fn a_follower_chasing_a_surging_leader_brakes_before_the_vehicle_ahead() {
+    // docs/model.md "Separation": a float on vehicle 6 makes it surge along the +x leg (at 101 s)
+    // or stall and back up on the -x leg (at 945 s). Vehicle 7, which follows it, closes on 5 at
+    // 0.6 m/s, or stops and 8 closes on it at 1 m/s; with a fixed 2.25 m separation and the
+    // plan's trim flying them on, 5 and 7 collided (seed 17) and 7 and 8 (seed 20). The braking
+    // margin, measured on vehicles the sensor sees within its range, and the trim that no longer
+    // pushes towards a vehicle too close, keep them apart.
+    for (onset_s, until_s, seed) in [(101.0, 130.0, 17), (945.0, 965.0, 20)] {
+        let text = scenario_text("bench/float_onset.ron")
+            .replace("onset_s: 242.0", &format!("onset_s: {onset_s:.1}"))
+            .replace("duration_s: 1150.0", &format!("duration_s: {until_s:.1}"));
+        let s = run(&text, seed);
+        assert!(s.collisions.is_empty(), "float at {onset_s} s, seed {seed}: {:?}", s.collisions);
     }
 }

@@ -211,6 +211,7 @@ pub(super) fn noise(c: &mut Checker, n: &SensorNoise) {
         ("gyro_radps", n.gyro_radps),
         ("vertical_speed_mps", n.vertical_speed_mps),
         ("proximity_m", n.proximity_m),
+        ("proximity_range_m", n.proximity_range_m),
     ] {
         if !(v.is_finite() && v >= 0.0) {
             c.out_of_range(

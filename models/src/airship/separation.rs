@@ -1,0 +1,159 @@
+//! Separation with a braking margin ([DEPARTURE], docs/model.md "Separation"): the distance at
+//! which a follower starts to keep clear of a sensed vehicle grows with the speed at which it
+//! closes on it, by the distance it needs to stop at the tilt limit.
+//!
+//! [`with_separation`] keeps a follower `d_s` from every vehicle it senses. A fixed `d_s` is
+//! right for one closing speed only: it was sized for the 0.3–0.4 m/s measured at contact
+//! without it. A follower chasing a leader that surges forward (a float on a +x leg) closes on
+//! the vehicle ahead of that leader at 0.6–0.8 m/s, while that vehicle may be braking itself. The
+//! keep distance therefore grows by this vehicle's stopping distance less the other's, at the
+//! deceleration `a` the tilt limit gives: the safe longitudinal distance of Shalev-Shwartz,
+//! Shammah & Shashua's responsibility-sensitive safety (2017), without its response time (the
+//! fixed `d_s` was sized for the attitude loop's lag). The other's velocity is this vehicle's
+//! own (eq. (9)) plus the relative velocity of an α–β tracker per sensed vehicle (its own
+//! proximity measurements, not anyone's packets), with the gains of the followed-vehicle
+//! trackers.
+
+use crate::airship::control::{AlphaBeta, with_separation};
+use crate::geom::Vec2;
+
+/// The trackers of every sensed vehicle and the braking acceleration.
+#[derive(Clone, Debug)]
+pub struct Separation {
+    gains: (f64, f64),
+    period_s: f64,
+    brake_mps2: f64,
+    /// One tracker per sensed vehicle, by vehicle index (kept sorted).
+    tracks: Vec<(u32, AlphaBeta)>,
+}
+
+impl Separation {
+    /// Trackers with gains `gains` at `period_s`; `brake_mps2` the deceleration the follower can
+    /// give (hover thrust × sin of the tilt limit over the mass); 0 gives the fixed `d_s`.
+    pub fn new(gains: (f64, f64), period_s: f64, brake_mps2: f64) -> Separation {
+        Separation { gains, period_s, brake_mps2, tracks: Vec::new() }
+    }
+
+    /// Eq. (2)'s error `e` and the plan's trim kept clear of every sensed vehicle `(index,
+    /// relative position)`: each one counts as `d_s + (v² − w²) / (2 a)` away from being too
+    /// close (0 if negative), v this vehicle's speed towards it (`own_velocity_mps`, the eq. (9)
+    /// estimate, 0 when moving away), w the other's speed away from this one (its tracked
+    /// relative velocity added, 0 when coming back): this vehicle's stopping distance less the
+    /// other's, were the other to brake as hard. Within that distance `e`
+    /// changes as [`with_separation`] says, and the trim (the cruise tilt of the plan, which
+    /// would otherwise keep flying the follower on at cruise speed) loses its part towards the
+    /// vehicle. Tracks of vehicles no longer sensed are dropped;
+    /// `separation_m` = 0 turns it off.
+    pub fn apply(
+        &mut self,
+        e: Vec2,
+        trim_rad: Vec2,
+        own_velocity_mps: Vec2,
+        sensed: impl Iterator<Item = (u32, Vec2)>,
+        separation_m: f64,
+    ) -> (Vec2, Vec2) {
+        if separation_m <= 0.0 {
+            return (e, trim_rad);
+        }
+        let mut trim = trim_rad;
+        let mut kept = Vec::with_capacity(self.tracks.len());
+        let mut e = e;
+        for (vehicle, rel_m) in sensed {
+            let mut t = match self.tracks.binary_search_by_key(&vehicle, |(v, _)| *v) {
+                Ok(i) => self.tracks[i].1.clone(),
+                Err(_) => AlphaBeta::new(self.gains, self.period_s),
+            };
+            let p = t.update(rel_m);
+            let d = libm::hypot(p[0], p[1]);
+            // Its own stopping distance less the other's, if the other braked as hard (the
+            // safe distance of responsibility-sensitive safety): v_own² − v_other², their speeds
+            // along the line between them (towards the other, away from this one). A vehicle
+            // closing from behind (v_own ≤ 0) does not push this one on into the one ahead.
+            let margin = if d > 1e-9 && self.brake_mps2 > 0.0 {
+                let u = p / d;
+                let v_own = own_velocity_mps.dot(&u).max(0.0);
+                let v_other = (own_velocity_mps + t.velocity_mps()).dot(&u).max(0.0);
+                (v_own * v_own - v_other * v_other).max(0.0) / (2.0 * self.brake_mps2)
+            } else {
+                0.0
+            };
+            let keep_m = separation_m + margin;
+            // The tracked position, as eq. (2)'s own terms use: the raw one's noise, through
+            // the law's derivative term, made the tilt chatter at the limit.
+            e = with_separation(e, std::iter::once(p), keep_m);
+            // The plan's trim must not fly it into the vehicle either: its part towards it goes.
+            if d < keep_m && d > 1e-9 {
+                let u = p / d;
+                trim -= trim.dot(&u).max(0.0) * u;
+            }
+            kept.push((vehicle, t));
+        }
+        kept.sort_by_key(|(v, _)| *v);
+        self.tracks = kept;
+        (e, trim)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_closing_vehicle_is_kept_clear_from_farther_away() {
+        // Two followers at 2.5 m from a vehicle ahead (beyond d_s = 2.25 m): one holding its
+        // distance, one closing at 0.6 m/s. Only the closing one is pushed back, and its error
+        // loses its part towards the vehicle.
+        let e = Vec2::new(1.0, 0.0);
+        let mut still = Separation::new((0.246, 0.0347), 0.1, 0.36);
+        let mut closing = Separation::new((0.246, 0.0347), 0.1, 0.36);
+        let (mut e_still, mut e_closing) = (e, e);
+        for k in 0..40 {
+            e_still = still
+                .apply(e, Vec2::zeros(), Vec2::new(0.8, 0.0), std::iter::once((3, Vec2::new(2.5, 0.0))), 2.25)
+                .0;
+            let d = 2.5 + 0.6 * 0.1 * (40 - k) as f64;
+            e_closing = closing
+                .apply(e, Vec2::zeros(), Vec2::new(0.8, 0.0), std::iter::once((3, Vec2::new(d, 0.0))), 2.25)
+                .0;
+        }
+        assert_eq!(e_still, e, "a vehicle at 2.5 m that does not close changes nothing");
+        assert!(e_closing[0] < 0.0, "closing at 0.6 m/s from 2.5 m must push back: {e_closing:?}");
+        // The same closing speed, made by the other vehicle (this one at rest): no margin.
+        let mut rammed = Separation::new((0.246, 0.0347), 0.1, 0.36);
+        let mut e_rammed = e;
+        for k in 0..40 {
+            let d = 2.5 + 0.6 * 0.1 * (40 - k) as f64;
+            e_rammed = rammed
+                .apply(e, Vec2::zeros(), Vec2::zeros(), std::iter::once((3, Vec2::new(d, 0.0))), 2.25)
+                .0;
+        }
+        assert_eq!(e_rammed, e, "braking is the share of the vehicle that closes");
+    }
+
+    #[test]
+    fn without_braking_it_is_the_fixed_distance_rule() {
+        let e = Vec2::new(0.5, 0.2);
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
+        let r = Vec2::new(1.8, 0.3);
+        // The first measurement starts the track where it is.
+        let (e2, _) = s.apply(e, Vec2::zeros(), Vec2::zeros(), std::iter::once((2, r)), 2.25);
+        assert_eq!(e2, with_separation(e, std::iter::once(r), 2.25));
+    }
+
+    #[test]
+    fn the_trim_loses_its_part_towards_a_vehicle_too_close_only() {
+        let trim = Vec2::new(0.2, 0.05);
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.36);
+        let (_, near) =
+            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(2.0, 0.0))), 2.25);
+        assert_eq!(near, Vec2::new(0.0, 0.05), "the part towards the vehicle ahead goes, the rest stays");
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.36);
+        let (_, far) =
+            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(3.0, 0.0))), 2.25);
+        assert_eq!(far, trim);
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.36);
+        let (_, behind) =
+            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(-2.0, 0.0))), 2.25);
+        assert_eq!(behind, trim, "a vehicle behind takes nothing from a forward trim");
+    }
+}
