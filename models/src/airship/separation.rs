@@ -69,10 +69,11 @@ impl Separation {
             // safe distance of responsibility-sensitive safety): v_own² − v_other², their speeds
             // along the line between them (towards the other, away from this one). A vehicle
             // closing from behind (v_own ≤ 0) does not push this one on into the one ahead.
-            let margin = if d > 1e-9 && self.brake_mps2 > 0.0 {
+            let w = t.velocity_mps();
+            let margin = if d > 1e-9 && self.brake_mps2 > 0.0 && on_collision_course(p, w, separation_m) {
                 let u = p / d;
                 let v_own = own_velocity_mps.dot(&u).max(0.0);
-                let v_other = (own_velocity_mps + t.velocity_mps()).dot(&u).max(0.0);
+                let v_other = (own_velocity_mps + w).dot(&u).max(0.0);
                 (v_own * v_own - v_other * v_other).max(0.0) / (2.0 * self.brake_mps2)
             } else {
                 0.0
@@ -92,6 +93,25 @@ impl Separation {
         self.tracks = kept;
         (e, trim)
     }
+}
+
+/// Whether a vehicle at relative position `p` moving at relative velocity `w` will pass closer
+/// than `within_m` if nothing changes: the closest point of approach of the straight-line
+/// relative motion (the CPA test of collision-avoidance systems). A vehicle that will pass
+/// beside at more than `d_s` gets no margin: two formations crossing at 3 m swerved for each
+/// other, and every swerve was a heading change that DNFD's Definition 1 read as a fault
+/// (12 of 40 case A Markov runs named a healthy vehicle).
+fn on_collision_course(p: Vec2, w: Vec2, within_m: f64) -> bool {
+    let ww = w.dot(&w);
+    if ww <= 1e-12 {
+        return false;
+    }
+    let t = -p.dot(&w) / ww;
+    if t <= 0.0 {
+        return false;
+    }
+    let miss = p + w * t;
+    libm::hypot(miss[0], miss[1]) < within_m
 }
 
 #[cfg(test)]
@@ -128,6 +148,16 @@ mod tests {
                 .0;
         }
         assert_eq!(e_rammed, e, "braking is the share of the vehicle that closes");
+        // Passing beside at 3 m, however fast: no margin.
+        let mut passing = Separation::new((0.246, 0.0347), 0.1, 0.36);
+        let mut e_passing = e;
+        for k in 0..40 {
+            let x = 2.0 + 0.06 * (40 - k) as f64;
+            e_passing = passing
+                .apply(e, Vec2::zeros(), Vec2::new(0.8, 0.0), std::iter::once((3, Vec2::new(x, 3.0))), 2.25)
+                .0;
+        }
+        assert_eq!(e_passing, e, "a vehicle that will pass at 3 m is no conflict");
     }
 
     #[test]

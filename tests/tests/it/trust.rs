@@ -72,8 +72,8 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
     // windows changed against 12.5 %.
     let relative = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 500.0");
     let raw = relative.replace(
-        "dafd: (threshold_m: 0.2794),",
-        "dafd: (threshold_m: 0.2794),\n            dnfd: (plan_relative: false),",
+        "dafd: (threshold_m: 0.2894),",
+        "dafd: (threshold_m: 0.2894),\n            dnfd: (plan_relative: false),",
     );
     assert_ne!(raw, relative);
     let changed = |text: &str| -> (u64, u64) {
