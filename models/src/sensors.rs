@@ -13,6 +13,15 @@ use crate::airship::dynamics::{PITCH, PITCH_RATE, ROLL, ROLL_RATE, State, VZ, X,
 use crate::airship::params::SensorNoise;
 use crate::geom::Vec2;
 
+/// Whether the proximity sensor of a vehicle at `me` (envelope radius `r_me`) sees one at `other`
+/// (radius `r_other`) that its computer does not follow: closer than `range_m` horizontally and in
+/// its own layer, closer in altitude than two envelopes can touch. The sensor measures no
+/// relative altitude, and a vehicle of another layer is no conflict: formations stacked on one
+/// route (case A) swerved for each other, and DNFD read the swerves as faults.
+pub fn in_sensor_layer(me: &State, r_me: f64, other: &State, r_other: f64, range_m: f64) -> bool {
+    libm::hypot(other[X] - me[X], other[Y] - me[Y]) < range_m && libm::fabs(other[Z] - me[Z]) < r_me + r_other
+}
+
 /// The random streams of one vehicle's sensors.
 #[derive(Clone, Debug)]
 pub struct SensorStreams {

@@ -32,7 +32,7 @@ use crate::contact::{Body, CollisionEffect, CollisionParams, ContactTracker};
 use crate::event::{AbortCause, Contact, Ev, Measurement, NeighbourMeasurement, Reattachment};
 use crate::faults::{Fault, FaultKind, actuator_output, buoyancy};
 use crate::geom::Vec2;
-use crate::sensors::SensorStreams;
+use crate::sensors::{SensorStreams, in_sensor_layer};
 
 mod metrics;
 
@@ -460,24 +460,13 @@ impl PlantCore {
                     neighbours.push(NeighbourMeasurement { vehicle: j, rel_m });
                 }
             }
-            // Vehicles within the sensor's range that the computer does not follow, in its own
-            // layer (closer in altitude than two envelopes can touch: the sensor measures no
-            // relative altitude, and another layer's vehicle is no conflict): after the graph's,
-            // from their own stream, for separation only (docs/model.md).
-            let range = self.noise.proximity_range_m;
-            let r_me = self.vehicles[i].envelope_radius_m;
+            // Others in range and in its layer, not followed: for separation only (docs/model.md).
+            let (range, r_me) = (self.noise.proximity_range_m, self.vehicles[i].envelope_radius_m);
             let mut nearby = Vec::new();
-            for j in 0..self.vehicles.len() {
-                let other = &self.vehicles[j];
-                let s = other.state;
-                let d = libm::hypot(s[X] - me[X], s[Y] - me[Y]);
-                let layer = libm::fabs(s[Z] - me[Z]) < r_me + other.envelope_radius_m;
-                if j != i
-                    && d < range
-                    && layer
-                    && other.status == Status::Healthy
-                    && !senses.contains(&(j as u32))
-                {
+            for j in (0..self.vehicles.len()).filter(|&j| j != i && !senses.contains(&(j as u32))) {
+                let o = &self.vehicles[j];
+                let (s, alive) = (o.state, o.status == Status::Healthy);
+                if alive && in_sensor_layer(&me, r_me, &s, o.envelope_radius_m, range) {
                     let rel_m = self.vehicles[i].streams.nearby(&me, &s, &self.noise);
                     nearby.push(NeighbourMeasurement { vehicle: j as u32, rel_m });
                 }

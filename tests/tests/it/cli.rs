@@ -399,15 +399,13 @@ fn a_campaign_aggregates_detections_per_pair() {
         .find(|r| r["detector"] == "PROXIMITY" && r["monitor"] == 3 && r["suspect"] == 2)
         .unwrap_or_else(|| panic!("{d}"));
     // The 3.5 N hard-over at 120 s (on the +x leg) drives 2 into its leader 1 at 2.6-2.7 m/s
-    // about 1.7 s later, before DAFD's three samples, on seeds 1 and 3: both are lost and 3
-    // names 2 by PROXIMITY (a lost vehicle). On seed 2 the separation's braking margin
-    // (docs/model.md "Separation") keeps 2 off 1 long enough for DAFD on 3 to flag it.
-    assert_eq!(pair["runs_detected"], 2, "{d}");
+    // about 1.7 s later, before DAFD's three samples, on each of seeds 1-3: both are lost and 3
+    // names 2 by PROXIMITY (a lost vehicle). (The separation's braking margin kept 2 off 1 on
+    // seed 2 until it applied to every closing vehicle; on a collision course only, it does not.)
+    assert_eq!(pair["runs_detected"], 3, "{d}");
     assert!(pair["delay_s_max"].as_f64().unwrap() <= 5.0);
     assert_eq!(pair["detected"]["of"], 3);
-    let two = d["faults"]["by_vehicle"].as_array().unwrap().iter().find(|v| v["vehicle"] == 2).unwrap();
-    assert_eq!(two["first_detector"], serde_json::json!({"DAFD": 1, "PROXIMITY": 2}), "{d}");
-    let [lo, hi] = [0, 1].map(|i| two["detected"]["ci95"][i].as_f64().unwrap());
+    let [lo, hi] = [0, 1].map(|i| pair["detected"]["ci95"][i].as_f64().unwrap());
     assert!(lo > 0.292 && lo < 0.293 && hi == 1.0, "3 of 3: [0.2924, 1]: {lo} {hi}");
     assert_eq!(d["runs_with_false_detection"], 0, "{d}");
     assert_eq!(d["runs_naming_healthy"]["count"], 0, "{d}");
