@@ -117,6 +117,23 @@ case("mission_hit_unknown_formation", sub(M, "(at_s: 150.0, formation: 3),", "(a
 # written as a string.
 case("mission_on_faulty_unknown_action", sub(M, "losses: Scripted([", "on_faulty: Abandon,\n            losses: Scripted(["))
 case("mission_on_faulty_string", sub(M, "losses: Scripted([", "on_faulty: \"keep\",\n            losses: Scripted(["))
+# Red that moves (issue 17): the transition over case A's 12 configurations, one row not summing
+# to 1, a negative entry, a NaN, a matrix of the wrong size, a relocation probability above one.
+def red_matrix(edit, n=12):
+    rows = [[1.0 if i == j else 0.0 for j in range(n)] for i in range(n)]
+    edit(rows)
+    text = ", ".join("[" + ", ".join(repr(x) if x == x else "NaN" for x in r) + "]" for r in rows)
+    return sub(M, "losses: Scripted([", "red_moves: Matrix([" + text + "]),\n            losses: Scripted([")
+def set_entries(*entries):
+    def edit(rows):
+        for (i, j, x) in entries:
+            rows[i][j] = x
+    return edit
+case("mission_red_moves_row_sum", red_matrix(set_entries((4, 5, 0.25))))
+case("mission_red_moves_negative", red_matrix(set_entries((2, 3, -0.5), (2, 4, 0.5))))
+case("mission_red_moves_nan", red_matrix(set_entries((7, 0, float("nan")))))
+case("mission_red_moves_wrong_size", red_matrix(lambda rows: None, n=11))
+case("mission_red_moves_relocate_above_one", sub(M, "losses: Scripted([", "red_moves: Relocate(1.2),\n            losses: Scripted(["))
 # One cause, named once (issue 19): a formation whose graph or reference is invalid is not laid out,
 # and the sections that name its vehicles (faults, monitors, links) say nothing more of them.
 faulted = sub(sub(B, "        network: (", "        faults: [(vehicle: 8, motor: 1, kind: Float, onset_s: 300.0)],\n        network: ("), "dafd: (threshold_m: 0.2898),", "dafd: (threshold_m: 0.2898), dnfd: (monitors: [8]),")

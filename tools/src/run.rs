@@ -264,9 +264,11 @@ fn human_details(s: &RunSummary, out: &mut dyn Write) -> Result<()> {
         )?;
     }
     if let Some(m) = &s.mission {
+        let moved =
+            m.red_relocations.map_or(String::new(), |k| format!(" at the start, red moved {k} times"));
         writeln!(
             out,
-            "mission: {} policy, {} information, zones hold [{}]",
+            "mission: {} policy, {} information, zones hold [{}]{moved}",
             m.policy,
             m.info,
             m.truth.join(", ")

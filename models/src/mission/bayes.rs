@@ -4,6 +4,11 @@
 //! report r (a detection/classification of some zone), updates
 //! `π_{k+1}(c) ∝ π_k(c) · P(r | c)`. With perfect information the likelihood is an indicator and
 //! the posterior collapses on the true configuration at the first report.
+//!
+//! When red moves (issue 17), its configuration follows a Markov chain between decision epochs,
+//! `P(c_{k+1} = c' | c_k = c) = T(c, c')` ([`Transition`]), and the filter predicts before each
+//! update: `π⁻_{k+1}(c') = Σ_c π_k(c) T(c, c')` ([`Belief::predict`]), then weighs the reports
+//! as above (the prediction–correction recursion of a hidden Markov model's forward filter).
 
 /// The likelihood table of one kind of report: `p[c][r]` = P(report r | configuration c); every
 /// row sums to 1.
@@ -59,6 +64,53 @@ fn check_rows(rows: &[Vec<f64>]) -> Result<(), BayesError> {
     Ok(())
 }
 
+/// A Markov transition of red configurations between decision epochs: `T(c, c')` = P(red is in
+/// c' at the next epoch | it is in c now); square, every row sums to 1 (within 1e-9), every
+/// entry a probability.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Transition {
+    /// The nonzero entries of each row, (c', T(c, c')), in increasing c'.
+    rows: Vec<Vec<(usize, f64)>>,
+}
+
+impl Transition {
+    /// A checked transition: one row per configuration, one column per configuration.
+    pub fn new(rows: Vec<Vec<f64>>) -> Result<Transition, BayesError> {
+        check_rows(&rows)?;
+        if rows.iter().any(|r| r.len() != rows.len()) {
+            return Err(BayesError::Shape);
+        }
+        let sparse =
+            rows.iter().map(|r| r.iter().copied().enumerate().filter(|(_, p)| *p > 0.0).collect()).collect();
+        Ok(Transition { rows: sparse })
+    }
+
+    /// Number of configurations.
+    pub fn configurations(&self) -> usize {
+        self.rows.len()
+    }
+
+    /// The nonzero entries of row `c`: (c', T(c, c')), in increasing c'.
+    pub fn row(&self, c: usize) -> &[(usize, f64)] {
+        &self.rows[c]
+    }
+
+    /// The next configuration from `c` for a uniform draw `u` in [0, 1): the first c' whose
+    /// cumulative probability exceeds u (the last nonzero entry if rounding leaves u above
+    /// the row's sum).
+    pub fn draw(&self, c: usize, u: f64) -> usize {
+        let row = &self.rows[c];
+        let mut acc = 0.0;
+        for &(next, p) in row {
+            acc += p;
+            if u < acc {
+                return next;
+            }
+        }
+        row.last().map_or(c, |&(next, _)| next)
+    }
+}
+
 impl Likelihood {
     /// A checked table: one row per configuration, one column per report.
     pub fn new(rows: Vec<Vec<f64>>) -> Result<Likelihood, BayesError> {
@@ -103,6 +155,13 @@ impl Belief {
         Belief { p: vec![1.0 / k as f64; k] }
     }
 
+    /// Perfect information: all mass on `truth` among `k` configurations.
+    pub fn point_mass(k: usize, truth: usize) -> Belief {
+        let mut p = vec![0.0; k];
+        p[truth] = 1.0;
+        Belief { p }
+    }
+
     /// The probabilities, by configuration.
     pub fn probabilities(&self) -> &[f64] {
         &self.p
@@ -118,6 +177,23 @@ impl Belief {
         }
         self.p = post.into_iter().map(|x| x / z).collect();
         Ok(())
+    }
+
+    /// The predict step of a moving red: π(c') ← Σ_c π(c) T(c, c') (renormalised, so that
+    /// rounding never lets the mass drift from 1).
+    pub fn predict(&mut self, t: &Transition) {
+        let mut next = vec![0.0; self.p.len()];
+        for (c, &pc) in self.p.iter().enumerate() {
+            if pc > 0.0 {
+                for &(n, q) in t.row(c) {
+                    next[n] += pc * q;
+                }
+            }
+        }
+        let z: f64 = next.iter().sum();
+        if z > 0.0 {
+            self.p = next.into_iter().map(|x| x / z).collect();
+        }
     }
 
     /// The most probable configuration (the lowest index on ties).
@@ -188,5 +264,38 @@ mod tests {
         assert!(matches!(Likelihood::new(vec![vec![1.2, -0.2]]), Err(BayesError::OutOfRange(0, 0, _))));
         assert_eq!(Likelihood::new(vec![vec![0.5, 0.5], vec![1.0]]), Err(BayesError::Shape));
         assert!(Belief::new(vec![0.5, 0.4]).is_err());
+    }
+
+    #[test]
+    fn the_predict_step_equals_a_hand_computation_and_bad_transitions_are_refused() {
+        // π = (0.5, 0.3, 0.2), T rows (0.8, 0.2, 0), (0.1, 0.9, 0), (0, 0.5, 0.5):
+        // π⁻ = (0.5·0.8 + 0.3·0.1, 0.5·0.2 + 0.3·0.9 + 0.2·0.5, 0.2·0.5) = (0.43, 0.47, 0.10).
+        let t = Transition::new(vec![vec![0.8, 0.2, 0.0], vec![0.1, 0.9, 0.0], vec![0.0, 0.5, 0.5]]).unwrap();
+        let mut b = Belief::new(vec![0.5, 0.3, 0.2]).unwrap();
+        b.predict(&t);
+        for (got, want) in b.probabilities().iter().zip([0.43, 0.47, 0.10]) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        // Then an update weighs the predicted belief, not the old one.
+        let l = Likelihood::new(vec![vec![1.0, 0.0], vec![0.5, 0.5], vec![0.0, 1.0]]).unwrap();
+        b.update(&l, 0).unwrap();
+        let z = 0.43 + 0.47 * 0.5;
+        assert!((b.probabilities()[0] - 0.43 / z).abs() < 1e-12);
+        assert_eq!(t.draw(0, 0.79), 0);
+        assert_eq!(t.draw(0, 0.81), 1);
+        assert_eq!(t.draw(2, 0.99), 2);
+        assert!(matches!(
+            Transition::new(vec![vec![0.5, 0.4], vec![0.0, 1.0]]),
+            Err(BayesError::RowSum(0, _))
+        ));
+        assert!(matches!(
+            Transition::new(vec![vec![1.0, 0.0], vec![1.1, -0.1]]),
+            Err(BayesError::OutOfRange(1, 0, _))
+        ));
+        assert!(matches!(
+            Transition::new(vec![vec![f64::NAN, 1.0], vec![0.0, 1.0]]),
+            Err(BayesError::OutOfRange(0, 0, _))
+        ));
+        assert_eq!(Transition::new(vec![vec![1.0, 0.0]]), Err(BayesError::Shape));
     }
 }

@@ -6,7 +6,7 @@
 use serde::{Deserialize, Serialize};
 
 use super::belief::OnFaulty;
-use super::game::{Content, Info, Policy};
+use super::game::{Content, Info, Policy, RedMoves};
 
 /// The mission of an airship world: decisions over a route graph.
 #[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
@@ -57,9 +57,12 @@ pub struct MissionSpec {
     /// Blue's policy (default Rollout).
     #[serde(default = "rollout")]
     pub policy: Policy,
-    /// What each zone holds; left out: drawn from the seed.
+    /// What each zone holds; left out: drawn from the seed. When red moves: at t = 0.
     #[serde(default)]
     pub truth: Option<Vec<Content>>,
+    /// How red's configuration moves between decision epochs (default Static: it never does).
+    #[serde(default)]
+    pub red_moves: RedMoves,
     /// How vehicles are lost.
     pub losses: LossesSpec,
     /// What becomes of a vehicle a DAFD or DNFD alarm names (default CountAsLost: the paper's

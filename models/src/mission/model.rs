@@ -42,9 +42,10 @@ pub struct MissionCore {
     /// The validated mission.
     pub world: MissionWorld,
     player: Player,
-    /// The true configuration.
+    /// The true configuration now (it changes when red moves).
     pub truth: usize,
-    true_mask: u8,
+    /// The true configuration at t = 0, and how many times red has moved since.
+    pub truth_at_start: (usize, u32),
     /// One track per group, in creation order.
     pub tracks: Vec<Track>,
     /// Shots left per zone, as red has them (the combat world).
@@ -65,6 +66,7 @@ pub struct MissionCore {
     suppress: Stream,
     losses: Stream,
     victims: Stream,
+    red: Stream,
     /// Munitions fired at zones.
     pub fired: u32,
     /// Every decision, in time order.
@@ -91,14 +93,9 @@ impl MissionCore {
         let truth = world.truth.unwrap_or_else(|| {
             Stream::new(seed, "mission/truth").below(world.game.configs.len() as u64) as usize
         });
-        let true_mask = world.game.unit_mask(truth);
         let n = world.game.configs.len();
         let belief = match world.info {
-            Info::Perfect => {
-                let mut p = vec![0.0; n];
-                p[truth] = 1.0;
-                Belief::new(p).unwrap_or_else(|_| Belief::uniform(n))
-            }
+            Info::Perfect => Belief::point_mass(n, truth),
             Info::Noisy => Belief::uniform(n),
         };
         let base = world.game.def.base;
@@ -125,13 +122,14 @@ impl MissionCore {
             sent_home: Vec::new(),
             player,
             truth,
-            true_mask,
+            truth_at_start: (truth, 0),
             tracks,
             belief,
             reports: Stream::new(seed, "mission/reports"),
             suppress: Stream::new(seed, "mission/suppress"),
             losses: Stream::new(seed, "mission/losses"),
             victims: Stream::new(seed, "mission/victims"),
+            red: Stream::new(seed, "mission/red"),
             fired: 0,
             decisions: Vec::new(),
             hits: Vec::new(),
@@ -283,17 +281,15 @@ impl MissionCore {
         let (mut x, _) = self.state_for(t, track.node);
         x.shots = self.shots.clone();
         let markov = self.world.losses == Losses::Markov;
-        let r = self.player.resolve(
-            &x,
-            &a,
-            if markov { self.true_mask } else { 0 },
-            &mut self.suppress,
-            &mut self.losses,
-        );
+        let r =
+            self.player.resolve(&x, &a, markov.then_some(self.truth), &mut self.suppress, &mut self.losses);
         self.shots = r.shots.clone();
         for z in r.engaged_zones() {
             self.shots[z] = self.shots[z].saturating_sub(1);
         }
+        // Red moves once the move is drawn; the engagement reaches the filter at the crossing.
+        let moved = self.player.move_red(&mut self.truth, &mut self.belief, self.world.info, &mut self.red);
+        self.truth_at_start.1 += u32::from(moved);
         // Blue sees at once whether a zone it fired at was cleared.
         for m in [Some(a.head), a.tail].into_iter().flatten().filter(|m| m.fire) {
             if let Some(z) = self.world.game.zone_of(m.edge)

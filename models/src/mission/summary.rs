@@ -14,8 +14,11 @@ pub struct MissionSummary {
     pub policy: &'static str,
     /// What blue knew: `"perfect"` or `"noisy"`.
     pub info: &'static str,
-    /// What each zone held.
+    /// What each zone held at t = 0.
     pub truth: Vec<&'static str>,
+    /// When red moves: how many times its configuration changed (absent for a static red).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub red_relocations: Option<u32>,
     /// What becomes of a vehicle a DAFD or DNFD alarm names: `"keep"`, `"send_home"` or
     /// `"count_as_lost"`.
     pub on_faulty: &'static str,
@@ -237,7 +240,8 @@ impl MissionSummary {
         MissionSummary {
             policy: m.world.policy.name(),
             info: m.world.info.name(),
-            truth: m.world.game.configs[m.truth].iter().map(|c| c.name()).collect(),
+            truth: m.world.game.configs[m.truth_at_start.0].iter().map(|c| c.name()).collect(),
+            red_relocations: m.world.game.transition.as_ref().map(|_| m.truth_at_start.1),
             on_faulty: m.world.on_faulty.name(),
             munitions_delivered: m.delivered(&lost),
             munitions_fired: m.fired,

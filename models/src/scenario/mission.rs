@@ -16,9 +16,10 @@ use super::airships::AirshipWorld;
 use super::checker::Checker;
 use super::schema::FormationSpec;
 use crate::formation::Role;
+use crate::mission::bayes::BayesError;
 use crate::mission::bayes::Likelihood;
 use crate::mission::config::{LossesSpec, MissionSpec, TargetSpec};
-use crate::mission::game::{FormationDef, Game, GameDef, GameError, ZoneDef};
+use crate::mission::game::{FormationDef, Game, GameDef, GameError, RedMoves, ZoneDef};
 use crate::mission::world::{Losses, MissionFormation, MissionWorld};
 
 /// The field path of the mission.
@@ -235,6 +236,9 @@ fn probabilities(c: &mut Checker, m: &MissionSpec) {
             c.fail(format!("{BASE}.reports.{name}"), format!("P(report | {name}): {msg}"));
         }
     }
+    if let RedMoves::Relocate(p) = m.red_moves {
+        c.probability(&format!("{BASE}.red_moves.Relocate"), p);
+    }
 }
 
 /// The report range, the leaders' speed and departure, red's forces.
@@ -310,6 +314,7 @@ fn game_def(
         splits: m.splits,
         report_unit: [m.reports.empty.0, m.reports.decoy.0, m.reports.unit.0],
         reported: reported(m, centres),
+        red_moves: m.red_moves.clone(),
     }
 }
 
@@ -342,6 +347,11 @@ fn game(c: &mut Checker, m: &MissionSpec, def: GameDef, formations: &[MissionFor
                     name(formations[v].target)
                 ),
                 GameError::Cycle(n) => format!("the route graph has a cycle through node {:?}", name(n)),
+                GameError::Transition(n, e) => {
+                    let (path, msg) = transition_error(n, &e);
+                    c.fail(path, msg);
+                    return None;
+                }
                 GameError::TooLarge(..)
                 | GameError::Node(..)
                 | GameError::TwoZones(_)
@@ -350,6 +360,22 @@ fn game(c: &mut Checker, m: &MissionSpec, def: GameDef, formations: &[MissionFor
             };
             c.fail(BASE, msg);
             None
+        }
+    }
+}
+
+/// The field path and message of an unusable transition matrix over `n` configurations.
+fn transition_error(n: usize, e: &BayesError) -> (String, String) {
+    let path = format!("{BASE}.red_moves.Matrix");
+    match *e {
+        BayesError::OutOfRange(r, col, p) => {
+            (format!("{path}[{r}][{col}]"), format!("{p} is not a probability in [0, 1]"))
+        }
+        BayesError::RowSum(r, sum) => {
+            (format!("{path}[{r}]"), format!("the row sums to {sum}, not 1 (T(c, c') of configuration {r})"))
+        }
+        BayesError::Shape | BayesError::Impossible(_) => {
+            (path, format!("needs {n} rows of {n} entries, one per configuration in lexicographic order"))
         }
     }
 }

@@ -25,10 +25,13 @@ fn run(text: &str, seed: u64) -> models::RunSummary {
 /// Every decision of formation `f` counts exactly its members less those an accepted alarm had
 /// taken out by then (the alarms that remove are `known_losses` taken as lost and, unless kept,
 /// `known_faults`); every "loss" re-plan is at the instant such an alarm arrived. Returns the
-/// decisions checked after a vehicle of `f` was truly lost.
-fn decisions_count_only_what_alarms_told(m: &MissionSummary, f: usize, members: &[u32]) -> usize {
+/// decisions checked after a vehicle of `f` was truly lost; None when `f` split (this check follows
+/// one group per formation: the parts' decisions count their own members).
+fn decisions_count_only_what_alarms_told(m: &MissionSummary, f: usize, members: &[u32]) -> Option<usize> {
     let fm = &m.formations[f];
-    assert!(fm.split_routes.is_empty(), "a split: this check follows one group per formation");
+    if !fm.split_routes.is_empty() {
+        return None;
+    }
     let removed: Vec<f64> = members
         .iter()
         .filter_map(|&v| {
@@ -63,11 +66,12 @@ fn decisions_count_only_what_alarms_told(m: &MissionSummary, f: usize, members: 
         }
         after_loss += usize::from(d.time_s > first_loss);
     }
-    after_loss
+    Some(after_loss)
 }
 
-/// Decisions checked after a loss, losses nobody detected, reports on vehicles not lost.
-fn check_scenario(text: &str, seeds: &[u64]) -> (usize, usize, usize) {
+/// Decisions checked after a loss, losses nobody detected, reports on vehicles not lost, formations
+/// not checked because they split.
+fn check_scenario(text: &str, seeds: &[u64]) -> (usize, usize, usize, usize) {
     let scenario = Scenario::parse(text, "test.ron").unwrap();
     let models::World::Airships(w) = &scenario.world else { panic!("not an airship world") };
     let ids: Vec<u32> = w.vehicles.iter().map(|v| v.id).collect();
@@ -79,19 +83,22 @@ fn check_scenario(text: &str, seeds: &[u64]) -> (usize, usize, usize) {
         .iter()
         .map(|f| f.members.iter().map(|&i| ids[i as usize]).collect())
         .collect();
-    let (mut checked, mut unseen, mut false_reports) = (0, 0, 0);
+    let (mut checked, mut unseen, mut false_reports, mut split) = (0, 0, 0, 0);
     for &seed in seeds {
         let s = run(text, seed);
         let m = s.mission.unwrap();
         for (f, members) in formations.iter().enumerate() {
-            checked += decisions_count_only_what_alarms_told(&m, f, members);
+            match decisions_count_only_what_alarms_told(&m, f, members) {
+                Some(n) => checked += n,
+                None => split += 1,
+            }
         }
         unseen += m.known_losses.iter().filter(|k| k.lost_at_s.is_some() && k.known_at_s.is_none()).count();
         let lost = |v: u32| m.known_losses.iter().any(|k| k.vehicle == v && k.lost_at_s.is_some());
         false_reports += m.known_faults.iter().filter(|f| !lost(f.vehicle)).count()
             + m.known_losses.iter().filter(|k| k.lost_at_s.is_none()).count();
     }
-    (checked, unseen, false_reports)
+    (checked, unseen, false_reports, split)
 }
 
 #[test]
@@ -118,8 +125,13 @@ fn in_every_shipped_mission_scenario_decisions_count_only_what_alarms_told() {
             models::mission::world::Losses::Scripted(_) => vec![scenario.seed],
             models::mission::world::Losses::Markov => vec![1, 4, 7, 16, 73],
         };
-        let (c, u, f) = check_scenario(&text, &seeds);
+        let (c, u, f, split) = check_scenario(&text, &seeds);
         (checked, unseen, false_reports) = (checked + c, unseen + u, false_reports + f);
+        // A static red's table and rollout never split in case A; a moving red's may (hedging
+        // against a unit that comes to the zone ahead), and those formations are not checked.
+        let moving = m.game.transition.is_some();
+        assert!(split == 0 || moving, "{}: {split} formations split under a static red", path.display());
+        assert!(split < seeds.len() * m.formations.len(), "{}: every formation split", path.display());
     }
     assert!(scenarios >= 3, "case_a.ron, case_a_markov.ron and case_a_nofault.ron at least");
     assert!(checked >= 4, "decisions after a loss must be checked: {checked}");

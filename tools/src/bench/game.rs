@@ -23,7 +23,7 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use engine::Stream;
 use models::World;
-use models::mission::game::{FormationDef, Game, GameDef, Player, ZoneDef};
+use models::mission::game::{FormationDef, Game, GameDef, Player, RedMoves, ZoneDef};
 
 use crate::clock::Stopwatch;
 
@@ -84,6 +84,7 @@ pub fn large_graph(seed: u64) -> GameDef {
         splits: true,
         report_unit: [0.05, 0.3, 0.8],
         reported: vec![Vec::new(); 10],
+        red_moves: RedMoves::Static,
     }
 }
 
@@ -129,6 +130,11 @@ pub fn game(a: &GameBenchArgs, out: &mut dyn Write, _err: &mut dyn Write) -> Res
     let World::Airships(w) = &scenario.world else { bail!("case A is not an airship scenario") };
     let m = w.mission.as_ref().context("case A has no mission")?;
     case("case_a", m.game.clone(), out)?;
+    // Case A with a moving red (issue 17): the table over (state, configuration).
+    let mut moving = m.game.def.clone();
+    moving.red_moves = RedMoves::Relocate(0.2);
+    let moving = Game::new(moving).map_err(|e| anyhow::anyhow!("case A with a moving red: {e}"))?;
+    case("case_a_moving(relocate=0.2)", moving, out)?;
     if !a.case_a_only {
         let game = Game::new(large_graph(a.seed)).map_err(|e| anyhow::anyhow!("the larger graph: {e}"))?;
         case(&format!("large(seed={})", a.seed), game, out)?;

@@ -1,9 +1,8 @@
 //! The game's definitions: its limits, a zone's contents, the definition a scenario builds, the
 //! validated [`Game`] with its red configurations, and the blue state and action types.
 
-use serde::{Deserialize, Serialize};
-
-use crate::mission::bayes::Likelihood;
+use super::red::{Content, RedMoves, transition};
+use crate::mission::bayes::{BayesError, Likelihood, Transition};
 
 /// Most nodes of a route graph.
 pub const MAX_NODES: usize = 32;
@@ -17,44 +16,6 @@ pub const MAX_VEHICLES: u32 = 9;
 pub const MAX_ZONES: usize = 8;
 /// Most shots per ground unit.
 pub const MAX_SHOTS: u8 = 3;
-
-/// What a zone holds (in scenarios by its variant name, `Decoy`; in summaries by
-/// [`Content::name`], `decoy`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Deserialize, Serialize)]
-pub enum Content {
-    /// Nothing.
-    Empty,
-    /// A decoy: looks like a unit to the sensors, never engages.
-    Decoy,
-    /// A ground unit.
-    Unit,
-}
-
-impl Content {
-    /// The name used in scenarios and summaries.
-    pub fn name(self) -> &'static str {
-        match self {
-            Content::Empty => "empty",
-            Content::Decoy => "decoy",
-            Content::Unit => "unit",
-        }
-    }
-
-    /// The name a scenario writes (its variant name, `Unit`, as in `truth: [Empty, Unit]`).
-    pub fn variant(self) -> &'static str {
-        match self {
-            Content::Empty => "Empty",
-            Content::Decoy => "Decoy",
-            Content::Unit => "Unit",
-        }
-    }
-
-    /// A configuration as a scenario writes it: `[Unit, Unit, Empty, Decoy]`.
-    pub fn ron_list(contents: &[Content]) -> String {
-        let names: Vec<&str> = contents.iter().map(|c| c.variant()).collect();
-        format!("[{}]", names.join(", "))
-    }
-}
 
 /// A threat zone on an edge.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,6 +65,8 @@ pub struct GameDef {
     pub report_unit: [f64; 3],
     /// The zones a group reports on when it arrives at each node (by node).
     pub reported: Vec<Vec<usize>>,
+    /// How red moves between decision epochs.
+    pub red_moves: RedMoves,
 }
 
 /// Why a game definition is unusable. Indices are the definition's; the scenario maps them
@@ -124,6 +87,8 @@ pub enum GameError {
     Crowded,
     /// A probability outside [0, 1]: (what, value).
     Probability(&'static str, f64),
+    /// Red's transition matrix is unusable (configurations, the reason).
+    Transition(usize, BayesError),
 }
 
 impl std::fmt::Display for GameError {
@@ -136,6 +101,10 @@ impl std::fmt::Display for GameError {
             GameError::NoPath(v) => write!(f, "formation {v}: no path from the base to its target"),
             GameError::Crowded => f.write_str("more units and decoys than zones"),
             GameError::Probability(what, p) => write!(f, "{what} = {p} is not a probability in [0, 1]"),
+            GameError::Transition(n, BayesError::Shape) => {
+                write!(f, "red's transition needs {n} rows of {n} entries, one per configuration")
+            }
+            GameError::Transition(_, e) => write!(f, "red's transition: {e}"),
         }
     }
 }
@@ -319,6 +288,8 @@ pub struct Game {
     pub(super) ahead: Vec<Vec<u8>>,
     pub(super) report_likelihoods: Vec<Likelihood>,
     pub(super) engaged_likelihoods: Vec<Likelihood>,
+    /// Red's moves between decision epochs (None: red is static).
+    pub transition: Option<Transition>,
 }
 
 fn check_p(what: &'static str, p: f64) -> Result<(), GameError> {
@@ -483,8 +454,40 @@ impl Game {
             })
             .collect::<Result<Vec<_>, _>>()
             .map_err(|_| GameError::Probability("engagement", f64::NAN))?;
-        Ok(Game { def, configs, out, zone_of_edge, useful, ahead, report_likelihoods, engaged_likelihoods })
+        if let RedMoves::Relocate(p) = def.red_moves {
+            check_p("red_moves.Relocate", p)?;
+        }
+        let transition =
+            transition(&def.red_moves, &configs).map_err(|e| GameError::Transition(configs.len(), e))?;
+        let vehicles: u32 = def.formations.iter().map(|f| u32::from(f.size)).sum();
+        let bits = 4 + 11 * vehicles + 2 * def.zones.len() as u32 + config_bits(configs.len());
+        if transition.is_some() && bits > 127 {
+            // A moving red's table is keyed by the packed state and the configuration (the
+            // live-units sharing of a static red does not hold: a unit may move into a zone ahead).
+            return Err(GameError::TooLarge("bits in a moving red's state key", bits as usize, 127));
+        }
+        Ok(Game {
+            def,
+            configs,
+            out,
+            zone_of_edge,
+            useful,
+            ahead,
+            report_likelihoods,
+            engaged_likelihoods,
+            transition,
+        })
     }
+
+    /// Bits of a configuration index in a moving red's table key.
+    pub(super) fn config_bits(&self) -> u32 {
+        config_bits(self.configs.len())
+    }
+}
+
+/// Bits that hold every index below `n`.
+fn config_bits(n: usize) -> u32 {
+    usize::BITS - n.saturating_sub(1).leading_zeros()
 }
 
 #[cfg(test)]
@@ -512,6 +515,7 @@ pub(super) mod tests {
             splits: true,
             report_unit: [0.05, 0.3, 0.8],
             reported: vec![Vec::new(); nodes],
+            red_moves: RedMoves::Static,
         }
     }
 
@@ -554,5 +558,40 @@ pub(super) mod tests {
         assert_eq!(two, GameError::TwoZones(0));
         let p = Game::new(def(2, &[(0, 1)], &[(0, 1.5)], &[(1, 1)])).unwrap_err();
         assert_eq!(p, GameError::Probability("p_kill", 1.5));
+    }
+
+    #[test]
+    fn relocation_moves_one_unit_to_a_zone_without_one_and_rows_are_checked() {
+        let mut d = def(
+            9,
+            &[(0, 1), (1, 2), (2, 3), (3, 4), (4, 5)],
+            &[(0, 0.25), (1, 0.25), (2, 0.25), (3, 0.25)],
+            &[(3, 5)],
+        );
+        (d.units, d.decoys, d.red_moves) = (2, 1, RedMoves::Relocate(0.4));
+        let g = Game::new(d.clone()).unwrap();
+        let t = g.transition.as_ref().unwrap();
+        // [Unit, Unit, Decoy, Empty] (11): stays with 0.6; each unit to zone 2 (swapping with the
+        // decoy) or zone 3, 0.1 each: four other configurations.
+        let c = g
+            .configs
+            .iter()
+            .position(|c| *c == [Content::Unit, Content::Unit, Content::Decoy, Content::Empty]);
+        let row = t.row(c.unwrap());
+        assert_eq!(row.len(), 5, "{row:?}");
+        let stay = row.iter().find(|(j, _)| Some(*j) == c).unwrap().1;
+        assert!((stay - 0.6).abs() < 1e-12);
+        let to = [Content::Decoy, Content::Unit, Content::Unit, Content::Empty];
+        let j = g.configs.iter().position(|c| *c == to).unwrap();
+        assert!((row.iter().find(|(k, _)| *k == j).unwrap().1 - 0.1).abs() < 1e-12);
+        d.red_moves = RedMoves::Matrix(vec![vec![1.0 / 12.0; 12]; 11]);
+        assert_eq!(Game::new(d.clone()).unwrap_err(), GameError::Transition(12, BayesError::Shape));
+        let mut rows = vec![vec![1.0 / 12.0; 12]; 12];
+        rows[3][0] = -0.1;
+        d.red_moves = RedMoves::Matrix(rows);
+        assert!(matches!(
+            Game::new(d).unwrap_err(),
+            GameError::Transition(12, BayesError::OutOfRange(3, 0, _))
+        ));
     }
 }

@@ -32,12 +32,14 @@
 mod def;
 mod memo;
 mod players;
+mod red;
 mod rules;
 mod solver;
 
 pub use def::{
-    Action, Content, FormationDef, Game, GameDef, GameError, Group, MAX_FORMATION_SIZE, MAX_FORMATIONS,
-    MAX_NODES, MAX_SHOTS, MAX_VEHICLES, MAX_ZONES, Move, State, ZoneDef,
+    Action, FormationDef, Game, GameDef, GameError, Group, MAX_FORMATION_SIZE, MAX_FORMATIONS, MAX_NODES,
+    MAX_SHOTS, MAX_VEHICLES, MAX_ZONES, Move, State, ZoneDef,
 };
 pub use players::{Info, Outcome, Player, Policy, Resolution, UnknownName};
+pub use red::{Content, RedMoves};
 pub use solver::Solver;

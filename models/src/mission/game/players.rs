@@ -174,6 +174,7 @@ struct EpisodeStreams {
     reports: Stream,
     suppress: Stream,
     losses: Stream,
+    red: Stream,
 }
 
 /// The offline table, the solver of every unit mask (one [`Solver`] table shared by the
@@ -198,7 +199,7 @@ pub struct Player {
     solver: Solver,
     placements: usize,
     table_actions: BTreeMap<u128, Option<Action>>,
-    base_values: BTreeMap<(u8, u128), f64>,
+    base_values: BTreeMap<(u16, u128), f64>,
 }
 
 impl Player {
@@ -207,10 +208,10 @@ impl Player {
         let mut solver = Solver::new();
         let x0 = game.initial();
         let config_values: Vec<f64> =
-            (0..game.configs.len()).map(|c| solver.value(&game, game.unit_mask(c), &x0)).collect();
+            (0..game.configs.len()).map(|c| solver.value(&game, game.red_key(c), &x0)).collect();
         let placements = (0..game.configs.len())
-            .map(|c| game.unit_mask(c))
-            .collect::<std::collections::BTreeSet<u8>>()
+            .map(|c| game.red_key(c))
+            .collect::<std::collections::BTreeSet<u16>>()
             .len();
         let (mut worst, mut low) = (0, f64::INFINITY);
         for (c, &v) in config_values.iter().enumerate() {
@@ -234,7 +235,7 @@ impl Player {
         }
     }
 
-    /// Distinct unit placements solved.
+    /// Distinct reds solved: unit placements of a static red, configurations of a moving one.
     pub fn placements(&self) -> usize {
         self.placements
     }
@@ -249,56 +250,65 @@ impl Player {
         self.solver.bytes()
     }
 
-    fn best_of(&mut self, mask: u8, x: &State) -> Option<Action> {
-        self.solver.best(&self.game, mask, x)
+    fn best_of(&mut self, red: u16, x: &State) -> Option<Action> {
+        self.solver.best(&self.game, red, x)
     }
 
-    /// The table's action at x (optimal against c*), memoised.
+    /// The table's action at x (optimal against c*: when red moves, against red in c* at x and
+    /// moving on by its chain), memoised.
     pub fn table_action(&mut self, x: &State) -> Option<Action> {
         let key = x.key();
         if let Some(a) = self.table_actions.get(&key) {
             return *a;
         }
-        let a = self.best_of(self.game.unit_mask(self.worst), x);
+        let a = self.best_of(self.game.red_key(self.worst), x);
         self.table_actions.insert(key, a);
         a
     }
 
-    /// Red's answer under unit mask `mask`: the engagements of the best answer of its DP.
+    /// Red's answer when red is `red` ([`Game::red_key`]): the engagements of the best answer
+    /// of its DP.
     fn red_answer(
         &mut self,
         x: &State,
         a: &Action,
         shots: &[u8],
-        mask: u8,
+        red: u16,
     ) -> ([Option<usize>; 2], [bool; 2]) {
-        self.solver.red_answer(&self.game, mask, x, a, shots)
+        self.solver.red_answer(&self.game, red, x, a, shots)
     }
 
-    /// Expected delivery of action `a` at x under unit mask `mask` against red's fixed answer,
-    /// with the next states scored by W_m (`base`) or by m_p · survivors.
-    fn q_fixed(&mut self, x: &State, a: &Action, mask: u8, base: bool) -> f64 {
+    /// Expected delivery of action `a` at x when red is `red` against red's fixed answer, with
+    /// the next states scored by W (`base`; when red moves, Σ_c′ T(red, c′) W_c′) or by
+    /// m_p · survivors.
+    fn q_fixed(&mut self, x: &State, a: &Action, red: u16, base: bool) -> f64 {
         let mut total = -f64::from(a.fired());
+        let moves: Option<Vec<(usize, f64)>> =
+            self.game.transition.as_ref().map(|t| t.row(usize::from(red)).to_vec());
         for (ps, shots) in self.game.suppression(x, a) {
-            let (threats, e) = self.red_answer(x, a, &shots, mask);
+            let (threats, e) = self.red_answer(x, a, &shots, red);
             for (p, y) in self.game.branches(x, a, &shots, threats, e) {
-                let v = if base { self.base_value(mask, &y) } else { self.game.terminal_value(&y) };
+                let v = match (base, &moves) {
+                    (false, _) => self.game.terminal_value(&y),
+                    (true, None) => self.base_value(red, &y),
+                    (true, Some(row)) => row.iter().map(|&(c, q)| q * self.base_value(c as u16, &y)).sum(),
+                };
                 total += ps * p * v;
             }
         }
         total
     }
 
-    /// W_m(x): what following the table's policy from x delivers in expectation when the units
-    /// are `mask` (red answering with its DP).
-    pub fn base_value(&mut self, mask: u8, x: &State) -> f64 {
-        let key = (mask, x.key());
+    /// W_m(x): what following the table's policy from x delivers in expectation when red is
+    /// `red` ([`Game::red_key`]; red answering with its DP, and moving by its chain).
+    pub fn base_value(&mut self, red: u16, x: &State) -> f64 {
+        let key = (red, x.key());
         if let Some(v) = self.base_values.get(&key) {
             return *v;
         }
         let v = match self.table_action(x) {
             None => self.game.terminal_value(x),
-            Some(a) => self.q_fixed(x, &a, mask, true),
+            Some(a) => self.q_fixed(x, &a, red, true),
         };
         self.base_values.insert(key, v);
         v
@@ -308,13 +318,14 @@ impl Player {
     pub fn choose(&mut self, policy: Policy, x: &State, b: &Belief, truth: usize) -> Option<Action> {
         match policy {
             Policy::Table => self.table_action(x),
-            Policy::Oracle => self.best_of(self.game.unit_mask(truth), x),
+            Policy::Oracle => self.best_of(self.game.red_key(truth), x),
             Policy::Rollout | Policy::Greedy => {
-                // The belief over unit placements (what the transitions depend on).
-                let mut masks: BTreeMap<u8, f64> = BTreeMap::new();
+                // The belief over reds: unit placements when red is static (what the
+                // transitions depend on), configurations when it moves.
+                let mut masks: BTreeMap<u16, f64> = BTreeMap::new();
                 for (c, p) in b.probabilities().iter().enumerate() {
                     if *p > 0.0 {
-                        *masks.entry(self.game.unit_mask(c)).or_insert(0.0) += p;
+                        *masks.entry(self.game.red_key(c)).or_insert(0.0) += p;
                     }
                 }
                 let base = policy == Policy::Rollout;
@@ -345,17 +356,14 @@ impl Player {
             reports: Stream::new(seed, &format!("game/{k}/reports")),
             suppress: Stream::new(seed, &format!("game/{k}/suppress")),
             losses: Stream::new(seed, &format!("game/{k}/losses")),
+            red: Stream::new(seed, &format!("game/{k}/red")),
         };
         let n = self.game.configs.len();
         let mut belief = match info {
-            Info::Perfect => {
-                let mut p = vec![0.0; n];
-                p[truth] = 1.0;
-                Belief::new(p)?
-            }
+            Info::Perfect => Belief::point_mass(n, truth),
             Info::Noisy => Belief::uniform(n),
         };
-        let true_mask = self.game.unit_mask(truth);
+        let mut truth = truth;
         let mut x = self.game.initial();
         let (mut fired, start) = (0, x.survivors());
         while let Some(i) = self.game.mover(&x) {
@@ -368,7 +376,7 @@ impl Player {
                 }
             }
             let Some(a) = self.choose(policy, &x, &belief, truth) else { break };
-            let (next, engaged) = self.step(&x, &a, true_mask, &mut rng);
+            let (next, engaged) = self.step(&x, &a, truth, &mut rng);
             fired += a.fired();
             if info == Info::Noisy {
                 for z in engaged {
@@ -376,6 +384,7 @@ impl Player {
                 }
             }
             x = next;
+            self.move_red(&mut truth, &mut belief, info, &mut rng.red);
         }
         let survivors = x.survivors();
         Ok(Outcome {
@@ -385,13 +394,13 @@ impl Player {
         })
     }
 
-    /// One move played out: suppression draws, red's answer (its DP's, under `true_mask`),
-    /// loss draws.
+    /// One move played out: suppression draws, red's answer (its DP's, with red in the true
+    /// configuration `truth`; None: no red engages, as in scripted losses), loss draws.
     pub fn resolve(
         &mut self,
         x: &State,
         a: &Action,
-        true_mask: u8,
+        truth: Option<usize>,
         suppress: &mut Stream,
         losses: &mut Stream,
     ) -> Resolution {
@@ -403,7 +412,10 @@ impl Player {
                 shots[z] = 0;
             }
         }
-        let (threats, engaged) = self.red_answer(x, a, &shots, true_mask);
+        let (threats, engaged) = match truth {
+            Some(c) => self.red_answer(x, a, &shots, self.game.red_key(c)),
+            None => ([None, None], [false, false]),
+        };
         let moves = [Some(a.head), a.tail];
         let mut lost = [0u8; 2];
         for k in 0..2 {
@@ -412,6 +424,22 @@ impl Player {
             }
         }
         Resolution { shots, threats, engaged, lost }
+    }
+
+    /// Red moves between decision epochs (after a move is played out): the true configuration
+    /// steps along the chain (one draw of `stream`), and blue's belief is predicted (noisy
+    /// information: the filter's predict step, before its next update) or follows the truth
+    /// (perfect information). Returns whether the configuration changed; a static red draws
+    /// nothing.
+    pub fn move_red(&self, truth: &mut usize, belief: &mut Belief, info: Info, stream: &mut Stream) -> bool {
+        let Some(t) = &self.game.transition else { return false };
+        let before = *truth;
+        *truth = t.draw(before, stream.uniform());
+        match info {
+            Info::Perfect => *belief = Belief::point_mass(t.configurations(), *truth),
+            Info::Noisy => belief.predict(t),
+        }
+        *truth != before
     }
 
     /// The likelihood of a classification report on zone `z`.
@@ -424,14 +452,8 @@ impl Player {
         &self.game.engaged_likelihoods[z]
     }
 
-    fn step(
-        &mut self,
-        x: &State,
-        a: &Action,
-        true_mask: u8,
-        rng: &mut EpisodeStreams,
-    ) -> (State, Vec<usize>) {
-        let r = self.resolve(x, a, true_mask, &mut rng.suppress, &mut rng.losses);
+    fn step(&mut self, x: &State, a: &Action, truth: usize, rng: &mut EpisodeStreams) -> (State, Vec<usize>) {
+        let r = self.resolve(x, a, Some(truth), &mut rng.suppress, &mut rng.losses);
         (self.game.next(x, a, &r.shots, r.engaged, r.lost), r.engaged_zones())
     }
 }
@@ -471,7 +493,7 @@ mod tests {
         d.reported = vec![vec![0, 1]; 4];
         let mut p = Player::new(Game::new(d).unwrap());
         for c in 0..p.game.configs.len() {
-            let m = p.game.unit_mask(c);
+            let m = p.game.red_key(c);
             let x = p.game.initial();
             let base = p.base_value(m, &x);
             let best = p

@@ -1,7 +1,8 @@
 //! The game's rules: the start, whose turn it is, blue's actions, suppression, red's feasible
 //! engagements, Markov attrition and the transitions, Q of one action.
 
-use super::def::{Action, Content, Game, Group, MAX_FORMATION_SIZE, MAX_ZONES, Move, Packed, State};
+use super::def::{Action, Game, Group, MAX_FORMATION_SIZE, MAX_ZONES, Move, Packed, State};
+use super::red::Content;
 
 /// P(L = k) for k = 0..=n of L ~ Binomial(n, p): the losses of a group of n that a unit engages
 /// (entries 0..=n of the array; n ≤ 7).
@@ -68,6 +69,24 @@ impl Game {
             .fold(0, |m, (z, _)| m | 1 << z)
     }
 
+    /// Red's index in the solver's tables for configuration `c`: a static red's unit mask
+    /// (placements that differ only in the decoy's zone share a table), a moving red's
+    /// configuration itself (the decoy's place changes where the chain goes next).
+    pub fn red_key(&self, c: usize) -> u16 {
+        match self.transition {
+            None => u16::from(self.unit_mask(c)),
+            Some(_) => c as u16,
+        }
+    }
+
+    /// The unit mask of the red of [`Game::red_key`] `red`.
+    pub fn units_of(&self, red: u16) -> u8 {
+        match self.transition {
+            None => red as u8,
+            Some(_) => self.unit_mask(usize::from(red)),
+        }
+    }
+
     /// The start: one group per formation at the base, every zone with its shots.
     pub fn initial(&self) -> State {
         State {
@@ -107,6 +126,12 @@ impl Game {
     /// state: shots never come back and groups only move ahead), so its values are the same
     /// bit for bit, and every placement with the same subset shares one table entry.
     pub(super) fn live_units(&self, x: &Packed, units: u8) -> u8 {
+        units & self.live_zones(x)
+    }
+
+    /// The zones with shots left on an edge some group can still take: where a unit could
+    /// still engage from x (under a moving red, whichever unit comes there).
+    pub(super) fn live_zones(&self, x: &Packed) -> u8 {
         let shots = x.shots();
         let loaded = (0..shots.len()).filter(|&z| shots[z] > 0).fold(0u8, |m, z| m | 1 << z);
         let ahead = x
@@ -114,7 +139,7 @@ impl Game {
             .iter()
             .filter(|g| !self.finished(g))
             .fold(0u8, |m, g| m | self.ahead[usize::from(g.formation)][usize::from(g.node)]);
-        units & loaded & ahead
+        loaded & ahead
     }
 
     /// The zone on an edge.

@@ -12,7 +12,9 @@ use super::def::{Action, Game, Packed, State};
 use super::memo::Memo;
 
 /// The exact dynamic programme of every configuration (by its unit mask), memoised over
-/// (state, live units): V(x) = max_a Q(x, a), V(terminal) = m_p · survivors.
+/// (state, live units): V(x) = max_a Q(x, a), V(terminal) = m_p · survivors. When red moves
+/// (issue 17), over (state, configuration): after each move red's configuration c becomes c′
+/// with probability T(c, c′), so the next states are scored by Σ_c′ T(c, c′) V_c′(x′).
 #[derive(Clone, Debug, Default)]
 pub struct Solver {
     memo: Memo,
@@ -35,37 +37,68 @@ impl Solver {
         self.memo.bytes()
     }
 
-    /// V(x) under the units `units`: the munitions delivered in expectation from x under
-    /// optimal play by both sides.
-    pub fn value(&mut self, game: &Game, units: u8, x: &State) -> f64 {
-        self.value_packed(game, units, &Packed::of(x))
+    /// V(x) when red is `red` ([`Game::red_key`]: a static red's unit mask, a moving red's
+    /// configuration): the munitions delivered in expectation from x under optimal play by
+    /// both sides.
+    pub fn value(&mut self, game: &Game, red: u16, x: &State) -> f64 {
+        self.value_packed(game, red, &Packed::of(x))
     }
 
-    /// The key of x under `units`, or its value if x is not held. Two kinds of state are not
-    /// held, their value being m_p · survivors bit for bit: the end (no group left to move), and
-    /// a state where no unit can still engage (every action without a munition then has
+    /// The key of x when red is `red`, with the red it is solved under, or its value if x is
+    /// not held. Two kinds of state are not held, their value being m_p · survivors: the end
+    /// (no group left to move), and a state where no unit can still engage. For a static red
+    /// that value is the recursion's bit for bit (every action without a munition then has
     /// Q = −0.0 + 1.0 · (−0.0 + 1.0 · V(x′)) with x′ the same survivors, exactly V(x′); one with
-    /// a munition is about one less; so the maximum is exactly m_p · survivors, as the full
-    /// recursion computes it).
-    fn key(game: &Game, units: u8, x: &Packed) -> Result<(u128, u8), f64> {
-        let units = game.live_units(x, units);
-        if units == 0 || game.mover_in(x.groups()).is_none() {
+    /// a munition is about one less; so the maximum is exactly m_p · survivors). A static red
+    /// is solved under its live units (placements that differ only in spent, cleared or passed
+    /// zones share entries); a moving red under its configuration, the key holding its index
+    /// (a unit may move into a zone ahead, so nothing is shared), and with no live zone left
+    /// (no zone with shots on an edge still to be taken) no unit can engage whatever moves.
+    fn key(game: &Game, red: u16, x: &Packed) -> Result<(u128, u16), f64> {
+        if game.mover_in(x.groups()).is_none() {
             return Err(game.terminal_packed(x));
         }
-        // At most 119 bits of state and 8 of units: the key is never the table's empty mark.
-        Ok((x.key() << 8 | u128::from(units), units))
-    }
-
-    fn value_packed(&mut self, game: &Game, units: u8, x: &Packed) -> f64 {
-        match Solver::key(game, units, x) {
-            Err(v) => v,
-            Ok((key, live)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, live, x, key)),
+        match game.transition {
+            None => {
+                let units = game.live_units(x, red as u8);
+                if units == 0 {
+                    return Err(game.terminal_packed(x));
+                }
+                // At most 119 bits of state and 8 of units: never the table's empty mark.
+                Ok((x.key() << 8 | u128::from(units), u16::from(units)))
+            }
+            Some(_) => {
+                if game.live_zones(x) == 0 {
+                    return Err(game.terminal_packed(x));
+                }
+                // At most 127 bits (checked by `Game::new`): never the table's empty mark.
+                Ok((x.key() << game.config_bits() | u128::from(red), red))
+            }
         }
     }
 
-    /// The values of `ys` in order: their slots touched first, then each read or solved.
-    fn values_packed(&mut self, game: &Game, units: u8, ys: &[Packed], out: &mut Vec<f64>) {
-        let keys: Vec<Result<(u128, u8), f64>> = ys.iter().map(|y| Solver::key(game, units, y)).collect();
+    fn value_packed(&mut self, game: &Game, red: u16, x: &Packed) -> f64 {
+        match Solver::key(game, red, x) {
+            Err(v) => v,
+            Ok((key, red)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, red, x, key)),
+        }
+    }
+
+    /// The values of the next states `ys` of a move made while red is `red`, in order. A
+    /// static red: each state's value, their slots touched first, then each read or solved. A
+    /// moving red: red moves once the move is played out, so each is Σ_c' T(red, c') V_c'(y).
+    fn values_packed(&mut self, game: &Game, red: u16, ys: &[Packed], out: &mut Vec<f64>) {
+        if let Some(t) = &game.transition {
+            for y in ys {
+                let mut v = 0.0;
+                for &(c, q) in t.row(usize::from(red)) {
+                    v += q * self.value_packed(game, c as u16, y);
+                }
+                out.push(v);
+            }
+            return;
+        }
+        let keys: Vec<Result<(u128, u16), f64>> = ys.iter().map(|y| Solver::key(game, red, y)).collect();
         self.memo.touch(keys.iter().filter_map(|k| k.ok().map(|k| k.0)));
         for (y, k) in ys.iter().zip(keys) {
             out.push(match k {
@@ -75,43 +108,45 @@ impl Solver {
         }
     }
 
-    /// Solves x (not held) under its live units and holds its value.
-    fn solve(&mut self, game: &Game, units: u8, x: &Packed, key: u128) -> f64 {
+    /// Solves x (not held) when red is `red` and holds its value.
+    fn solve(&mut self, game: &Game, red: u16, x: &Packed, key: u128) -> f64 {
         let actions = game.actions_in(x.groups(), x.shots());
-        let qs = game.qs_packed(x, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out));
+        let units = game.units_of(red);
+        let qs = game.qs_packed(x, &actions, units, &mut |ys, out| self.values_packed(game, red, ys, out));
         let best = qs.into_iter().fold(f64::NEG_INFINITY, f64::max);
         self.memo.insert(key, best);
         best
     }
 
-    /// The table's action at x under `units`: the first action of [`Game::actions`] with the
-    /// highest Q.
-    pub fn best(&mut self, game: &Game, units: u8, x: &State) -> Option<Action> {
+    /// The table's action at x when red is `red`: the first action of [`Game::actions`] with
+    /// the highest Q.
+    pub fn best(&mut self, game: &Game, red: u16, x: &State) -> Option<Action> {
         let p = Packed::of(x);
         let actions = game.actions(x);
+        let units = game.units_of(red);
         let mut qs = game
-            .qs_packed(&p, &actions, units, &mut |ys, out| self.values_packed(game, units, ys, out))
+            .qs_packed(&p, &actions, units, &mut |ys, out| self.values_packed(game, red, ys, out))
             .into_iter();
         argmax(actions, |_| qs.next().unwrap_or(f64::NAN))
     }
 
-    /// Red's best answer to `a` at x after the suppression outcome `shots` under `units`:
+    /// Red's best answer to `a` at x after the suppression outcome `shots` when red is `red`:
     /// (the zones that could engage each move, the engagements).
     pub(super) fn red_answer(
         &mut self,
         game: &Game,
-        units: u8,
+        red: u16,
         x: &State,
         a: &Action,
         shots: &[u8],
     ) -> ([Option<usize>; 2], [bool; 2]) {
-        let threats = game.threats(a, units, shots);
+        let threats = game.threats(a, game.units_of(red), shots);
         if threats == [None, None] {
             return (threats, [false, false]);
         }
         let p = Packed::of(x);
-        let (_, e) = game
-            .red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, units, ys, out));
+        let (_, e) =
+            game.red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, red, ys, out));
         (threats, e)
     }
 }
@@ -248,7 +283,7 @@ mod tests {
         for (name, g) in [("one", &one), ("two", &two)] {
             for c in 0..g.configs.len() {
                 let m = g.unit_mask(c);
-                let dp = Solver::new().value(g, m, &g.initial());
+                let dp = Solver::new().value(g, m.into(), &g.initial());
                 let (bf, pairs) = brute_force(g, m);
                 assert!((dp - bf).abs() < 1e-12, "{name}, units {m:#b}: DP {dp} vs brute force {bf}");
                 assert!(pairs > 100, "{name}: only {pairs} policy pairs enumerated");
@@ -297,7 +332,7 @@ mod tests {
         let mut s = Solver::new();
         let mut states = 0;
         for m in masks {
-            eat(s.value(&g, m, &g.initial()).to_bits());
+            eat(s.value(&g, m.into(), &g.initial()).to_bits());
             // The keys of the old per-placement table: every state reachable under m.
             let mut seen = std::collections::BTreeSet::new();
             let mut todo = vec![g.initial()];
@@ -320,9 +355,9 @@ mod tests {
                 assert_eq!(x.key(), k);
                 eat(k as u64);
                 eat((k >> 64) as u64);
-                eat(s.value(&g, m, &x).to_bits());
+                eat(s.value(&g, m.into(), &x).to_bits());
                 let code = |mv: &Move| (mv.edge as u64) << 8 | u64::from(mv.n) << 1 | u64::from(mv.fire);
-                match s.best(&g, m, &x) {
+                match s.best(&g, m.into(), &x) {
                     None => eat(u64::MAX),
                     Some(a) => {
                         eat(code(&a.head));
@@ -352,13 +387,48 @@ mod tests {
             for x in &blue {
                 let p = Packed::of(x);
                 let actions = g.actions(x);
-                let mut value = |y: &Packed| s.value(&g, units, &y.state());
+                let mut value = |y: &Packed| s.value(&g, units.into(), &y.state());
                 let mut values = one_by_one(&mut value);
                 let shared = g.qs_packed(&p, &actions, units, &mut values);
                 for (a, q) in actions.iter().zip(shared) {
                     assert_eq!(g.q_packed(&p, a, units, &mut values).to_bits(), q.to_bits(), "{x:?} {a:?}");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_moving_red_values_equal_a_hand_computation_and_a_red_that_never_moves_is_static() {
+        // Base 0 → 1 → 2, zone 0 on (0, 1), zone 1 on (1, 2), one vehicle, one unit, p_kill and
+        // p_suppress 0.5, m_p = 2. Configurations: 0 = [Empty, Unit], 1 = [Unit, Empty]. Static:
+        // V = 1 in both (red engages the one crossing its zone: 2 · 0.5). Moving, Relocate(0.5):
+        // every zone has its shot and after each move the unit goes to the other zone w.p. 0.5.
+        // From node 1 with zone 1 loaded: 1 if the unit is there, 2 if not; from the base
+        // under 0: no engagement, then 0.5 · 1 + 0.5 · 2 = 1.5; under 1: red engages on
+        // (0, 1) (0.5 · 1.5 = 0.75 against 1.5 if it holds), and firing first gives
+        // −1 + 0.5 · 1.5 + 0.5 · 0.75 = 0.125: V = 0.75.
+        let mut d = def(3, &[(0, 1), (1, 2)], &[(0, 0.5), (1, 0.5)], &[(1, 2)]);
+        d.splits = false;
+        let g = Game::new(d.clone()).unwrap();
+        for c in 0..2 {
+            assert!((Solver::new().value(&g, g.red_key(c), &g.initial()) - 1.0).abs() < 1e-12);
+        }
+        d.red_moves = super::super::RedMoves::Relocate(0.5);
+        let moving = Game::new(d.clone()).unwrap();
+        let mut s = Solver::new();
+        let v: Vec<f64> = (0..2).map(|c| s.value(&moving, moving.red_key(c), &moving.initial())).collect();
+        assert!((v[0] - 1.5).abs() < 1e-12 && (v[1] - 0.75).abs() < 1e-12, "{v:?}");
+        // A red that never moves (Relocate(0)) has the static red's values, with every zone's
+        // shot: the two-formation game of the brute-force test, every configuration.
+        let mut d = def(4, &[(0, 1), (1, 3), (0, 2), (2, 3)], &[(1, 0.5), (3, 0.2)], &[(1, 3), (2, 3)]);
+        d.splits = false;
+        let fixed = Game::new(d.clone()).unwrap();
+        d.red_moves = super::super::RedMoves::Relocate(0.0);
+        let still = Game::new(d).unwrap();
+        for c in 0..fixed.configs.len() {
+            let a = Solver::new().value(&fixed, fixed.red_key(c), &fixed.initial());
+            let b = Solver::new().value(&still, still.red_key(c), &still.initial());
+            assert!((a - b).abs() < 1e-12, "configuration {c}: static {a}, never moving {b}");
         }
     }
 
