@@ -3,7 +3,7 @@
 //! its exit code, so tests can drive the binary's logic in-process.
 //!
 //! Commands: `run`, `check`, `path`, `where`, `campaign`, `sweep`, `merge`, `calibrate`, `replay`, `diff`, `plot`,
-//! `game`, `bench phold`, `bench airship`, `bench check`, `bench trace`, `bench game`. Errors are `anyhow` values here; [`exit::code_of`]
+//! `game`, `paired`, `bench phold`, `bench airship`, `bench check`, `bench trace`, `bench game`. Errors are `anyhow` values here; [`exit::code_of`]
 //! maps them to the exit codes of DESIGN.md.
 
 pub mod bench;
@@ -13,6 +13,7 @@ pub mod clock;
 pub mod exit;
 pub mod game;
 pub mod locate;
+pub mod paired;
 pub mod palette;
 pub mod path;
 pub mod plot;
@@ -85,6 +86,8 @@ enum Command {
     Plot(plot::PlotArgs),
     /// Play the mission game of a scenario (built-in case A) under a policy, or compare two.
     Game(game::GameArgs),
+    /// A sweep's mission outcomes compared between cells, paired by seed, with 95 % intervals.
+    Paired(paired::PairedArgs),
     /// Benchmarks that print `key=value` figures.
     #[command(subcommand)]
     Bench(bench::BenchCommand),
@@ -127,6 +130,7 @@ where
             Ok(())
         }),
         Command::Game(a) => game::game(&a, out),
+        Command::Paired(a) => paired::paired(&a, out),
         Command::Bench(b) => bench::bench(&b, out, err),
     };
     match result {

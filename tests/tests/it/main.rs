@@ -14,6 +14,7 @@ mod mission_beliefs;
 mod ph;
 mod physics;
 mod plot_summary;
+mod red_moves;
 mod reliability;
 mod samplers;
 mod scenario_doc;

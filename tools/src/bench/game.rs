@@ -8,7 +8,8 @@
 //! an incoming edge if the draw left it without one; six zones on six distinct edges drawn from
 //! the stream (kill probabilities 0.2, 0.25 or 0.3), three units of two shots each, no decoy,
 //! three formations of three vehicles (one per target), splits allowed, m_p = 2, p_suppress = 0.5:
-//! the size of the issue 17 graph that a new user tried.
+//! the size of the issue 17 graph that a new user tried. Between the two, case A's game with a
+//! moving red (`Relocate(0.2)`, as in `scenarios/case_a_moving.ron`): twelve configurations.
 //!
 //! Figures: `states` is the sum over unit placements of the states each placement's table holds
 //! (the work done), `table_states` those of the most dangerous placement's table (what `idcfd
@@ -130,12 +131,13 @@ pub fn game(a: &GameBenchArgs, out: &mut dyn Write, _err: &mut dyn Write) -> Res
     let World::Airships(w) = &scenario.world else { bail!("case A is not an airship scenario") };
     let m = w.mission.as_ref().context("case A has no mission")?;
     case("case_a", m.game.clone(), out)?;
-    // Case A with a moving red (issue 17): the table over (state, configuration).
-    let mut moving = m.game.def.clone();
-    moving.red_moves = RedMoves::Relocate(0.2);
-    let moving = Game::new(moving).map_err(|e| anyhow::anyhow!("case A with a moving red: {e}"))?;
-    case("case_a_moving(relocate=0.2)", moving, out)?;
     if !a.case_a_only {
+        // Case A's game with a moving red (issue 17, scenarios/case_a_moving.ron): the table
+        // over (state, configuration).
+        let mut moving = m.game.def.clone();
+        moving.red_moves = RedMoves::Relocate(0.2);
+        let moving = Game::new(moving).map_err(|e| anyhow::anyhow!("case A with a moving red: {e}"))?;
+        case("case_a_moving(relocate=0.2)", moving, out)?;
         let game = Game::new(large_graph(a.seed)).map_err(|e| anyhow::anyhow!("the larger graph: {e}"))?;
         case(&format!("large(seed={})", a.seed), game, out)?;
     }
