@@ -85,6 +85,12 @@ pub struct MissionCore {
     kappa_max: f64,
 }
 
+/// How far apart the parts of a split formation hold at its target, m: three times case A's
+/// ρ* = 4 m, so that a part's echelon (two followers at 4 m) fits between. Without it two parts
+/// that reach the target by different edges hold on the same point at the same altitude, and
+/// collide (measured on case_a_moving.ron: vehicles 1 and 3 at 186.8 s in 3 of 200 runs).
+const SPLIT_HOLD_SPACING_M: f64 = 12.0;
+
 impl MissionCore {
     /// The mission at t = 0, each formation a group at the base, its leg ending at the
     /// leader's start pose.
@@ -177,13 +183,20 @@ impl MissionCore {
         if libm::hypot(x, y) < 1e-9 { leg } else { libm::atan2(y, x) }
     }
 
-    /// The PH leg from `start` to `node`, moving from `now_s` (None: the two poses coincide).
-    fn leg(&mut self, start: Pose, node: usize, target: usize, now_s: f64) -> Option<PhReference> {
+    /// The PH leg from `start` to `node`, moving from `now_s` (None: the two poses coincide),
+    /// ending `short_m` before the node along its last heading.
+    fn leg(
+        &mut self,
+        start: Pose,
+        node: usize,
+        target: usize,
+        now_s: f64,
+        short_m: f64,
+    ) -> Option<PhReference> {
         let p = self.world.nodes[node].1;
-        let end = Pose {
-            pos: C64::new(p[0], p[1]),
-            heading_rad: self.heading_at([start.pos.re, start.pos.im], node, target),
-        };
+        let heading_rad = self.heading_at([start.pos.re, start.pos.im], node, target);
+        let back = C64::new(short_m * libm::cos(heading_rad), short_m * libm::sin(heading_rad));
+        let end = Pose { pos: C64::new(p[0], p[1]) - back, heading_rad };
         let tuned = Tangents::Tuned { kappa_max_per_m: self.kappa_max };
         let (path, tangents) = match PhPath::through(&[start, end], false, tuned) {
             Ok(p) => (p, tuned),
@@ -311,7 +324,14 @@ impl MissionCore {
         for (k, (ti, m)) in parts.into_iter().enumerate() {
             let next = self.world.game.def.edges[m.edge].1;
             let start = self.tracks[ti].end;
-            let Some(leg) = self.leg(start, next, target, now_s.max(self.world.start_s)) else { continue };
+            // The parts of a split formation hold apart at its target: the k-th part of the
+            // formation ends its last leg k · SPLIT_HOLD_SPACING_M short of it.
+            let part =
+                self.tracks[..ti].iter().filter(|tr| tr.formation == self.tracks[ti].formation).count();
+            let short_m = if next == target { part as f64 * SPLIT_HOLD_SPACING_M } else { 0.0 };
+            let Some(leg) = self.leg(start, next, target, now_s.max(self.world.start_s), short_m) else {
+                continue;
+            };
             let depart_s = now_s.max(self.world.start_s);
             let arrive_in = depart_s - now_s + leg.path.length() / self.world.speed_mps;
             if let Ok(d) = SimDuration::from_secs_f64(arrive_in) {
@@ -464,7 +484,7 @@ impl MissionCore {
         let s = ((now_s - leg.start_s) * leg.speed_mps).clamp(0.0, leg.path.length());
         let start = Pose { pos: leg.path.position_at(s), heading_rad: leg.path.tangent_at(s).arg() };
         let base = self.world.game.def.base;
-        self.leg(start, base, base, now_s)
+        self.leg(start, base, base, now_s, 0.0)
     }
 }
 

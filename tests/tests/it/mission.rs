@@ -244,11 +244,14 @@ fn a_split_is_flown_by_two_groups_each_with_a_leader() {
     assert_eq!(mission.munitions_delivered, 18.0);
     // Nobody mistook the split for a loss.
     assert!(s.detections.is_empty(), "{:?}", s.detections);
-    // Vehicle 3 led the tail and ended at T1 with the others.
+    // Vehicle 3 led the tail and ended at T1 with the others, the tail holding 12 m short of it
+    // along its last leg (n2 to T1, heading 45°), so that the two parts do not hold on one point.
     assert!(matches!(b.onboard(2).unwrap().role, models::formation::Role::Leader(_)));
     let p = b.plant().unwrap();
-    for v in &p.vehicles[..3] {
-        let d = libm::hypot(v.state[0] - 120.0, v.state[1] - 60.0);
-        assert!(d < 12.0, "vehicle {} ends {d:.1} m from T1; collisions: {:?}", v.id, s.collisions);
+    let short = 12.0 * std::f64::consts::FRAC_1_SQRT_2;
+    let holds = [[120.0, 60.0], [120.0, 60.0], [120.0 - short, 60.0 - short]];
+    for (v, at) in p.vehicles[..3].iter().zip(holds) {
+        let d = libm::hypot(v.state[0] - at[0], v.state[1] - at[1]);
+        assert!(d < 12.0, "vehicle {} ends {d:.1} m from {at:?}; collisions: {:?}", v.id, s.collisions);
     }
 }
