@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use anyhow::{Result, bail};
 use clap::Args;
 use models::World;
-use models::mission::game::{Content, Info, Player, Policy};
+use models::mission::game::{Content, Detection, Info, Player, Policy};
 use serde_json::json;
 
 use crate::exit::BadInput;
@@ -38,9 +38,24 @@ pub struct GameArgs {
     /// Compare two policies on paired episodes: "a,b" prints the mean of a − b.
     #[arg(long, value_parser = parse_pair)]
     pub compare: Option<(Policy, Policy)>,
+    /// What blue learns of its own losses, "MISS,FALSE": the probability that a loss is never
+    /// known and that of a false alarm at each epoch (default: every loss known, none false;
+    /// docs/mission.md, "The comparison with detection in the loop").
+    #[arg(long, value_parser = parse_detection)]
+    pub detection: Option<Detection>,
     /// Print one JSON object.
     #[arg(long)]
     pub json: bool,
+}
+
+/// "MISS,FALSE": two probabilities.
+fn parse_detection(s: &str) -> Result<Detection, String> {
+    let (a, b) = s.split_once(',').ok_or_else(|| format!("expected \"MISS,FALSE\", got {s:?}"))?;
+    let p = |x: &str| match x.trim().parse::<f64>() {
+        Ok(p) if (0.0..=1.0).contains(&p) => Ok(p),
+        _ => Err(format!("{x:?} is not a probability in [0, 1]")),
+    };
+    Ok(Detection { miss: p(a)?, false_alarm_per_epoch: p(b)? })
 }
 
 /// Two policy names "a,b" (each by [`Policy`]'s own parser).
@@ -83,6 +98,11 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
     }
     let info = a.info.unwrap_or(m.info);
     let mut player = Player::new(m.game.clone());
+    player.detection = a.detection.unwrap_or_default();
+    let detection = json!({
+        "miss": player.detection.miss,
+        "false_alarm_per_epoch": player.detection.false_alarm_per_epoch,
+    });
     let worst: Vec<&str> = player.game.configs[player.worst].iter().map(|c| c.name()).collect();
     let table = json!({
         "worst": worst,
@@ -90,6 +110,15 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
         "tied_unit_placements": player.worst_ties,
         "states": player.solved_states(),
     });
+    if let Some(d) = a.detection
+        && !a.json
+    {
+        writeln!(
+            out,
+            "detection: a loss never known with probability {}, a false alarm at an epoch with probability {}",
+            d.miss, d.false_alarm_per_epoch
+        )?;
+    }
     if let Some((pa, pb)) = a.compare {
         let ra = play(&mut player, pa, info, a.seed, a.episodes)?;
         let rb = play(&mut player, pb, info, a.seed, a.episodes)?;
@@ -98,7 +127,7 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
         if a.json {
             let v = json!({
                 "a": pa.name(), "b": pb.name(), "episodes": a.episodes, "info": info.name(),
-                "diff_mean": mean, "diff_ci95": ci,
+                "diff_mean": mean, "diff_ci95": ci, "detection": detection,
                 "a_mean": mean_ci95_normal(&ra.iter().map(|x| x.0).collect::<Vec<_>>()).0,
                 "b_mean": mean_ci95_normal(&rb.iter().map(|x| x.0).collect::<Vec<_>>()).0,
                 "table": table,
@@ -125,7 +154,7 @@ pub fn game(a: &GameArgs, out: &mut dyn Write) -> Result<()> {
         let v = json!({
             "policy": a.policy.name(), "episodes": a.episodes, "info": info.name(),
             "munitions_mean": m_mean, "munitions_ci95": m_ci,
-            "losses_mean": l_mean, "losses_ci95": l_ci,
+            "losses_mean": l_mean, "losses_ci95": l_ci, "detection": detection,
             "table": table,
         });
         writeln!(out, "{v}")?;

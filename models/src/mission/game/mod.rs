@@ -40,6 +40,6 @@ pub use def::{
     Action, FormationDef, Game, GameDef, GameError, Group, MAX_FORMATION_SIZE, MAX_FORMATIONS, MAX_NODES,
     MAX_SHOTS, MAX_VEHICLES, MAX_ZONES, Move, State, ZoneDef,
 };
-pub use players::{Info, Outcome, Player, Policy, Resolution, UnknownName};
+pub use players::{Detection, Info, Outcome, Player, Policy, Resolution, UnknownName};
 pub use red::{Content, RedMoves};
 pub use solver::Solver;

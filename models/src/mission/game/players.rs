@@ -169,12 +169,27 @@ impl Resolution {
     }
 }
 
+/// What blue learns of its own losses in an episode of the abstract game (issue 17): a model of
+/// the detection layer of the airships, with figures measured there. The default is perfect: every
+/// loss known at once, no false alarm, and no draw made.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Detection {
+    /// Probability that a loss is never known: the vehicle stays in blue's state (a ghost) and
+    /// delivers nothing. Ghosts are counted per formation; a later victim of that formation is a
+    /// ghost with probability ghosts / the group's vehicles (a lost vehicle is not lost twice).
+    pub miss: f64,
+    /// Probability, at each epoch, that a healthy vehicle of the moving group is taken for lost
+    /// (a false alarm, counted as lost as `CountAsLost` does: it delivers nothing).
+    pub false_alarm_per_epoch: f64,
+}
+
 /// The random streams of one episode: the same for every policy (paired seeds).
 struct EpisodeStreams {
     reports: Stream,
     suppress: Stream,
     losses: Stream,
     red: Stream,
+    detect: Stream,
 }
 
 /// The offline table, the solver of every unit mask (one [`Solver`] table shared by the
@@ -196,6 +211,8 @@ pub struct Player {
     /// Distinct unit placements within 1e-9 of the worst value (1 = no tie: configurations
     /// that differ only in where the decoy is have the same table).
     pub worst_ties: usize,
+    /// What blue learns of its losses in [`Player::play`] (default: everything, at once).
+    pub detection: Detection,
     solver: Solver,
     placements: usize,
     table_actions: BTreeMap<u128, Option<Action>>,
@@ -228,6 +245,7 @@ impl Player {
             config_values,
             worst,
             worst_ties: tied.len(),
+            detection: Detection::default(),
             solver,
             placements,
             table_actions: BTreeMap::new(),
@@ -357,6 +375,7 @@ impl Player {
             suppress: Stream::new(seed, &format!("game/{k}/suppress")),
             losses: Stream::new(seed, &format!("game/{k}/losses")),
             red: Stream::new(seed, &format!("game/{k}/red")),
+            detect: Stream::new(seed, &format!("game/{k}/detect")),
         };
         let n = self.game.configs.len();
         let mut belief = match info {
@@ -366,7 +385,18 @@ impl Player {
         let mut truth = truth;
         let mut x = self.game.initial();
         let (mut fired, start) = (0, x.survivors());
+        let mut ghosts = vec![0u32; self.game.def.formations.len()];
         while let Some(i) = self.game.mover(&x) {
+            if self.detection.false_alarm_per_epoch > 0.0
+                && rng.detect.bernoulli(self.detection.false_alarm_per_epoch)
+            {
+                // A healthy vehicle of the moving group taken for lost (never a ghost).
+                let f = usize::from(x.groups[i].formation);
+                if u32::from(x.groups[i].n) > ghosts[f] {
+                    x.groups[i].n -= 1;
+                    continue;
+                }
+            }
             if info == Info::Noisy {
                 let node = usize::from(x.groups[i].node);
                 for z in self.game.def.reported[node].clone() {
@@ -376,7 +406,7 @@ impl Player {
                 }
             }
             let Some(a) = self.choose(policy, &x, &belief, truth) else { break };
-            let (next, engaged) = self.step(&x, &a, truth, &mut rng);
+            let (next, engaged) = self.step(&x, &a, truth, &mut rng, &mut ghosts);
             fired += a.fired();
             if info == Info::Noisy {
                 for z in engaged {
@@ -386,9 +416,9 @@ impl Player {
             x = next;
             self.move_red(&mut truth, &mut belief, info, &mut rng.red);
         }
-        let survivors = x.survivors();
+        let survivors = x.survivors().saturating_sub(ghosts.iter().sum::<u32>());
         Ok(Outcome {
-            delivered: self.game.terminal_value(&x) - f64::from(fired),
+            delivered: f64::from(self.game.def.munitions_per_vehicle * survivors) - f64::from(fired),
             losses: start - survivors,
             fired,
         })
@@ -452,8 +482,40 @@ impl Player {
         &self.game.engaged_likelihoods[z]
     }
 
-    fn step(&mut self, x: &State, a: &Action, truth: usize, rng: &mut EpisodeStreams) -> (State, Vec<usize>) {
-        let r = self.resolve(x, a, Some(truth), &mut rng.suppress, &mut rng.losses);
+    /// One move played out, and what blue learns of its losses ([`Detection`]): the state after
+    /// it drops the victims blue knows of; `ghosts` (per formation) gains the ones it missed.
+    fn step(
+        &mut self,
+        x: &State,
+        a: &Action,
+        truth: usize,
+        rng: &mut EpisodeStreams,
+        ghosts: &mut [u32],
+    ) -> (State, Vec<usize>) {
+        let mut r = self.resolve(x, a, Some(truth), &mut rng.suppress, &mut rng.losses);
+        let d = self.detection;
+        if d.miss > 0.0 {
+            let f = usize::from(x.groups[self.game.mover(x).unwrap_or(0)].formation);
+            for (k, m) in [Some(a.head), a.tail].into_iter().enumerate() {
+                let Some(m) = m else { continue };
+                // The victims, drawn without replacement among the move's m.n vehicles, of
+                // which g are ghosts (at most the formation's).
+                let (mut known, mut g) = (0, ghosts[f].min(u32::from(m.n)));
+                for j in 0..r.lost[k] {
+                    let ghost = g > 0 && rng.detect.uniform() * f64::from(m.n - j) < f64::from(g);
+                    if ghost {
+                        g -= 1;
+                    } else {
+                        if rng.detect.bernoulli(d.miss) {
+                            ghosts[f] += 1;
+                        } else {
+                            known += 1;
+                        }
+                    }
+                }
+                r.lost[k] = known;
+            }
+        }
         (self.game.next(x, a, &r.shots, r.engaged, r.lost), r.engaged_zones())
     }
 }
@@ -504,6 +566,30 @@ mod tests {
                 .fold(f64::NEG_INFINITY, f64::max);
             assert!(best >= base - 1e-12, "config {c}: {best} < {base}");
         }
+    }
+
+    #[test]
+    fn a_missed_loss_delivers_nothing_and_a_false_alarm_takes_a_healthy_vehicle() {
+        // A pair crosses one zone whose unit kills every vehicle it engages (p_kill 1).
+        let mut d = def(3, &[(0, 1), (1, 2)], &[(1, 1.0)], &[(2, 2)]);
+        (d.splits, d.p_suppress) = (false, 0.0);
+        let mut p = Player::new(Game::new(d).unwrap());
+        let perfect = p.play(Policy::Table, Info::Perfect, 1, 0).unwrap();
+        assert_eq!((perfect.delivered, perfect.losses), (0.0, 2));
+        // Blue never learns of the two losses: they stay in its state, and deliver nothing.
+        p.detection = Detection { miss: 1.0, false_alarm_per_epoch: 0.0 };
+        let missed = p.play(Policy::Table, Info::Perfect, 1, 0).unwrap();
+        assert_eq!((missed.delivered, missed.losses), (0.0, 2));
+        // A false alarm at every epoch takes both vehicles at the base, before red can.
+        p.detection = Detection { miss: 0.0, false_alarm_per_epoch: 1.0 };
+        let alarmed = p.play(Policy::Table, Info::Perfect, 1, 0).unwrap();
+        assert_eq!((alarmed.delivered, alarmed.losses, alarmed.fired), (0.0, 2, 0));
+        // Without the zone's unit (p_kill 0) the pair delivers 4, and a missed nothing changes nothing.
+        let mut d = def(3, &[(0, 1), (1, 2)], &[(1, 0.0)], &[(2, 2)]);
+        (d.splits, d.p_suppress) = (false, 0.0);
+        let mut p = Player::new(Game::new(d).unwrap());
+        p.detection = Detection { miss: 1.0, false_alarm_per_epoch: 0.0 };
+        assert_eq!(p.play(Policy::Table, Info::Perfect, 1, 0).unwrap().delivered, 4.0);
     }
 
     #[test]
