@@ -7,11 +7,11 @@ use serde_json::Value;
 
 use crate::idcfd;
 
-fn scenario_path(name: &str) -> String {
+pub(crate) fn scenario_path(name: &str) -> String {
     format!("{}/../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
 }
 
-fn run_json(args: &[&str]) -> Value {
+pub(crate) fn run_json(args: &[&str]) -> Value {
     let (code, out, err) = idcfd(args);
     assert_eq!(code, 0, "{err}");
     serde_json::from_str(&out).unwrap()

@@ -5,16 +5,7 @@
 use serde_json::Value;
 
 use crate::idcfd;
-
-fn scenario_path(name: &str) -> String {
-    format!("{}/../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))
-}
-
-fn run_json(args: &[&str]) -> Value {
-    let (code, out, err) = idcfd(args);
-    assert_eq!(code, 0, "{err}");
-    serde_json::from_str(&out).unwrap()
-}
+use crate::mission::{run_json, scenario_path};
 
 #[test]
 fn a_moving_red_engages_from_a_zone_it_moved_to_and_the_summary_counts_its_moves() {
