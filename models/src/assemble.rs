@@ -135,7 +135,7 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             let core = core.with_formation_reference(references.get(&w.vehicles[i].formation).cloned());
             match &detection {
                 Some((rt, view)) => {
-                    core.with_detectors(Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone()))
+                    core.with_detectors(Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone(), Vec::new()))
                 }
                 None => core,
             }
@@ -446,11 +446,12 @@ impl Built {
             .filter_map(|i| Some((i, self.onboard(i)?.detectors.as_ref()?)))
             .map(|(i, d)| MonitorStats {
                 vehicle: id(i as u32),
-                windows: d.windows.windows,
-                windows_changed: d.windows.changed,
-                paper_windows: d.windows.paper_windows,
-                paper_windows_changed: d.windows.paper_changed,
+                windows: d.evidence.windows.windows,
+                windows_changed: d.evidence.windows.changed,
+                paper_windows: d.evidence.windows.paper_windows,
+                paper_windows_changed: d.evidence.windows.paper_changed,
                 suspects: d
+                    .evidence
                     .pairs
                     .iter()
                     .map(|(s, st)| SuspectStats {

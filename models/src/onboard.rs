@@ -290,15 +290,9 @@ impl OnboardCore {
             Role::Leader(r) => Some(r),
             Role::Follower(_) => self.backup_reference.as_ref(),
         };
-        d.sample(
-            now_ns,
-            m,
-            e.course_rad(),
-            e.speed_mps(),
-            e.velocity_mps(),
-            m.own.att_rad[1].abs().max(m.own.att_rad[2].abs()),
-            plan,
-        )
+        let estimates = (e.course_rad(), e.speed_mps(), e.velocity_mps());
+        let tilt_rad = m.own.att_rad[1].abs().max(m.own.att_rad[2].abs());
+        d.sample(now_ns, m, estimates, tilt_rad, plan, &self.received, &self.params)
     }
 
     /// An alarm arrives: update the view; if this vehicle must re-attach, change its role and

@@ -156,7 +156,8 @@ impl Reattachment {
     }
 }
 
-/// Which detector raised an alarm.
+/// Which detector raised an alarm: one of the shipped three, or a detector a user registered
+/// by name (`models::detect::api::Registry`; docs/writing-a-detector.md).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Detector {
     /// The abrupt detector.
@@ -165,6 +166,8 @@ pub enum Detector {
     Dnfd,
     /// The proximity sensors (a loss).
     Proximity,
+    /// A user's detector, by its registered name.
+    User(&'static str),
 }
 
 impl Detector {
@@ -174,6 +177,7 @@ impl Detector {
             Detector::Dafd => "DAFD",
             Detector::Dnfd => "DNFD",
             Detector::Proximity => "PROXIMITY",
+            Detector::User(name) => name,
         }
     }
 }
@@ -189,15 +193,32 @@ pub struct Alarm {
     pub suspect: u32,
     /// When, ns.
     pub time_ns: u64,
+    /// The detector's score at the alarm (DAFD: J_r in m; DNFD: the consecutive F = 1
+    /// evaluations; PROXIMITY: the consecutive samples missing or far; a user's detector: its own).
+    pub score: f64,
 }
 
 impl Alarm {
-    /// Canonical bytes.
+    /// Canonical bytes. A shipped detector's alarm is its tag, monitor, suspect and time, as
+    /// before the detector interface (its score is a function of the events before it, and
+    /// leaving it out keeps the pinned fingerprints); a user's detector adds the length and
+    /// bytes of its name and the score's bits.
     pub fn encode(&self, out: &mut Vec<u8>) {
-        out.push(self.detector as u8);
+        let tag: u8 = match self.detector {
+            Detector::Dafd => 0,
+            Detector::Dnfd => 1,
+            Detector::Proximity => 2,
+            Detector::User(_) => 3,
+        };
+        out.push(tag);
         out.extend_from_slice(&self.monitor.to_le_bytes());
         out.extend_from_slice(&self.suspect.to_le_bytes());
         out.extend_from_slice(&self.time_ns.to_le_bytes());
+        if let Detector::User(name) = self.detector {
+            out.extend_from_slice(&(name.len() as u32).to_le_bytes());
+            out.extend_from_slice(name.as_bytes());
+            out.extend_from_slice(&self.score.to_bits().to_le_bytes());
+        }
     }
 }
 

@@ -60,7 +60,7 @@ impl Taken {
     pub fn of(d: Detector) -> Taken {
         match d {
             Detector::Proximity => Taken::Lost,
-            Detector::Dafd | Detector::Dnfd => Taken::Faulty,
+            Detector::Dafd | Detector::Dnfd | Detector::User(_) => Taken::Faulty,
         }
     }
 
@@ -144,7 +144,7 @@ mod tests {
     use super::*;
 
     fn alarm(detector: Detector, monitor: u32, suspect: u32) -> Alarm {
-        Alarm { detector, monitor, suspect, time_ns: 2_000_000_000 }
+        Alarm { detector, monitor, suspect, time_ns: 2_000_000_000, score: 0.0 }
     }
 
     #[test]

@@ -280,7 +280,7 @@ impl<W: Write + Seek> TraceWriter<W> {
             let status = self.scene.status[i].name();
             self.out.put_hand(self.state[i], t, &foxglove::airship_state(t, v, status));
             if let Some(d) = built.onboard(i).and_then(|o| o.detectors.as_ref()) {
-                let msg = foxglove::detector_state(t, &d.telemetry, self.threshold_m);
+                let msg = foxglove::detector_state(t, &d.evidence.telemetry, self.threshold_m);
                 self.out.put_hand(self.detector[i], t, &msg);
             }
         }

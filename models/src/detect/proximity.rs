@@ -1,0 +1,125 @@
+//! PROXIMITY behind the detector interface: losses seen by the proximity sensors, on the vehicle
+//! this one follows and on its tail followers (docs/detection.md, "Losses seen by the proximity
+//! sensors", and the "leaving" rule of "Whom to believe").
+
+use std::collections::{BTreeMap, VecDeque};
+
+use super::api::{Claim, Evidence, FaultDetector, Sample};
+use crate::event::Detector;
+use crate::formation::FollowEdge;
+use crate::geom::length;
+
+/// The proximity check of one vehicle.
+#[derive(Clone, Debug, Default)]
+pub struct Proximity {
+    /// (j, time, j's slot error) over the last 5 s ([`Self::leaving`]).
+    slot_history: VecDeque<(u32, u64, f64)>,
+    /// j is leaving its slot (updated at the subsampling instants).
+    j_leaving: bool,
+    /// j is out of range and accused.
+    j_accused_in_range: bool,
+    /// Consecutive samples j has been missing or far.
+    missing: u32,
+    /// Consecutive samples each follower of this vehicle has been missing or far out of its slot.
+    follower_missing: BTreeMap<u32, u32>,
+}
+
+impl Proximity {
+    /// Whether followed vehicle `j` is leaving its slot: farther than `far_m` from it and not
+    /// closing on it (its error has not fallen by 1 m in the last 5 s: a vehicle re-attaching
+    /// closes at `reattach_speed_mps`, 2 m in 5 s at the default). Keeps the history of j's error.
+    fn leaving(&mut self, j: u32, errors: Option<(f64, f64)>, now_ns: u64, far_m: f64) -> bool {
+        const SPAN_NS: u64 = 5_000_000_000;
+        if self.slot_history.front().is_some_and(|h| h.0 != j) {
+            self.slot_history.clear();
+        }
+        let Some((e, _)) = errors else { return false };
+        self.slot_history.push_back((j, now_ns, e));
+        while self.slot_history.front().is_some_and(|h| now_ns - h.1 > SPAN_NS) {
+            self.slot_history.pop_front();
+        }
+        let oldest = self.slot_history.front().filter(|h| now_ns - h.1 >= SPAN_NS * 4 / 5);
+        e > far_m && oldest.is_some_and(|h| e > h.2 - 1.0)
+    }
+}
+
+impl FaultDetector for Proximity {
+    fn name(&self) -> Detector {
+        Detector::Proximity
+    }
+
+    /// On this vehicle's tail followers (nobody follows them): the first one missing, or far out
+    /// of its slot while this vehicle keeps its own, for `proximity.missing_samples` samples.
+    /// A follower that others follow is watched by them (the check on j), with DAFD and DNFD
+    /// besides.
+    fn watch_followers(&mut self, s: &Sample<'_>, _ev: &mut Evidence) -> Option<Claim> {
+        let prox = s.rt.spec.proximity;
+        let view = s.view;
+        let n = view.leader_of.len() as u32;
+        let follows = |f: u32, l: u32| !view.excluded[f as usize] && view.j(f).is_some_and(|e| e.vehicle == l);
+        let followers: Vec<(u32, f64)> = (0..n)
+            .filter(|&f| follows(f, s.me) && !(0..n).any(|g| follows(g, f)))
+            .filter_map(|f| view.j(f).map(|e| (f, e.range_m)))
+            .collect();
+        self.follower_missing.retain(|f, _| followers.iter().any(|(g, _)| g == f));
+        let mut found = None;
+        for (f, range_m) in followers {
+            let rel = s.rel_m(f);
+            let far = s.gates.self_ok
+                && rel.is_some_and(|r| {
+                    length(r) > prox.range_factor * range_m
+                        && s.slots.leaves_slot(view, f, s.measurement, s.now_ns, s.plan)
+                });
+            let count = self.follower_missing.entry(f).or_default();
+            *count = if rel.is_none() || (far && !s.gates.held) { *count + 1 } else { 0 };
+            // An alarm already raised on f is on its way (a network period): one is enough.
+            if s.gates.started && found.is_none() && !s.pending(f) && *count >= prox.missing_samples {
+                found = Some(Claim { suspect: f, score: f64::from(*count), loss: rel.is_none() });
+            }
+        }
+        found
+    }
+
+    /// The followed vehicle is missing, or much farther than its slot while this vehicle keeps
+    /// its own, or leaving its slot while k did not change.
+    fn watch_followed(&mut self, s: &Sample<'_>, ev: &mut Evidence, j: FollowEdge) -> Option<Claim> {
+        let rel = s.rel_m(j.vehicle);
+        let prox = s.rt.spec.proximity;
+        let far_m = prox.range_factor * j.range_m;
+        let out_of_range = rel.is_some_and(|r| length(r) > far_m);
+        let subsample = s.gates.subsample;
+        // The slot errors cost plan samples: every sample only when j is out of range, else at
+        // the subsampling instants, where the leaving state is updated and then held.
+        if out_of_range || subsample {
+            let errors = s.slots.slot_errors(s.view, j.vehicle, s.measurement, s.now_ns, s.plan);
+            let accused = errors.is_some_and(|e| s.slots.accuses(e));
+            if subsample {
+                // Definition 1 on the slot: j left it while k's heading did not change (a j that
+                // cannot keep up with a k that leaves is not the one who left).
+                let leaving = self.leaving(j.vehicle, errors, s.now_ns, far_m);
+                let t_dc = s.slots.t_dc_ns(s.view);
+                self.j_leaving =
+                    accused && leaving && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns) == Some(false);
+            }
+            self.j_accused_in_range = out_of_range && accused;
+        } else {
+            self.j_accused_in_range = false;
+        }
+        let far = s.gates.self_ok && rel.is_some() && (self.j_accused_in_range || self.j_leaving);
+        self.missing = if rel.is_none() || (far && !s.gates.held) { self.missing + 1 } else { 0 };
+        (s.gates.started && self.missing >= prox.missing_samples).then_some(Claim {
+            suspect: j.vehicle,
+            score: f64::from(self.missing),
+            loss: rel.is_none(),
+        })
+    }
+
+    fn hold(&mut self) {
+        self.missing = 0;
+        self.follower_missing.clear();
+    }
+
+    fn clone_box(&self) -> Box<dyn FaultDetector> {
+        Box::new(self.clone())
+    }
+}
