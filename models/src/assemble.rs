@@ -40,6 +40,7 @@
 use engine::{InitError, ModelId, SimInit, SimTime, Simulation};
 
 use crate::airship::dispersion::{VehiclePlant, disperse};
+use crate::detect::api::{FaultDetector, Setup};
 use crate::detect::monitor::Detectors;
 use crate::detect::runtime::DetectionRuntime;
 use crate::detect::view::FormationView;
@@ -135,13 +136,32 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             let core = core.with_formation_reference(references.get(&w.vehicles[i].formation).cloned());
             match &detection {
                 Some((rt, view)) => {
-                    core.with_detectors(Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone(), Vec::new()))
+                    let user = user_detectors(w, rt, i as u32, seed);
+                    core.with_detectors(Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone(), user))
                 }
                 None => core,
             }
         })
         .collect();
     (plant, onboards)
+}
+
+/// Vehicle `i`'s instances of the user detectors the scenario names (`detection.custom`), each
+/// with its own stream `airship/{id}/detector/{name}` under `seed`.
+fn user_detectors(w: &AirshipWorld, rt: &DetectionRuntime, i: u32, seed: u64) -> Vec<Box<dyn FaultDetector>> {
+    let id = w.vehicles[i as usize].id;
+    rt.spec
+        .custom
+        .iter()
+        .map(|u| {
+            // Validated: every name is registered.
+            let Some((name, factory)) = w.registry.get(&u.name) else {
+                panic!("assembly: detector {} is not registered", u.name)
+            };
+            let stream = engine::Stream::new(seed, &format!("airship/{id}/detector/{name}"));
+            factory(Setup { vehicle: i, id, rt, params: &u.params, stream })
+        })
+        .collect()
 }
 
 /// The reference of each formation's leader, by formation id.
@@ -396,6 +416,7 @@ impl Built {
                         monitor: id(a.monitor),
                         suspect: id(a.suspect),
                         time_s: a.time_ns as f64 * 1e-9,
+                        score: a.score,
                     },
                 )
             })

@@ -157,7 +157,7 @@ pub struct FaultSummary {
 /// One detection.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct DetectionSummary {
-    /// `"DAFD"`, `"DNFD"` or `"PROXIMITY"`.
+    /// `"DAFD"`, `"DNFD"`, `"PROXIMITY"`, or a user detector's registered name.
     pub detector: &'static str,
     /// The detecting vehicle.
     pub monitor: u32,
@@ -165,6 +165,8 @@ pub struct DetectionSummary {
     pub suspect: u32,
     /// When, s.
     pub time_s: f64,
+    /// The detector's score at the alarm (`event::Alarm::score`).
+    pub score: f64,
 }
 
 /// One re-attachment.

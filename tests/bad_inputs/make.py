@@ -97,6 +97,10 @@ case("detection_alpha_one", sub(B, "dafd: (threshold_m: 0.2898),", "dafd: (thres
 case("detection_n1_above_n2", sub(B, "dafd: (threshold_m: 0.2898),", "dafd: (threshold_m: 0.2898), dnfd: (n1: 200),"))
 case("detection_threshold_negative", sub(B, "dafd: (threshold_m: 0.2898),", "dafd: (threshold_m: -0.3),"))
 case("detection_poles_unstable", sub(B, "dafd: (threshold_m: 0.2898),", "dafd: (threshold_m: 0.2898, poles: (-1.0, 0.0)),"))
+# User detectors (issue 20): the idcfd binary registers none, so any name is unknown to it; a name
+# twice; a setting that is not finite.
+case("detection_custom_unregistered", sub(B, "dafd: (threshold_m: 0.2898),", "dafd: (threshold_m: 0.2898),\n            custom: [(name: \"CHI2\", params: {\"threshold\": 60.0})],"))
+case("detection_custom_param_not_finite", sub(B, "dafd: (threshold_m: 0.2898),", "dafd: (threshold_m: 0.2898),\n            custom: [(name: \"CHI2\", params: {\"threshold\": inf})],"))
 # References and threats.
 case("reference_speed_zero", sub(B, "speed_mps: 0.8,", "speed_mps: 0.0,"))
 case("threat_after_end", sub(B, "        network: (", "        threats: [(appears_s: 5000.0, centre_m: (50.0, 50.0), radius_m: 8.0)],\n        network: ("))

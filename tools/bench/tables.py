@@ -3,7 +3,7 @@
 
 One row per (cell, faulty vehicle). Usage:
 
-    python3 tools/bench/tables.py SWEEP.json [SWEEP.json ...]
+    python3 tools/bench/tables.py [--detectors CHI2,PROXIMITY] SWEEP.json [SWEEP.json ...]
     python3 tools/bench/tables.py --doc docs/detection-benchmark.md out/bench
 
 The first prints one table per file (preceded by a `#### FILE` line when given several); the
@@ -14,7 +14,8 @@ only.
 Columns (docs/aggregate.md defines the aggregate's fields):
 - "detected": `detection.faults.by_vehicle[].detected`, the vehicle's runs with a detection after its
   onset, by any detector (DAFD, DNFD or the proximity check), with the exact 95 % interval;
-- "DAFD", "DNFD": runs in which that detector (from any monitor) named the vehicle at or after its
+- "DAFD", "DNFD" (or the names given to `--detectors`, such as a user's detector, docs/writing-a-detector.md):
+  runs in which that detector (from any monitor) named the vehicle at or after its
   first onset, with the exact 95 % interval: counted from the runs' detections, since the aggregate's
   `true_detections` splits them by monitor (the script checks that it agrees where only one monitor
   detected);
@@ -98,8 +99,8 @@ def check_against_aggregate(detection, vehicle, named):
             raise SystemExit(f"{detector} on {vehicle}: {count} runs here, {rows[0]['runs_detected']} in the aggregate")
 
 
-def table(sweep):
-    head = ["cell", "faulty", "detected", "DAFD", "DNFD", "first", "delay median / p90 s",
+def table(sweep, detectors=("DAFD", "DNFD")):
+    head = ["cell", "faulty", "detected", *detectors, "first", "delay median / p90 s",
             "runs naming healthy", "runs expelling healthy", "healthy expelled per run",
             "lost per run", "min sep. m"]
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
@@ -116,13 +117,13 @@ def table(sweep):
         rows = det["faults"]["by_vehicle"] or [None]
         for i, v in enumerate(rows):
             if v is None:
-                cols = [label, "none", "–", "–", "–", "–", "–"]
+                cols = [label, "none", "–", *["–"] * len(detectors), "–", "–"]
             else:
                 named, faulty = by_detector(cell["runs"], v["vehicle"])
                 check_against_aggregate(det, v["vehicle"], named)
                 first = ", ".join(f"{d} {n}" for d, n in sorted(v["first_detector"].items())) or "–"
                 cols = [label if i == 0 else "", str(v["vehicle"]), fmt_rate(v["detected"]),
-                        fmt_count(named.get("DAFD", 0), faulty), fmt_count(named.get("DNFD", 0), faulty),
+                        *[fmt_count(named.get(d, 0), faulty) for d in detectors],
                         first, f"{fmt_s(v['delay_s_median'])} / {fmt_s(v['delay_s_p90'])}"]
             cols += per_cell if i == 0 else [""] * len(per_cell)
             lines.append("| " + " | ".join(cols) + " |")
@@ -149,11 +150,14 @@ def main():
     if sys.argv[1] == "--doc":
         fill_doc(sys.argv[2], sys.argv[3])
         return
-    for i, path in enumerate(sys.argv[1:]):
-        if len(sys.argv) > 2:
+    args, detectors = sys.argv[1:], ("DAFD", "DNFD")
+    if args[0] == "--detectors":
+        detectors, args = tuple(args[1].split(",")), args[2:]
+    for i, path in enumerate(args):
+        if len(args) > 1:
             print(("\n" if i else "") + f"#### {path}\n")
         with open(path, encoding="utf-8") as f:
-            print(table(json.load(f)))
+            print(table(json.load(f), detectors))
 
 
 if __name__ == "__main__":

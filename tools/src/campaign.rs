@@ -26,7 +26,9 @@ use record::RunRecord;
 pub use shard::ShardArg;
 
 pub(crate) mod aggregate;
+pub mod by_detector;
 pub mod journal;
+pub mod judge;
 pub mod record;
 pub mod shard;
 
@@ -53,6 +55,9 @@ pub struct CampaignArgs {
     /// Finish an interrupted campaign: keep the runs in OUT.runs.jsonl and run only the others.
     #[arg(long)]
     pub resume: bool,
+    /// The user detectors the scenario may name ([`crate::library`]).
+    #[arg(skip)]
+    pub registry: models::detect::api::Registry,
 }
 
 /// Arguments of `idcfd merge`.
@@ -69,7 +74,8 @@ pub struct MergeArgs {
     pub csv: Option<PathBuf>,
 }
 
-pub(crate) fn parse_range(s: &str) -> Result<(u64, u64), String> {
+/// Reads a seed range "A..B" (both included, A ≤ B).
+pub fn parse_range(s: &str) -> Result<(u64, u64), String> {
     let (a, b) = s.split_once("..").ok_or_else(|| format!("`{s}`: expected A..B"))?;
     let a: u64 = a.trim().parse().map_err(|e| format!("`{a}`: {e}"))?;
     let b: u64 = b.trim_start_matches('=').trim().parse().map_err(|e| format!("`{b}`: {e}"))?;
@@ -146,8 +152,13 @@ pub(crate) fn csv(runs: &[RunRecord]) -> String {
 
 /// `idcfd campaign`.
 pub fn campaign(a: &CampaignArgs, err: &mut dyn Write) -> Result<()> {
+    campaign_doc(a, err).map(|_| ())
+}
+
+/// [`campaign`], returning the document it wrote (the runs and the aggregate).
+pub fn campaign_doc(a: &CampaignArgs, err: &mut dyn Write) -> Result<Value> {
     let clock = Stopwatch::start();
-    let (name, scenario) = crate::run::load(Some(&a.scenario))?;
+    let (name, _, scenario) = crate::run::load_registered(Some(&a.scenario), &a.registry)?;
     let text = std::fs::read(&a.scenario).with_context(|| format!("reading {name}"))?;
     let hash = Fingerprint::initial().chain(&text).to_string();
     let (index, count) = a.shards.resolve()?;
@@ -182,7 +193,7 @@ pub fn campaign(a: &CampaignArgs, err: &mut dyn Write) -> Result<()> {
         a.seeds.1,
         clock.seconds()
     )?;
-    Ok(())
+    Ok(doc)
 }
 
 /// Runs `seeds` of `scenario` on `jobs` threads, with a progress bar on stderr: the summaries in

@@ -12,6 +12,7 @@ pub mod campaign;
 pub mod clock;
 pub mod exit;
 pub mod game;
+pub mod library;
 pub mod locate;
 pub mod palette;
 pub mod path;
@@ -96,6 +97,21 @@ where
     I: IntoIterator<Item = T>,
     T: Into<OsString> + Clone,
 {
+    main_registered(args, out, err, &models::detect::api::Registry::new())
+}
+
+/// [`main_with`] with user detectors: `run`, `campaign` and `sweep` accept scenarios whose
+/// `detection.custom` names those in `registry` ([`library`]).
+pub fn main_registered<I, T>(
+    args: I,
+    out: &mut dyn Write,
+    err: &mut dyn Write,
+    registry: &models::detect::api::Registry,
+) -> i32
+where
+    I: IntoIterator<Item = T>,
+    T: Into<OsString> + Clone,
+{
     let cli = match Cli::try_parse_from(args) {
         Ok(cli) => cli,
         Err(e) => {
@@ -110,12 +126,21 @@ where
         }
     };
     let result = match cli.command {
-        Command::Run(a) => run::run(&a, out, err),
+        Command::Run(mut a) => {
+            a.registry = registry.clone();
+            run::run(&a, out, err)
+        }
         Command::Check(a) => run::check(&a, out),
         Command::Path(a) => path::path(&a, out),
         Command::Where(a) => locate::locate(&a, out),
-        Command::Campaign(a) => campaign::campaign(&a, err),
-        Command::Sweep(a) => sweep::sweep(&a, err),
+        Command::Campaign(mut a) => {
+            a.registry = registry.clone();
+            campaign::campaign(&a, err)
+        }
+        Command::Sweep(mut a) => {
+            a.registry = registry.clone();
+            sweep::sweep(&a, err)
+        }
         Command::Merge(a) => sweep::merge(&a),
         Command::Calibrate(a) => calibrate::calibrate(&a, out),
         Command::Replay(a) => trace::replay(&a.trace, a.force).and_then(|r| Ok(writeln!(out, "{r}")?)),

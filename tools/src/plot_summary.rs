@@ -2,12 +2,15 @@
 //!
 //! A sweep file (`idcfd sweep --out`, keys `vary` and `cells`) gives curves against its first varied
 //! path, one line per value of the second (more than two varied paths are refused, exit 3):
-//! - `sweep_detection`: the probability that a begun fault is detected, per detector (the
-//!   detector of the first detection, `detection.faults.first_detector`, of the faulty vehicles) and
-//!   by any detector (`detection.faults.detected`), with exact 95 % intervals;
-//! - `sweep_delay`: the delay of those first detections, s, median with p10–p90 bars;
-//! - `sweep_healthy`: the fraction of runs naming, and of runs expelling, a healthy vehicle, with
-//!   their intervals.
+//! - `sweep_detection`: the probability that a begun fault is detected, per detector name (the
+//!   faulty vehicles it named, `detection.by_detector.NAME.named_faulty`: DAFD, DNFD, PROXIMITY or
+//!   a user's) and by any detector (`detection.faults.detected`), with exact 95 % intervals;
+//! - `sweep_delay`: the delay of the first detections, and of each detector's first naming, s,
+//!   median with p10–p90 bars;
+//! - `sweep_healthy`: the fraction of runs naming, and of runs expelling, a healthy vehicle, and
+//!   of runs each detector named a healthy vehicle in, with their intervals.
+//!
+//! The per-detector lines are drawn against one varied path only.
 //!
 //! A campaign file (`idcfd campaign --out`, keys `aggregate` and `runs`) gives:
 //! - `campaign_false_alarms`: the change test's changed windows per window of each monitor
@@ -27,7 +30,6 @@ use plotters::prelude::*;
 use serde_json::Value;
 
 use crate::exit::BadInput;
-use crate::stats::clopper_pearson_95;
 
 /// One point of a curve: x, y and an optional interval [lo, hi] of y.
 type Point = (f64, f64, Option<(f64, f64)>);
@@ -158,7 +160,7 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
     };
     let mut detectors: Vec<String> = cells
         .iter()
-        .filter_map(|c| c["aggregate"]["detection"]["faults"]["first_detector"].as_object())
+        .filter_map(|c| c["aggregate"]["detection"]["by_detector"].as_object())
         .flat_map(|m| m.keys().cloned())
         .collect();
     detectors.sort();
@@ -170,17 +172,17 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
         // Per-detector lines only against one varied path: with a second one, one line per
         // detector and value would bury the figure (4 × 6 lines for a 3 × 6 grid).
         for d in detectors.iter().filter(|_| paths.len() == 1) {
-            let points = cs
-                .iter()
-                .filter_map(|(x, a)| {
-                    let f = faults(a);
-                    let n = f["faulty"].as_u64()?;
-                    let k = f["first_detector"][d].as_u64().unwrap_or(0);
-                    let [lo, hi] = clopper_pearson_95(k, n)?;
-                    Some((*x, k as f64 / n as f64, Some((lo, hi))))
-                })
-                .collect();
-            det.push(Series { label: format!("{d} (made the first detection){}", suffix(g)), points });
+            let of = |a: &Value| a["detection"]["by_detector"][d].clone();
+            let points = cs.iter().filter_map(|(x, a)| rate(&of(a)["named_faulty"]).map(|(r, ci)| (*x, r, Some(ci))));
+            det.push(Series { label: format!("{d} named the faulty vehicle"), points: points.collect() });
+            let points = cs.iter().filter_map(|(x, a)| {
+                let q = |k: &str| of(a)[k].as_f64();
+                Some((*x, q("delay_s_median")?, Some((q("delay_s_p10")?, q("delay_s_p90")?))))
+            });
+            delay.push(Series { label: format!("{d}'s first naming"), points: points.collect() });
+            let points =
+                cs.iter().filter_map(|(x, a)| rate(&of(a)["runs_naming_healthy"]).map(|(r, ci)| (*x, r, Some(ci))));
+            healthy.push(Series { label: format!("runs {d} named a healthy vehicle in"), points: points.collect() });
         }
         let points = cs
             .iter()

@@ -39,6 +39,10 @@ pub struct RunArgs {
     /// byte, for diffs across engine versions that print both payloads).
     #[arg(long, requires = "trace", default_value = "digest", value_parser = parse_event_detail)]
     pub trace_events: crate::trace::EventDetail,
+    /// The user detectors a scenario's `detection.custom` may name (none in the `idcfd` binary;
+    /// a program's own through [`crate::library`]).
+    #[arg(skip)]
+    pub registry: models::detect::api::Registry,
 }
 
 /// Arguments of `idcfd check`.
@@ -94,6 +98,14 @@ pub fn load(path: Option<&PathBuf>) -> Result<(String, Scenario)> {
 
 /// [`load`], also returning the scenario's text.
 pub fn load_with_text(path: Option<&PathBuf>) -> Result<(String, String, Scenario)> {
+    load_registered(path, &models::detect::api::Registry::new())
+}
+
+/// [`load_with_text`] with user detectors: `detection.custom` may name those in `registry`.
+pub fn load_registered(
+    path: Option<&PathBuf>,
+    registry: &models::detect::api::Registry,
+) -> Result<(String, String, Scenario)> {
     let (name, text) = match path {
         Some(p) => {
             let name = p.display().to_string();
@@ -116,7 +128,7 @@ pub fn load_with_text(path: Option<&PathBuf>) -> Result<(String, String, Scenari
         }
         None => (crate::DEFAULT_SCENARIO.0.to_owned(), crate::DEFAULT_SCENARIO.1.to_owned()),
     };
-    let scenario = Scenario::parse(&text, &name)?;
+    let scenario = Scenario::parse_with(&text, &name, registry)?;
     Ok((name, text, scenario))
 }
 
@@ -131,7 +143,7 @@ pub struct JsonSummary {
 
 /// `idcfd run`.
 pub fn run(a: &RunArgs, out: &mut dyn Write, err: &mut dyn Write) -> Result<()> {
-    let (_, text, scenario) = load_with_text(a.scenario.as_ref())?;
+    let (_, text, scenario) = load_registered(a.scenario.as_ref(), &a.registry)?;
     let seed = a.seed.unwrap_or(scenario.seed);
     let mut built = Built::new(&scenario, seed)?;
     let end = a.until.unwrap_or_else(|| built.end());

@@ -56,6 +56,9 @@ pub struct SweepArgs {
     /// Finish an interrupted sweep: keep the runs in OUT.runs.jsonl and run only the others.
     #[arg(long)]
     pub resume: bool,
+    /// The user detectors the scenario may name ([`crate::library`]).
+    #[arg(skip)]
+    pub registry: models::detect::api::Registry,
 }
 
 /// The seeds of `cell` that shard `index` of `count` runs.
@@ -136,7 +139,7 @@ struct Prepared {
 
 /// Reads the base scenario and the grid, and builds and validates every cell's scenario.
 fn prepare(a: &SweepArgs) -> Result<Prepared> {
-    let (name, text, base) = crate::run::load_with_text(Some(&a.scenario))?;
+    let (name, text, base) = crate::run::load_registered(Some(&a.scenario), &a.registry)?;
     let raw = ScenarioFile::parse(&text, &name)?;
     let json = serde_json::to_value(&raw).context("the scenario as JSON")?;
     let mut varies: Vec<Vary> = Vec::new();
@@ -150,13 +153,18 @@ fn prepare(a: &SweepArgs) -> Result<Prepared> {
     grid::check_paths(&json, &varies)?;
     let cells = grid::cells(&varies)?;
     let scenarios =
-        cells.iter().map(|c| grid::build(&json, &varies, c, &name)).collect::<Result<Vec<_>>>()?;
+        cells.iter().map(|c| grid::build(&json, &varies, c, &name, &a.registry)).collect::<Result<Vec<_>>>()?;
     let hash = Fingerprint::initial().chain(text.as_bytes()).to_string();
     Ok(Prepared { name: base.name, hash, varies, cells, scenarios })
 }
 
 /// `idcfd sweep`.
 pub fn sweep(a: &SweepArgs, err: &mut dyn Write) -> Result<()> {
+    sweep_doc(a, err).map(|_| ())
+}
+
+/// [`sweep`], returning the document it wrote (per cell: its values, the aggregate, the runs).
+pub fn sweep_doc(a: &SweepArgs, err: &mut dyn Write) -> Result<Value> {
     let clock = Stopwatch::start();
     let Prepared { name, hash, varies, cells, scenarios } = prepare(a)?;
     let shard = a.shards.resolve()?;
@@ -208,7 +216,7 @@ pub fn sweep(a: &SweepArgs, err: &mut dyn Write) -> Result<()> {
         wanted.len(),
         clock.seconds()
     )?;
-    Ok(())
+    Ok(doc)
 }
 
 /// Reads the parts named on `idcfd merge`'s command line.

@@ -20,6 +20,21 @@ pub struct DetectionSpec {
     pub dnfd: Option<DnfdSettings>,
     /// Losses seen by the proximity sensors.
     pub proximity: ProximitySettings,
+    /// User detectors, each by the name its program registered (`tools::library`;
+    /// docs/writing-a-detector.md), run after the shipped ones in this order. Default none.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub custom: Vec<CustomDetectorSpec>,
+}
+
+/// One user detector named in a scenario.
+#[derive(Clone, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(deny_unknown_fields)]
+pub struct CustomDetectorSpec {
+    /// The name its program registered.
+    pub name: String,
+    /// Its settings by name, each a number (what they mean is the detector's). Default none.
+    #[serde(default)]
+    pub params: std::collections::BTreeMap<String, f64>,
 }
 
 impl Default for DetectionSpec {
@@ -30,6 +45,7 @@ impl Default for DetectionSpec {
             dafd: Some(DafdSettings::default()),
             dnfd: Some(DnfdSettings::default()),
             proximity: ProximitySettings::default(),
+            custom: Vec::new(),
         }
     }
 }

@@ -66,13 +66,32 @@ impl ScenarioFile {
 impl Scenario {
     /// Parses and validates scenario text; `file` names it in error messages.
     pub fn parse(text: &str, file: &str) -> Result<Scenario, ScenarioErrors> {
-        Scenario::from_file(&ScenarioFile::parse(text, file)?, file)
+        Scenario::parse_with(text, file, &crate::detect::api::Registry::new())
     }
 
     /// Validates a raw scenario (parsed, or built by a program such as `idcfd sweep`); `file`
     /// names it in error messages, which carry field paths.
     pub fn from_file(raw: &ScenarioFile, file: &str) -> Result<Scenario, ScenarioErrors> {
-        validate::validate(raw).map_err(|errors| ScenarioErrors { file: file.to_owned(), errors })
+        Scenario::from_file_with(raw, file, &crate::detect::api::Registry::new())
+    }
+
+    /// [`Scenario::parse`] with user detectors: `detection.custom` may name those in `registry`.
+    pub fn parse_with(
+        text: &str,
+        file: &str,
+        registry: &crate::detect::api::Registry,
+    ) -> Result<Scenario, ScenarioErrors> {
+        Scenario::from_file_with(&ScenarioFile::parse(text, file)?, file, registry)
+    }
+
+    /// [`Scenario::from_file`] with user detectors: `detection.custom` may name those in
+    /// `registry`, and the built simulation runs them.
+    pub fn from_file_with(
+        raw: &ScenarioFile,
+        file: &str,
+        registry: &crate::detect::api::Registry,
+    ) -> Result<Scenario, ScenarioErrors> {
+        validate::validate(raw, registry).map_err(|errors| ScenarioErrors { file: file.to_owned(), errors })
     }
 }
 

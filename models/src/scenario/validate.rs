@@ -6,6 +6,7 @@ use super::checker::Checker;
 use super::error::ScenarioError;
 use super::schema::{ScenarioFile, WorldSpec};
 use super::validated::{Scenario, World};
+use crate::detect::api::Registry;
 use crate::phold::PholdParams;
 
 /// Most PHOLD events pending at the start (memory: about 40 bytes each).
@@ -14,7 +15,7 @@ const PHOLD_INITIAL_EVENTS_MAX: u64 = 100_000_000;
 /// Largest PHOLD mean increment, s: keeps every event time far inside the u64 ns range.
 const MEAN_INCREMENT_S_MAX: f64 = 1e6;
 
-pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError>> {
+pub(crate) fn validate(raw: &ScenarioFile, registry: &Registry) -> Result<Scenario, Vec<ScenarioError>> {
     let mut c = Checker::default();
     if raw.name.trim().is_empty() {
         c.fail("name", "must not be empty");
@@ -72,7 +73,8 @@ pub(crate) fn validate(raw: &ScenarioFile) -> Result<Scenario, Vec<ScenarioError
             w.threat_margin_m = *threat_margin_m;
             w.faults = super::airships::faults(&mut c, faults, duration, &w);
             w.network = super::airships::network(&mut c, network, &w);
-            w.detection = detection.as_ref().and_then(|d| super::airships::detection(&mut c, d, &w));
+            w.detection = detection.as_ref().and_then(|d| super::airships::detection(&mut c, d, &w, registry));
+            w.registry = registry.clone();
             w.mission =
                 mission.as_ref().and_then(|m| super::mission::mission(&mut c, m, formations, &w, duration));
             World::Airships(Box::new(w))

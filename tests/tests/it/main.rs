@@ -22,6 +22,7 @@ mod sweep;
 mod trace;
 mod trace_app;
 mod trust;
+mod user_detector;
 
 /// Four airships in a string, 20 s, a hard-over of vehicle 2 at 10 s: one run takes well under a
 /// second (the sweep and plot tests).

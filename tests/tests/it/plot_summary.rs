@@ -72,7 +72,7 @@ fn a_sweep_of_two_paths_draws_one_line_per_value_of_the_second_and_three_are_ref
             "{onset}"
         );
     }
-    assert!(!svg.contains("made the first detection"), "per-detector lines only against one path");
+    assert!(!svg.contains("named the faulty vehicle"), "per-detector lines only against one path");
     // A third varied path: exit 3, naming vary.
     let loss = "world.Airships.network.loss.Bernoulli.prob=0.1".to_owned();
     let f3 = temp("three.json");

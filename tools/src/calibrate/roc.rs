@@ -18,7 +18,7 @@ use models::Scenario;
 use serde_json::{Value, json};
 
 use super::{CalibrateArgs, fault_count, seeds_of, with_threshold};
-use crate::campaign::aggregate::{Named, delay_fields, judge, rate};
+use crate::campaign::judge::{Named, delay_fields, judge, rate};
 use crate::campaign::record::{RunRecord, records};
 use crate::exit::BadInput;
 use crate::stats::median;

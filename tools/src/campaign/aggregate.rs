@@ -10,10 +10,9 @@ use std::collections::BTreeMap;
 
 use serde_json::{Map, Value, json};
 
-use super::record::{DetectionRecord, MissionRecord, RunRecord};
-use crate::stats::{
-    clopper_pearson_95, clopper_pearson_upper_95, mean, mean_ci95_normal, median, quantile_linear,
-};
+use super::judge::{Named, delay_fields, fault_onsets, judge, rate};
+use super::record::{MissionRecord, RunRecord};
+use crate::stats::{clopper_pearson_95, clopper_pearson_upper_95, mean, mean_ci95_normal, median};
 
 /// Figures over a set of runs: vehicles lost, spacing and separation, the network's loss, and
 /// the detection and mission figures.
@@ -78,88 +77,6 @@ fn collision_aggregate(runs: &[RunRecord]) -> Value {
         "collisions_between_healthy": runs.iter().map(healthy).sum::<u64>(),
         "seeds": runs.iter().filter(|r| !r.collisions.is_empty()).map(|r| r.seed).collect::<Vec<_>>(),
     })
-}
-
-/// A rate as the aggregate writes it: `count` events in `of` trials, the fraction (null for no
-/// trials) and its exact two-sided 95 % interval (null for no trials).
-pub fn rate(count: u64, of: u64) -> Value {
-    json!({
-        "count": count,
-        "of": of,
-        "rate": if of > 0 { Some(count as f64 / of as f64) } else { None },
-        "ci95": clopper_pearson_95(count, of),
-    })
-}
-
-/// The delay figures of a sample, s: the true median, the linear (type 7) quantiles p10 and
-/// p90, and the maximum, under `delay_s_*` keys (all null for an empty sample).
-pub fn delay_fields(d: &[f64]) -> Map<String, Value> {
-    let mut m = Map::new();
-    m.insert("delay_s_median".into(), json!(median(d)));
-    m.insert("delay_s_p10".into(), json!(quantile_linear(d, 0.1)));
-    m.insert("delay_s_p90".into(), json!(quantile_linear(d, 0.9)));
-    m.insert("delay_s_max".into(), json!(quantile_linear(d, 1.0)));
-    m
-}
-
-/// What a detection named, read against the run's faults and losses at its time.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Named {
-    /// A vehicle whose (first) fault had begun: the delay from that onset, s.
-    Faulty {
-        /// Time from the suspect's first fault onset to the detection, s.
-        delay_s: f64,
-    },
-    /// A vehicle with no fault begun that was already lost (a proximity sensor saw it fall).
-    Lost,
-    /// A healthy vehicle: no fault of it had begun and it was not lost.
-    Healthy,
-}
-
-/// One detection of a run, judged.
-#[derive(Clone, Copy, Debug)]
-pub struct Judged<'a> {
-    /// The detection as the summary lists it.
-    pub detection: &'a DetectionRecord,
-    /// What it named.
-    pub named: Named,
-    /// Whether it expelled its suspect: neither the suspect nor the monitor had been expelled
-    /// by an earlier detection of the list (the rule of `Detectors::alarm`, which ignores
-    /// alarms from or about excluded vehicles), in the summary's order (time, then monitor).
-    pub expelled: bool,
-}
-
-/// The first fault onset of each faulty vehicle of a run, s, by vehicle id.
-pub fn fault_onsets(r: &RunRecord) -> BTreeMap<u32, f64> {
-    let mut onset = BTreeMap::<u32, f64>::new();
-    for f in &r.faults {
-        let e = onset.entry(f.vehicle).or_insert(f.onset_s);
-        *e = f64::min(*e, f.onset_s);
-    }
-    onset
-}
-
-/// Every detection of a run, in the summary's order, with what it named and whether it
-/// expelled its suspect.
-pub fn judge(r: &RunRecord) -> Vec<Judged<'_>> {
-    let onset = fault_onsets(r);
-    let lost: BTreeMap<u32, f64> = r.vehicles.iter().filter_map(|v| Some((v.id, v.lost_at_s?))).collect();
-    let mut expelled = std::collections::BTreeSet::<u32>::new();
-    r.detections
-        .iter()
-        .map(|d| {
-            let named = match (onset.get(&d.suspect), lost.get(&d.suspect)) {
-                (Some(&t0), _) if d.time_s >= t0 => Named::Faulty { delay_s: d.time_s - t0 },
-                (_, Some(&tl)) if d.time_s >= tl => Named::Lost,
-                (Some(_) | None, Some(_) | None) => Named::Healthy,
-            };
-            let expels = !expelled.contains(&d.suspect) && !expelled.contains(&d.monitor);
-            if expels {
-                expelled.insert(d.suspect);
-            }
-            Judged { detection: d, named, expelled: expels }
-        })
-        .collect()
 }
 
 /// Mission figures over the runs that have a mission: munitions delivered (mean and its normal
@@ -447,6 +364,7 @@ fn detection_aggregate(runs: &[RunRecord]) -> Value {
             "runs_min_separation_after_below_1_5_m": sep_after_low,
         },
         "change_test": change_test,
+        "by_detector": super::by_detector::by_detector(runs),
     })
 }
 
@@ -484,6 +402,35 @@ mod tests {
             "detectors": [stats(2, 0), stats(3, 3), stats(4, 0)],
         }))
         .unwrap()
+    }
+
+    #[test]
+    fn by_detector_counts_every_name_s_namings_first_detections_delays_and_healthy_runs() {
+        let runs = [
+            run(1, &[(2, 100.0)], &[("DAFD", 3, 2, 101.8), ("CHI2", 3, 2, 102.0), ("CHI2", 4, 3, 150.0)], None),
+            run(2, &[(2, 100.0)], &[("CHI2", 3, 2, 100.5), ("PROXIMITY", 3, 2, 110.0)], None),
+            run(3, &[], &[], None),
+        ];
+        let b = aggregate(&runs)["detection"]["by_detector"].clone();
+        let names: Vec<&String> = b.as_object().unwrap().keys().collect();
+        assert_eq!(names, ["CHI2", "DAFD", "PROXIMITY"]);
+        let row = |d: &str| {
+            let r = &b[d];
+            (
+                r["alarms"].as_u64().unwrap(),
+                r["named_faulty"]["count"].as_u64().unwrap(),
+                r["named_faulty"]["of"].as_u64().unwrap(),
+                r["first"].as_u64().unwrap(),
+                r["delay_s_median"].as_f64().unwrap(),
+                r["runs_naming_healthy"]["count"].as_u64().unwrap(),
+                r["runs_naming_healthy"]["of"].as_u64().unwrap(),
+            )
+        };
+        assert_eq!(row("CHI2"), (3, 2, 2, 1, 1.25, 1, 3));
+        let d = row("DAFD");
+        assert_eq!((d.0, d.1, d.2, d.3, d.5, d.6), (1, 1, 2, 1, 0, 3));
+        assert!((d.4 - 1.8).abs() < 1e-9, "{}", d.4);
+        assert_eq!(row("PROXIMITY"), (1, 1, 2, 0, 10.0, 0, 3));
     }
 
     #[test]

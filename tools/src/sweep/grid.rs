@@ -306,7 +306,13 @@ pub fn check_paths(base: &Value, varies: &[Vary]) -> Result<()> {
 }
 
 /// The cell's scenario: the base with the cell's values set, back through the schema, validated.
-pub fn build(base: &Value, varies: &[Vary], cell: &Cell, file: &str) -> Result<Scenario> {
+pub fn build(
+    base: &Value,
+    varies: &[Vary],
+    cell: &Cell,
+    file: &str,
+    registry: &models::detect::api::Registry,
+) -> Result<Scenario> {
     let name = describe(varies, cell);
     let mut v = base.clone();
     for (vary, x) in varies.iter().zip(&cell.values) {
@@ -315,5 +321,5 @@ pub fn build(base: &Value, varies: &[Vary], cell: &Cell, file: &str) -> Result<S
     }
     let raw: ScenarioFile = serde_json::from_value(v)
         .map_err(|e| BadInput(format!("{name}: the scenario no longer fits the schema: {e}")))?;
-    Scenario::from_file(&raw, file).map_err(|e| BadInput(format!("{name}: {e}")).into())
+    Scenario::from_file_with(&raw, file, registry).map_err(|e| BadInput(format!("{name}: {e}")).into())
 }

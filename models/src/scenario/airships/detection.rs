@@ -1,6 +1,7 @@
 //! Validation of the detection settings and the DNFD monitors.
 
 use super::world::AirshipWorld;
+use crate::detect::api::Registry;
 use crate::detect::config::DetectionSpec;
 use crate::formation::Role;
 use crate::scenario::checker::Checker;
@@ -10,9 +11,28 @@ pub(crate) fn detection(
     c: &mut Checker,
     d: &DetectionSpec,
     w: &AirshipWorld,
+    registry: &Registry,
 ) -> Option<(DetectionSpec, Vec<bool>)> {
     let base = "world.Airships.detection";
     let before = c.error_count();
+    for (i, u) in d.custom.iter().enumerate() {
+        let p = format!("{base}.custom[{i}]");
+        if registry.get(&u.name).is_none() {
+            let known = match registry.names() {
+                names if names.is_empty() => "none (the idcfd binary has only DAFD, DNFD and PROXIMITY; a program registers its own through tools::library)".to_owned(),
+                names => names.join(", "),
+            };
+            c.fail(format!("{p}.name"), format!("no detector registered as \"{}\"; registered: {known}", u.name));
+        }
+        if d.custom[..i].iter().any(|v| v.name == u.name) {
+            c.fail(format!("{p}.name"), format!("detector \"{}\" named twice", u.name));
+        }
+        for (k, v) in &u.params {
+            if !v.is_finite() {
+                c.out_of_range(format!("{p}.params.{k}"), format!("must be finite, got {v}"));
+            }
+        }
+    }
     for (f, v) in [("start_s", d.start_s), ("hold_s", d.hold_s)] {
         if !(v.is_finite() && v >= 0.0) {
             c.out_of_range(format!("{base}.{f}"), format!("must be a finite time ≥ 0 s, got {v}"));

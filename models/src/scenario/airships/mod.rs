@@ -157,6 +157,7 @@ pub(crate) fn validate(
         network: None,
         detection: None,
         mission: None,
+        registry: crate::detect::api::Registry::new(),
         index_of_id,
         declared_ids,
     }

@@ -81,6 +81,8 @@ pub struct AirshipWorld {
     pub detection: Option<(DetectionSpec, Vec<bool>)>,
     /// Mission decisions, if any.
     pub mission: Option<crate::mission::world::MissionWorld>,
+    /// The user detectors the scenario was validated against (those `detection.custom` names).
+    pub registry: crate::detect::api::Registry,
     /// Index of each vehicle id in `vehicles` (the first, were an id repeated).
     pub(super) index_of_id: BTreeMap<u32, usize>,
     /// Every member id of every formation, laid out or not: a formation whose graph or reference
