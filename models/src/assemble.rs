@@ -137,7 +137,12 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             match &detection {
                 Some((rt, view)) => {
                     let user = user_detectors(w, rt, i as u32, seed);
-                    core.with_detectors(Detectors::new(i as u32, std::sync::Arc::clone(rt), view.clone(), user))
+                    core.with_detectors(Detectors::new(
+                        i as u32,
+                        std::sync::Arc::clone(rt),
+                        view.clone(),
+                        user,
+                    ))
                 }
                 None => core,
             }

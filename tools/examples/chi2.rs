@@ -22,7 +22,7 @@
 //! Usage (every `idcfd` command, with CHI2 registered):
 //!   cargo run --release -p tools --example chi2 -- sweep tools/examples/chi2/hard_over.ron --vary ... --out F
 //!   cargo run --release -p tools --example chi2 -- calibrate-chi2 tools/examples/chi2/case_b_nofault.ron --seeds 1001..1040 --jobs 2
-//!   cargo run --release -p tools --example chi2 -- bench OUT_DIR [--jobs 2]   (case B and the two families)
+//!   cargo run --release -p tools --example chi2 -- bench OUT_DIR [--jobs 2]   (case B, the two families alone and beside DAFD, DNFD)
 
 use std::collections::VecDeque;
 use std::io::Write;
@@ -183,8 +183,10 @@ fn calibrate(args: &[String]) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `bench OUT_DIR [--jobs J]`: case B (seeds 1..20) and its fault-free twin (1..20), the
-/// hard-over size and float onset families (seeds 1..20), every output in OUT_DIR.
+/// `bench OUT_DIR [--jobs J]`: case B and its fault-free twin (seeds 1..100), the hard-over size
+/// and float onset families (seeds 1..20) with CHI2 alone and CHI2 beside DAFD and DNFD, every
+/// output in OUT_DIR (`case_b.json`, `case_b_nofault.json`, `hard_over.json`, `float_onset.json`,
+/// `hard_over_beside.json`, `float_onset_beside.json`).
 fn run_bench(args: &[String]) -> anyhow::Result<()> {
     let dir = PathBuf::from(args.first().ok_or_else(|| anyhow::anyhow!("bench: OUT_DIR [--jobs J]"))?);
     let jobs = match args.iter().position(|a| a == "--jobs").and_then(|i| args.get(i + 1)) {
@@ -195,15 +197,15 @@ fn run_bench(args: &[String]) -> anyhow::Result<()> {
     let b = bench(None);
     let here = "tools/examples/chi2";
     for name in ["case_b", "case_b_nofault"] {
-        b.campaign(format!("{here}/{name}.ron"), (1, 20), jobs, &dir.join(format!("{name}.json")))?;
+        b.campaign(format!("{here}/{name}.ron"), (1, 100), jobs, &dir.join(format!("{name}.json")))?;
     }
-    let hard_over = [
-        "world.Airships.faults[0].vehicle=1,5,9",
-        "world.Airships.faults[0].kind.force_n=1.0..3.5:0.5",
-    ];
-    b.sweep(format!("{here}/hard_over.ron"), &hard_over, (1, 20), jobs, &dir.join("hard_over.json"))?;
-    let float = ["world.Airships.faults[0].onset_s=101,242,382,523,664,805,945,1086"];
-    b.sweep(format!("{here}/float_onset.ron"), &float, (1, 20), jobs, &dir.join("float_onset.json"))?;
+    let hard_over: &[&str] =
+        &["world.Airships.faults[0].vehicle=1,5,9", "world.Airships.faults[0].kind.force_n=1.0..3.5:0.5"];
+    let float: &[&str] = &["world.Airships.faults[0].onset_s=101,242,382,523,664,805,945,1086"];
+    for name in ["hard_over", "float_onset", "hard_over_beside", "float_onset_beside"] {
+        let vary = if name.starts_with("hard_over") { hard_over } else { float };
+        b.sweep(format!("{here}/{name}.ron"), vary, (1, 20), jobs, &dir.join(format!("{name}.json")))?;
+    }
     Ok(())
 }
 

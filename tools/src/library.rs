@@ -87,7 +87,13 @@ impl Bench {
 
     /// `idcfd campaign FILE --seeds A..B --jobs J --out OUT`: writes OUT and returns its document
     /// (`runs` and `aggregate`, docs/aggregate.md); progress goes to stderr.
-    pub fn campaign(&self, file: impl AsRef<Path>, seeds: (u64, u64), jobs: usize, out: &Path) -> Result<Value> {
+    pub fn campaign(
+        &self,
+        file: impl AsRef<Path>,
+        seeds: (u64, u64),
+        jobs: usize,
+        out: &Path,
+    ) -> Result<Value> {
         let a = CampaignArgs {
             scenario: file.as_ref().to_path_buf(),
             seeds,

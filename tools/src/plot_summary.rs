@@ -30,6 +30,7 @@ use plotters::prelude::*;
 use serde_json::Value;
 
 use crate::exit::BadInput;
+use crate::stats::clopper_pearson_95;
 
 /// One point of a curve: x, y and an optional interval [lo, hi] of y.
 type Point = (f64, f64, Option<(f64, f64)>);
@@ -173,16 +174,32 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
         // detector and value would bury the figure (4 × 6 lines for a 3 × 6 grid).
         for d in detectors.iter().filter(|_| paths.len() == 1) {
             let of = |a: &Value| a["detection"]["by_detector"][d].clone();
-            let points = cs.iter().filter_map(|(x, a)| rate(&of(a)["named_faulty"]).map(|(r, ci)| (*x, r, Some(ci))));
+            // A detector of the sweep that raised no alarm in a cell named nobody there: 0 of
+            // the cell's trials (faulty vehicles, runs), not a gap in its line.
+            let none = |a: &Value, n: Option<u64>| match of(a) {
+                Value::Null => n.and_then(|n| Some((0.0, (0.0, clopper_pearson_95(0, n)?[1])))),
+                _ => None,
+            };
+            let points = cs.iter().filter_map(|(x, a)| {
+                rate(&of(a)["named_faulty"])
+                    .or_else(|| none(a, faults(a)["faulty"].as_u64()))
+                    .map(|(r, ci)| (*x, r, Some(ci)))
+            });
             det.push(Series { label: format!("{d} named the faulty vehicle"), points: points.collect() });
             let points = cs.iter().filter_map(|(x, a)| {
                 let q = |k: &str| of(a)[k].as_f64();
                 Some((*x, q("delay_s_median")?, Some((q("delay_s_p10")?, q("delay_s_p90")?))))
             });
             delay.push(Series { label: format!("{d}'s first naming"), points: points.collect() });
-            let points =
-                cs.iter().filter_map(|(x, a)| rate(&of(a)["runs_naming_healthy"]).map(|(r, ci)| (*x, r, Some(ci))));
-            healthy.push(Series { label: format!("runs {d} named a healthy vehicle in"), points: points.collect() });
+            let points = cs.iter().filter_map(|(x, a)| {
+                rate(&of(a)["runs_naming_healthy"])
+                    .or_else(|| none(a, a["runs"].as_u64()))
+                    .map(|(r, ci)| (*x, r, Some(ci)))
+            });
+            healthy.push(Series {
+                label: format!("runs {d} named a healthy vehicle in"),
+                points: points.collect(),
+            });
         }
         let points = cs
             .iter()

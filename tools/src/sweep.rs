@@ -152,8 +152,10 @@ fn prepare(a: &SweepArgs) -> Result<Prepared> {
     }
     grid::check_paths(&json, &varies)?;
     let cells = grid::cells(&varies)?;
-    let scenarios =
-        cells.iter().map(|c| grid::build(&json, &varies, c, &name, &a.registry)).collect::<Result<Vec<_>>>()?;
+    let scenarios = cells
+        .iter()
+        .map(|c| grid::build(&json, &varies, c, &name, &a.registry))
+        .collect::<Result<Vec<_>>>()?;
     let hash = Fingerprint::initial().chain(text.as_bytes()).to_string();
     Ok(Prepared { name: base.name, hash, varies, cells, scenarios })
 }

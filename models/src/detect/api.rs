@@ -250,7 +250,10 @@ impl Registry {
         factory: impl Fn(Setup<'_>) -> Box<dyn FaultDetector> + Send + Sync + 'static,
     ) -> &mut Registry {
         assert!(!["DAFD", "DNFD", "PROXIMITY"].contains(&name), "registry: {name} is a shipped detector");
-        assert!(self.factories.insert(name, Arc::new(factory)).is_none(), "registry: {name} registered twice");
+        assert!(
+            self.factories.insert(name, Arc::new(factory)).is_none(),
+            "registry: {name} registered twice"
+        );
         self
     }
 

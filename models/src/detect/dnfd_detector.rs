@@ -108,9 +108,11 @@ impl FaultDetector for DnfdDetector {
         st.dnfd_evaluations += 1;
         st.dnfd_f1_episodes += u64::from(f && !self.last_f);
         self.last_f = f;
-        self.confirm
-            .update(f, self.settings.confirm)
-            .then(|| Claim { suspect: j.vehicle, score: f64::from(self.settings.confirm), loss: false })
+        self.confirm.update(f, self.settings.confirm).then(|| Claim {
+            suspect: j.vehicle,
+            score: f64::from(self.settings.confirm),
+            loss: false,
+        })
     }
 
     fn hold(&mut self) {

@@ -45,7 +45,8 @@ impl Detectors {
         view: FormationView,
         user: Vec<Box<dyn FaultDetector>>,
     ) -> Detectors {
-        let mut detectors: Vec<Box<dyn FaultDetector>> = vec![Box::new(super::proximity::Proximity::default())];
+        let mut detectors: Vec<Box<dyn FaultDetector>> =
+            vec![Box::new(super::proximity::Proximity::default())];
         if let (Some(p), Some(s)) = (rt.dafd, rt.spec.dafd) {
             detectors.push(Box::new(super::dafd_detector::DafdDetector::new(p, s)));
         }

@@ -56,7 +56,8 @@ impl FaultDetector for Proximity {
         let prox = s.rt.spec.proximity;
         let view = s.view;
         let n = view.leader_of.len() as u32;
-        let follows = |f: u32, l: u32| !view.excluded[f as usize] && view.j(f).is_some_and(|e| e.vehicle == l);
+        let follows =
+            |f: u32, l: u32| !view.excluded[f as usize] && view.j(f).is_some_and(|e| e.vehicle == l);
         let followers: Vec<(u32, f64)> = (0..n)
             .filter(|&f| follows(f, s.me) && !(0..n).any(|g| follows(g, f)))
             .filter_map(|f| view.j(f).map(|e| (f, e.range_m)))
@@ -98,8 +99,9 @@ impl FaultDetector for Proximity {
                 // cannot keep up with a k that leaves is not the one who left).
                 let leaving = self.leaving(j.vehicle, errors, s.now_ns, far_m);
                 let t_dc = s.slots.t_dc_ns(s.view);
-                self.j_leaving =
-                    accused && leaving && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns) == Some(false);
+                self.j_leaving = accused
+                    && leaving
+                    && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns) == Some(false);
             }
             self.j_accused_in_range = out_of_range && accused;
         } else {

@@ -73,7 +73,8 @@ pub(crate) fn validate(raw: &ScenarioFile, registry: &Registry) -> Result<Scenar
             w.threat_margin_m = *threat_margin_m;
             w.faults = super::airships::faults(&mut c, faults, duration, &w);
             w.network = super::airships::network(&mut c, network, &w);
-            w.detection = detection.as_ref().and_then(|d| super::airships::detection(&mut c, d, &w, registry));
+            w.detection =
+                detection.as_ref().and_then(|d| super::airships::detection(&mut c, d, &w, registry));
             w.registry = registry.clone();
             w.mission =
                 mission.as_ref().and_then(|m| super::mission::mission(&mut c, m, formations, &w, duration));

@@ -56,7 +56,13 @@ fn every_event_is_named_in_the_row_of_its_lane() {
         Ev::Measured(Box::new(Measurement { vehicle: 0, own, neighbours: Vec::new() })),
         Ev::ControlTick,
         Ev::DetectTick,
-        Ev::Alarm(Box::new(Alarm { detector: Detector::Dafd, monitor: 1, suspect: 0, time_ns: 0, score: 0.0 })),
+        Ev::Alarm(Box::new(Alarm {
+            detector: Detector::Dafd,
+            monitor: 1,
+            suspect: 0,
+            time_ns: 0,
+            score: 0.0,
+        })),
         Ev::Reattached(Box::new(Reattachment {
             vehicle: 1,
             from: Some(0),

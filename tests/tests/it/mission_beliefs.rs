@@ -167,7 +167,8 @@ fn a_false_alarm_reaches_the_decision_and_the_summary_says_it_was_one() {
     let m = b.mission_mut().unwrap();
     let before = m.decisions.len();
     // Vehicle 3 (index 2) says vehicle 2 (index 1), healthy, is lost.
-    let a = Alarm { detector: Detector::Proximity, monitor: 2, suspect: 1, time_ns: 29_500_000_000, score: 0.0 };
+    let a =
+        Alarm { detector: Detector::Proximity, monitor: 2, suspect: 1, time_ns: 29_500_000_000, score: 0.0 };
     let fx = m.alarm(&a, 30.0);
     assert!(fx.routes.is_empty() && fx.detached.is_empty());
     assert_eq!(m.tracks[0].members, [0, 2]);
@@ -176,7 +177,8 @@ fn a_false_alarm_reaches_the_decision_and_the_summary_says_it_was_one() {
     // The same alarm again, or one from the vehicle now taken for lost, is ignored (the views'
     // trust rule).
     m.alarm(&a, 31.0);
-    let from_suspect = Alarm { detector: Detector::Dafd, monitor: 1, suspect: 0, time_ns: 31_000_000_000, score: 0.0 };
+    let from_suspect =
+        Alarm { detector: Detector::Dafd, monitor: 1, suspect: 0, time_ns: 31_000_000_000, score: 0.0 };
     m.alarm(&from_suspect, 31.5);
     assert_eq!((m.tracks[0].members.as_slice(), m.decisions.len() - before), ([0u32, 2].as_slice(), 1));
     assert_eq!(m.beliefs.reports.len(), 1);

@@ -263,7 +263,8 @@ fn every_benchmark_scenario_passes_check_and_builds_every_value_of_its_documente
         for vary in &varies {
             let alone = std::slice::from_ref(vary);
             for cell in grid::cells(alone).unwrap() {
-                grid::build(&base, alone, &cell, &name, &Default::default()).unwrap_or_else(|e| panic!("{name}: {e}"));
+                grid::build(&base, alone, &cell, &name, &Default::default())
+                    .unwrap_or_else(|e| panic!("{name}: {e}"));
             }
         }
     }

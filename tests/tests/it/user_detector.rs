@@ -8,29 +8,21 @@ use models::event::Detector;
 use models::formation::FollowEdge;
 use tools::library::Bench;
 
-/// A string of four, fault-free, lossless, the shipped detectors off (PROXIMITY stays) and
-/// `custom` the user detectors.
+/// The short string of four (`crate::SHORT_STRING`) fault-free, lossless, the shipped detectors
+/// off (PROXIMITY stays) and `custom` the user detectors.
 fn string(custom: &str, duration_s: f64) -> String {
-    format!(
-        r#"(
-    name: "user_detector",
-    duration_s: {duration_s},
-    world: Airships(
-        time: (step_ms: 10.0, sample_ms: 100.0, network_period_samples: 5),
-        formations: [(
-            id: 1, altitude_m: 5.0, leader: 1, members: [1, 2, 3, 4],
-            edges: [
-                (follower: 2, leader: 1, range_m: 3.0, los_deg: 0.0),
-                (follower: 3, leader: 2, range_m: 3.0, los_deg: 0.0),
-                (follower: 4, leader: 3, range_m: 3.0, los_deg: 0.0),
-            ],
-            reference: Polyline(speed_mps: 0.5, start_s: 2.0, waypoints: [(0.0, 0.0), (50.0, 0.0)]),
-        )],
-        network: (),
-        detection: (start_s: 5.0, dafd: None, dnfd: None, custom: [{custom}]),
-    ),
-)"#
-    )
+    let fault = "        faults: [(vehicle: 2, motor: 1, kind: HardOver(force_n: 3.0), onset_s: 10.0)],\n";
+    let network = "network: (loss: Bernoulli(prob: 0.1)),";
+    let detection = format!(
+        "network: (),\n        detection: (start_s: 5.0, dafd: None, dnfd: None, custom: [{custom}]),"
+    );
+    for part in [fault, network, "duration_s: 20.0,"] {
+        assert!(crate::SHORT_STRING.contains(part), "{part}");
+    }
+    crate::SHORT_STRING
+        .replace(fault, "")
+        .replace(network, &detection)
+        .replace("duration_s: 20.0,", &format!("duration_s: {duration_s},"))
 }
 
 /// ACCUSE: vehicle `monitor` names the vehicle it follows at every sample; vehicle `second`
@@ -84,7 +76,11 @@ fn bench() -> Bench {
     let mut b = Bench::new();
     b.register("ACCUSE", |s: Setup<'_>| {
         let p = |k: &str| s.params.get(k).copied().unwrap_or(0.0);
-        Box::new(Accuse { id: s.id, monitor: p("monitor") as u32, second: (p("second") as u32, (p("second_s") * 1e9) as u64) })
+        Box::new(Accuse {
+            id: s.id,
+            monitor: p("monitor") as u32,
+            second: (p("second") as u32, (p("second_s") * 1e9) as u64),
+        })
     });
     b.register("NOISE", |s: Setup<'_>| {
         Box::new(Noise { p: s.params.get("p").copied().unwrap_or(0.0), stream: s.stream })
@@ -106,7 +102,11 @@ fn a_user_detectors_alarms_reach_reconfiguration_under_the_same_trust_rules() {
         s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect, ms(d.time_s))).collect();
     // 3 names 2 at the start; 2 names 1 before 3's alarm reaches it (0.501 s later); 3, re-attached
     // behind 1, names 1 once its 30 s hold after the re-attachment at 5.501 s is over.
-    assert_eq!(named, [("ACCUSE", 3, 2, 5_000), ("ACCUSE", 2, 1, 5_200), ("ACCUSE", 3, 1, 35_600)], "{named:?}");
+    assert_eq!(
+        named,
+        [("ACCUSE", 3, 2, 5_000), ("ACCUSE", 2, 1, 5_200), ("ACCUSE", 3, 1, 35_600)],
+        "{named:?}"
+    );
     assert!(s.detections.iter().all(|d| d.score == 1.0));
     // 3's alarm expelled 2 and re-attached 3 behind 1; 2's alarm arrived after 2 was expelled and
     // was ignored by every vehicle (1 stayed in until 3 named it); 3's second alarm expelled the

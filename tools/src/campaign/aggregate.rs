@@ -407,7 +407,12 @@ mod tests {
     #[test]
     fn by_detector_counts_every_name_s_namings_first_detections_delays_and_healthy_runs() {
         let runs = [
-            run(1, &[(2, 100.0)], &[("DAFD", 3, 2, 101.8), ("CHI2", 3, 2, 102.0), ("CHI2", 4, 3, 150.0)], None),
+            run(
+                1,
+                &[(2, 100.0)],
+                &[("DAFD", 3, 2, 101.8), ("CHI2", 3, 2, 102.0), ("CHI2", 4, 3, 150.0)],
+                None,
+            ),
             run(2, &[(2, 100.0)], &[("CHI2", 3, 2, 100.5), ("PROXIMITY", 3, 2, 110.0)], None),
             run(3, &[], &[], None),
         ];

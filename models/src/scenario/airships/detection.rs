@@ -22,7 +22,10 @@ pub(crate) fn detection(
                 names if names.is_empty() => "none (the idcfd binary has only DAFD, DNFD and PROXIMITY; a program registers its own through tools::library)".to_owned(),
                 names => names.join(", "),
             };
-            c.fail(format!("{p}.name"), format!("no detector registered as \"{}\"; registered: {known}", u.name));
+            c.fail(
+                format!("{p}.name"),
+                format!("no detector registered as \"{}\"; registered: {known}", u.name),
+            );
         }
         if d.custom[..i].iter().any(|v| v.name == u.name) {
             c.fail(format!("{p}.name"), format!("detector \"{}\" named twice", u.name));
