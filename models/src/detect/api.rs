@@ -123,7 +123,8 @@ pub struct Sample<'a> {
     pub now_ns: u64,
     /// The monitor (vehicle index).
     pub me: u32,
-    /// Its own noisy state and the proximity ranges to the neighbours it senses.
+    /// Its own noisy state and the proximity ranges to the neighbours it senses (`neighbours`;
+    /// `nearby` is for separation only and no detector reads it, docs/model.md "Separation").
     pub measurement: &'a Measurement,
     /// Its eq. (9) course estimate, rad.
     pub course_rad: f64,
