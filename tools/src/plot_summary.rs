@@ -176,9 +176,12 @@ fn sweep_figures(path: &Path, doc: &Value) -> Result<Vec<(&'static str, Curves)>
             let of = |a: &Value| a["detection"]["by_detector"][d].clone();
             // A detector of the sweep that raised no alarm in a cell named nobody there: 0 of
             // the cell's trials (faulty vehicles, runs), not a gap in its line.
-            let none = |a: &Value, n: Option<u64>| match of(a) {
-                Value::Null => n.and_then(|n| Some((0.0, (0.0, clopper_pearson_95(0, n)?[1])))),
-                _ => None,
+            let none = |a: &Value, n: Option<u64>| {
+                if of(a).is_null() {
+                    n.and_then(|n| Some((0.0, (0.0, clopper_pearson_95(0, n)?[1]))))
+                } else {
+                    None
+                }
             };
             let points = cs.iter().filter_map(|(x, a)| {
                 rate(&of(a)["named_faulty"])

@@ -60,7 +60,7 @@ impl Separation {
         let mut e = e;
         for (vehicle, rel_m) in sensed {
             let mut t = match self.tracks.binary_search_by_key(&vehicle, |(v, _)| *v) {
-                Ok(i) => self.tracks[i].1.clone(),
+                Ok(i) => self.tracks[i].1,
                 Err(_) => AlphaBeta::new(self.gains, self.period_s),
             };
             let p = t.update(rel_m);
