@@ -36,7 +36,7 @@ case("empty_file", "")
 # Unknown fields and wrong types.
 case("unknown_top_level_field", sub(B, "seed: 1,", "seed: 1,\n    seeds: 2,"))
 case("unknown_plant_field", sub(B, "        formations: [", "        plant: (mass: 2.0),\n        formations: ["))
-case("unknown_detection_field", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894, gain: 2.0),"))
+case("unknown_detection_field", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900, gain: 2.0),"))
 case("unknown_world_variant", sub(B, "world: Airships(", "world: Blimps("))
 case("wrong_type_seed_string", sub(B, "seed: 1,", 'seed: "one",'))
 case("wrong_type_speed_bool", sub(B, "speed_mps: 0.8,", "speed_mps: true,"))
@@ -69,8 +69,8 @@ case("follower_chain_without_leader", sub(sub(B, "(follower: 2, leader: 1,", "(f
 case("leader_follows_someone", sub(B, "(follower: 2, leader: 1,", "(follower: 1, leader: 2,"))
 case("leader_not_member", sub(B, "leader: 1,\n", "leader: 10,\n"))
 case("vehicle_id_duplicate", sub(B, "members: [1, 2, 3, 4, 5, 6, 7, 8, 9],", "members: [1, 2, 3, 4, 5, 6, 7, 8, 9, 9],"))
-case("monitor_indegree_below_2", sub(sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894), dnfd: (monitors: [3, 7]),"), "        network: (", "        network: (enabled: false,"))
-case("monitor_is_a_leader", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894), dnfd: (monitors: [1]),"))
+case("monitor_indegree_below_2", sub(sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900), dnfd: (monitors: [3, 7]),"), "        network: (", "        network: (enabled: false,"))
+case("monitor_is_a_leader", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900), dnfd: (monitors: [1]),"))
 # Faults.
 case("fault_unknown_vehicle", sub(B, "        network: (", "        faults: [(vehicle: 12, motor: 1, kind: Float, onset_s: 100.0)],\n        network: ("))
 case("fault_unknown_motor", sub(B, "        network: (", "        faults: [(vehicle: 2, motor: 5, kind: Float, onset_s: 100.0)],\n        network: ("))
@@ -88,19 +88,19 @@ case("draw_oneof_unknown_vehicle", fault(vehicle="OneOf([2, 3, 12])"))
 case("draw_force_above_motor_range", fault(kind="HardOver(force_n: Uniform(1.0, 5.0))"))
 case("draw_unknown_distribution", fault(onset="Normal(300.0, 50.0)"))
 case("draw_vehicle_uniform", fault(vehicle="Uniform(2, 8)"))
-case("draw_not_allowed_here", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: Uniform(0.2, 0.4)),"))
+case("draw_not_allowed_here", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: Uniform(0.2, 0.4)),"))
 # Network.
 case("loss_probability_above_one", sub(B, "loss: Bernoulli(prob: 0.2),", "loss: Bernoulli(prob: 1.2),"))
 case("outage_ends_before_start", sub(B, "(start_s: 400.0, end_s: 410.0)", "(start_s: 400.0, end_s: 390.0)"))
 # Detection.
-case("detection_alpha_one", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894), dnfd: (alpha: 1.0),"))
-case("detection_n1_above_n2", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894), dnfd: (n1: 200),"))
-case("detection_threshold_negative", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: -0.3),"))
-case("detection_poles_unstable", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894, poles: (-1.0, 0.0)),"))
+case("detection_alpha_one", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900), dnfd: (alpha: 1.0),"))
+case("detection_n1_above_n2", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900), dnfd: (n1: 200),"))
+case("detection_threshold_negative", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: -0.3),"))
+case("detection_poles_unstable", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900, poles: (-1.0, 0.0)),"))
 # User detectors (issue 20): the idcfd binary registers none, so any name is unknown to it; a setting
 # that is not finite.
-case("detection_custom_unregistered", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894),\n            custom: [(name: \"CHI2\", params: {\"threshold\": 60.0})],"))
-case("detection_custom_param_not_finite", sub(B, "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894),\n            custom: [(name: \"CHI2\", params: {\"threshold\": inf})],"))
+case("detection_custom_unregistered", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900),\n            custom: [(name: \"CHI2\", params: {\"threshold\": 60.0})],"))
+case("detection_custom_param_not_finite", sub(B, "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900),\n            custom: [(name: \"CHI2\", params: {\"threshold\": inf})],"))
 # References and threats.
 case("reference_speed_zero", sub(B, "speed_mps: 0.8,", "speed_mps: 0.0,"))
 case("threat_after_end", sub(B, "        network: (", "        threats: [(appears_s: 5000.0, centre_m: (50.0, 50.0), radius_m: 8.0)],\n        network: ("))
@@ -140,7 +140,7 @@ case("mission_red_moves_wrong_size", red_matrix(lambda rows: None, n=11))
 case("mission_red_moves_relocate_above_one", sub(M, "losses: Scripted([", "red_moves: Relocate(1.2),\n            losses: Scripted(["))
 # One cause, named once (issue 19): a formation whose graph or reference is invalid is not laid out,
 # and the sections that name its vehicles (faults, monitors, links) say nothing more of them.
-faulted = sub(sub(B, "        network: (", "        faults: [(vehicle: 8, motor: 1, kind: Float, onset_s: 300.0)],\n        network: ("), "dafd: (threshold_m: 0.2894),", "dafd: (threshold_m: 0.2894), dnfd: (monitors: [8]),")
+faulted = sub(sub(B, "        network: (", "        faults: [(vehicle: 8, motor: 1, kind: Float, onset_s: 300.0)],\n        network: ("), "dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900), dnfd: (monitors: [8]),")
 case("edge_bad_no_follow_on", sub(faulted, "(follower: 9, leader: 8,", "(follower: 9, leader: 12,"))
 case("speed_unflyable_no_follow_on", sub(faulted, "speed_mps: 0.8,", "speed_mps: 3.0,"))
 # Enum values written the wrong way: the expected form and the variants.

@@ -92,8 +92,8 @@ pub fn formation_error(terms: &[FormationTerm], heading_rad: f64) -> Vec2 {
 ///
 /// Applied to the formation error `e` itself: for each such vehicle, the part of `e` that points
 /// towards it is removed first (a slot on the far side of a neighbour must not pull the follower
-/// through it, however far the slot), what is left is bounded by the shortfall, then the
-/// shortfall is added. The bound gives keeping clear the tilt first (Reynolds 1987, prioritised
+/// through it, however far the slot), its part across the line to it is bounded by the
+/// shortfall (the part away from it, braking, is kept whole), then the shortfall is added. The bound gives keeping clear the tilt first (Reynolds 1987, prioritised
 /// acceleration allocation): a slot metres away across the neighbour otherwise kept the tilt at
 /// its limit along the neighbour's envelope, and the push away, clamped with it, did not brake.
 pub fn with_separation(mut e: Vec2, rel_m: impl Iterator<Item = Vec2>, separation_m: f64) -> Vec2 {
@@ -106,9 +106,11 @@ pub fn with_separation(mut e: Vec2, rel_m: impl Iterator<Item = Vec2>, separatio
                 e -= towards * u;
             }
             let shortfall = separation_m - d;
-            let len = libm::hypot(e[0], e[1]);
+            let along = e.dot(&u) * u;
+            let beside = e - along;
+            let len = libm::hypot(beside[0], beside[1]);
             if len > shortfall {
-                e *= shortfall / len;
+                e = along + beside * (shortfall / len);
             }
             e -= shortfall * u;
         }

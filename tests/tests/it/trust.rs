@@ -72,8 +72,8 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
     // windows changed against 12.5 %.
     let relative = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 500.0");
     let raw = relative.replace(
-        "dafd: (threshold_m: 0.2894),",
-        "dafd: (threshold_m: 0.2894),\n            dnfd: (plan_relative: false),",
+        "dafd: (threshold_m: 0.2900),",
+        "dafd: (threshold_m: 0.2900),\n            dnfd: (plan_relative: false),",
     );
     assert_ne!(raw, relative);
     let changed = |text: &str| -> (u64, u64) {
@@ -146,4 +146,15 @@ fn a_follower_chasing_a_surging_leader_brakes_before_the_vehicle_ahead() {
         let s = run(&text, seed);
         assert!(s.collisions.is_empty(), "float at {onset_s} s, seed {seed}: {:?}", s.collisions);
     }
+}
+
+#[test]
+fn a_follower_behind_a_stopping_leader_keeps_its_braking() {
+    // docs/model.md "Separation": when the part of eq. (2)'s error across the line to a vehicle
+    // too close was bounded together with its part away from it, a follower's braking was cut to
+    // the shortfall: at the PH loop's end vehicle 2 ran into its stopping leader 1 (seed 13 at
+    // 658.8 s, and in 3 of 20 runs). Only the part across is bounded now.
+    let text = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 700.0");
+    let s = run(&text, 13);
+    assert!(s.collisions.is_empty(), "{:?}", s.collisions);
 }
