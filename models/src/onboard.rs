@@ -426,11 +426,22 @@ impl OnboardCore {
         let speed = if self.heading_held { 0.0 } else { speed };
         let heading = self.heading.update(speed, course, g.heading_speed_mps_min);
         let pos = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
+        // Every vehicle sensed, but those this one knows to be expelled (they left the layer).
+        let excluded = self.detectors.as_ref().map(|d| &d.view.excluded);
+        let near: Vec<(u32, Vec2)> = (m.neighbours.iter().chain(&m.nearby))
+            .filter(|n| !excluded.is_some_and(|x| x.get(n.vehicle as usize).copied().unwrap_or(false)))
+            .map(|n| (n.vehicle, n.rel_m))
+            .collect();
+        let v = self.estimator.velocity_mps();
         let tilt = match &self.role {
             Role::Leader(reference) => {
+                // A leader keeps clear too: one that overshot an open path's end came back into
+                // its follower (docs/model.md "Separation").
                 let r = reference.sample_behind(now_s, self.reference_delay_s);
                 self.slot_error_m = length(r.pos_m - pos);
-                leader_tilt(g, r.pos_m, r.vel_mps, pos, self.estimator.velocity_mps(), trim)
+                let (e, trim) =
+                    self.separation.apply(r.pos_m - pos, trim, v, near.iter().copied(), g.separation_m);
+                leader_tilt(g, pos + e, r.vel_mps, pos, v, trim)
             }
             Role::Follower(follows) => {
                 self.terms.clear();
@@ -454,15 +465,7 @@ impl OnboardCore {
                 } else {
                     let e = formation_error(&self.terms, heading);
                     self.slot_error_m = libm::hypot(e[0], e[1]);
-                    // Vehicles this one knows to be expelled have left the formation's layer.
-                    let excluded = self.detectors.as_ref().map(|d| &d.view.excluded);
-                    let sensed = m.neighbours.iter().chain(&m.nearby).filter(|n| {
-                        n.vehicle != self.vehicle
-                            && !excluded.is_some_and(|x| x.get(n.vehicle as usize).copied().unwrap_or(false))
-                    });
-                    let v = self.estimator.velocity_mps();
-                    let near = sensed.map(|n| (n.vehicle, n.rel_m));
-                    let (e, trim) = self.separation.apply(e, trim, v, near, g.separation_m);
+                    let (e, trim) = self.separation.apply(e, trim, v, near.iter().copied(), g.separation_m);
                     self.follower.tilt(g, e, trim)
                 }
             }
