@@ -101,19 +101,26 @@ pub fn with_separation(mut e: Vec2, rel_m: impl Iterator<Item = Vec2>, separatio
         let d = libm::hypot(r[0], r[1]);
         if d < separation_m && d > 1e-9 {
             let u = r / d;
-            let towards = e.dot(&u);
-            if towards > 0.0 {
-                e -= towards * u;
-            }
             let shortfall = separation_m - d;
-            let along = e.dot(&u) * u;
-            let beside = e - along;
-            let len = libm::hypot(beside[0], beside[1]);
-            if len > shortfall {
-                e = along + beside * (shortfall / len);
-            }
-            e -= shortfall * u;
+            e = yield_to(e, u, shortfall) - shortfall * u;
         }
+    }
+    e
+}
+
+/// [`with_separation`]'s first half for one vehicle in direction `u` (unit), `shortfall_m` too
+/// close: `e` loses its part towards it, and its part across the line to it is bounded by the
+/// shortfall; the push away is not added.
+pub fn yield_to(mut e: Vec2, u: Vec2, shortfall_m: f64) -> Vec2 {
+    let towards = e.dot(&u);
+    if towards > 0.0 {
+        e -= towards * u;
+    }
+    let along = e.dot(&u) * u;
+    let beside = e - along;
+    let len = libm::hypot(beside[0], beside[1]);
+    if len > shortfall_m {
+        e = along + beside * (shortfall_m / len);
     }
     e
 }

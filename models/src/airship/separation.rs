@@ -2,7 +2,7 @@
 //! which a follower starts to keep clear of a sensed vehicle grows with the speed at which it
 //! closes on it, by the distance it needs to stop at the tilt limit.
 //!
-//! [`with_separation`] keeps a follower `d_s` from every vehicle it senses. A fixed `d_s` is
+//! [`with_separation`](crate::airship::control::with_separation) keeps a follower `d_s` from every vehicle it senses. A fixed `d_s` is
 //! right for one closing speed only: it was sized for the 0.3–0.4 m/s measured at contact
 //! without it. A follower chasing a leader that surges forward (a float on a +x leg) closes on
 //! the vehicle ahead of that leader at 0.6–0.8 m/s, while that vehicle may be braking itself. The
@@ -14,7 +14,9 @@
 //! proximity measurements, not anyone's packets), with the gains of the followed-vehicle
 //! trackers.
 
-use crate::airship::control::{AlphaBeta, with_separation};
+#[cfg(test)]
+use crate::airship::control::with_separation;
+use crate::airship::control::{AlphaBeta, yield_to};
 use crate::geom::Vec2;
 
 /// The trackers of every sensed vehicle and the braking acceleration.
@@ -40,7 +42,7 @@ impl Separation {
     /// estimate, 0 when moving away), w the other's speed away from this one (its tracked
     /// relative velocity added, 0 when coming back): this vehicle's stopping distance less the
     /// other's, were the other to brake as hard. Within that distance `e`
-    /// changes as [`with_separation`] says, and the trim (the cruise tilt of the plan, which
+    /// changes as [`with_separation`](crate::airship::control::with_separation) says, and the trim (the cruise tilt of the plan, which
     /// would otherwise keep flying the follower on at cruise speed) loses its part towards the
     /// vehicle. Tracks of vehicles no longer sensed are dropped;
     /// `separation_m` = 0 turns it off.
@@ -58,6 +60,7 @@ impl Separation {
         let mut trim = trim_rad;
         let mut kept = Vec::with_capacity(self.tracks.len());
         let mut e = e;
+        let mut squeeze = Squeeze::default();
         for (vehicle, rel_m) in sensed {
             let mut t = match self.tracks.binary_search_by_key(&vehicle, |(v, _)| *v) {
                 Ok(i) => self.tracks[i].1,
@@ -81,17 +84,75 @@ impl Separation {
             let keep_m = separation_m + margin;
             // The tracked position, as eq. (2)'s own terms use: the raw one's noise, through
             // the law's derivative term, made the tilt chatter at the limit.
-            e = with_separation(e, std::iter::once(p), keep_m);
+            // [`with_separation`](crate::airship::control::with_separation) for each vehicle too close, its pushes summed after them all:
+            // applied one at a time, a later vehicle's "no part towards it" took the earlier
+            // one's push away again (a vehicle squeezed between two was pushed into the first).
             // The plan's trim must not fly it into the vehicle either: its part towards it goes.
             if d < keep_m && d > 1e-9 {
                 let u = p / d;
+                e = yield_to(e, u, keep_m - d);
                 trim -= trim.dot(&u).max(0.0) * u;
+                squeeze.add(p, keep_m - d);
             }
             kept.push((vehicle, t));
         }
         kept.sort_by_key(|(v, _)| *v);
         self.tracks = kept;
-        (e, trim)
+        (e + squeeze.net + squeeze.sidestep(own_velocity_mps), trim)
+    }
+}
+
+/// The pushes of the vehicles too close, summed to see whether they cancel: a vehicle pushed
+/// from behind into the one ahead (a string compressing behind a vehicle that stopped, or a
+/// faulty one closing from behind) is kept where it is by two equal and opposite pushes while
+/// both close on it, the local minimum of a potential field (Koren & Borenstein 1991). The
+/// part of the pushes that cancels goes sideways instead: out of the line, to the side with
+/// more room (away from the pushing vehicles' mean position across it; on the line, to the
+/// right of this vehicle's course, as the rules of the air turn an overtaken or head-on
+/// aircraft, ICAO Annex 2, 3.2.2).
+#[derive(Clone, Copy, Debug, Default)]
+struct Squeeze {
+    /// Σ of the pushes, shortfall × (away from the vehicle), m.
+    net: Vec2,
+    /// Σ of their lengths, m.
+    total: f64,
+    /// The direction to the vehicle with the largest shortfall, and that shortfall.
+    main: Option<(Vec2, f64)>,
+    /// Σ of the relative positions of the pushing vehicles, m.
+    at: Vec2,
+}
+
+impl Squeeze {
+    fn add(&mut self, p: Vec2, shortfall_m: f64) {
+        let u = p / libm::hypot(p[0], p[1]);
+        self.net -= shortfall_m * u;
+        self.total += shortfall_m;
+        self.at += p;
+        if self.main.is_none_or(|(_, s)| shortfall_m > s) {
+            self.main = Some((u, shortfall_m));
+        }
+    }
+
+    /// The sideways step: the pushes' cancelled part, half of Σ|push| − |Σ push| (the
+    /// shortfall itself when two equal pushes oppose), across the line to the closest one.
+    fn sidestep(&self, own_velocity_mps: Vec2) -> Vec2 {
+        let Some((u, _)) = self.main else {
+            return Vec2::zeros();
+        };
+        let cancelled = (self.total - libm::hypot(self.net[0], self.net[1])) / 2.0;
+        if cancelled <= 1e-9 {
+            return Vec2::zeros();
+        }
+        // Across the line; to the side away from the pushers, or right of the course.
+        let n = Vec2::new(-u[1], u[0]);
+        let lateral = self.at.dot(&n);
+        let side = if libm::fabs(lateral) > 0.05 {
+            -lateral.signum()
+        } else {
+            let right = Vec2::new(own_velocity_mps[1], -own_velocity_mps[0]);
+            if right.dot(&n) >= 0.0 { 1.0 } else { -1.0 }
+        };
+        n * (side * cancelled)
     }
 }
 
@@ -158,6 +219,27 @@ mod tests {
                 .0;
         }
         assert_eq!(e_passing, e, "a vehicle that will pass at 3 m is no conflict");
+    }
+
+    #[test]
+    fn a_vehicle_squeezed_between_two_steps_aside_and_one_pushed_from_one_side_does_not() {
+        // On a +y course, 1.7 m behind one vehicle and 1.6 m ahead of another: the two pushes
+        // nearly cancel along y, and the cancelled part goes sideways, to the right (+x).
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
+        let both = [(3, Vec2::new(0.0, 1.7)), (5, Vec2::new(0.0, -1.6))];
+        let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), both.into_iter(), 2.25);
+        assert!((e[1] - (0.65 - 0.55)).abs() < 1e-12, "along the line, the net push: {e:?}");
+        assert!((e[0] - 0.55).abs() < 1e-12, "sideways, the cancelled part, to the right: {e:?}");
+        // Pushers that sit left of the line send it right; right of it, left.
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
+        let right = [(3, Vec2::new(0.5, 1.7)), (5, Vec2::new(0.5, -1.6))];
+        let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), right.into_iter(), 2.25);
+        assert!(e[0] < -0.3, "away from the pushers' side: {e:?}");
+        // One vehicle only, or two on the same side: nothing cancels, no sidestep.
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
+        let one = [(3, Vec2::new(0.0, 1.7))];
+        let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), one.into_iter(), 2.25);
+        assert_eq!(e, Vec2::new(0.0, -(2.25 - 1.7)));
     }
 
     #[test]
