@@ -136,8 +136,8 @@ fn bench_game_prints_case_a_with_its_states_seconds_and_bytes() {
             "worst_value"
         ]
     );
-    // Case A's six unit placements share 10 682 entries; c* is configuration 10 at 16.5.
-    assert!(last.starts_with("game case=case_a placements=6 states=10682 "), "{last}");
+    // Case A's six unit placements share 2 681 entries; c* is configuration 10 at 16.5.
+    assert!(last.starts_with("game case=case_a placements=6 states=2681 "), "{last}");
     assert!(last.ends_with(" worst=10 worst_value=16.5"), "{last}");
 }
 

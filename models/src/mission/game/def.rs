@@ -210,11 +210,6 @@ impl Packed {
         &self.shots[..usize::from(self.zones)]
     }
 
-    /// The same key as [`State::key`].
-    pub(super) fn key(&self) -> u128 {
-        key_of(self.groups(), self.shots())
-    }
-
     /// Healthy vehicles in all.
     pub(super) fn survivors(&self) -> u32 {
         self.groups().iter().map(|g| u32::from(g.n)).sum()

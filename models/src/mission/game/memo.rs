@@ -1,10 +1,15 @@
-//! The solver's table: an open-addressing hash map from packed state keys to values.
+//! The solver's table: an open-addressing hash map from 128-bit state keys to values, in
+//! shards that grow one at a time.
 //!
-//! Linear probing over a power-of-two array of 24-byte slots (key in two words, value), grown by
-//! doubling when three quarters full, so it holds a state in 32 to 64 bytes. The hash is a fixed
-//! mix of the key (splitmix64's finaliser) (no random state): the table, its probe order and its growth
-//! are the same in every run. Nothing is ever removed. A key has at most 127 bits (the
-//! solver's: a packed state and its live units), so a slot whose high word is all ones is empty.
+//! A key's fixed hash (splitmix64's finaliser of its two words: no random state) picks one of
+//! [`SHARDS`] shards by its top bits and a home slot in the shard by its low bits. A shard is a
+//! power-of-two array of 24-byte slots (key in two words, value) with linear probing, grown by
+//! doubling when three quarters full: every shard holds an entry in 32 to 64 bytes (once past
+//! its first capacity), and the table, its probe order and its growth are the same in every
+//! run. Shards keep the doubling's peak small: one shard at a time holds its old and new
+//! arrays, not the whole table (a single array held 1.5 times its final size at its last
+//! doubling). Nothing is ever removed. A slot is empty when its value's bits are
+//! [`EMPTY_BITS`], a NaN that no value is (the solver's values are maxima of finite Qs).
 
 /// One slot: the key's low and high words and the value.
 #[derive(Clone, Copy, Debug)]
@@ -14,70 +19,75 @@ struct Slot {
     value: f64,
 }
 
-const EMPTY: Slot = Slot { lo: 0, hi: u64::MAX, value: 0.0 };
+/// The bits of an empty slot's value: a NaN (every bit set), never a value the table holds.
+const EMPTY_BITS: u64 = u64::MAX;
 
-/// Slots of a new table.
-const FIRST_CAPACITY: usize = 1 << 10;
+const EMPTY: Slot = Slot { lo: 0, hi: 0, value: f64::from_bits(EMPTY_BITS) };
+
+/// Bits of the hash that pick the shard.
+const SHARD_BITS: u32 = 8;
+
+/// Shards of a table.
+const SHARDS: usize = 1 << SHARD_BITS;
+
+/// Slots of a new shard.
+const FIRST_CAPACITY: usize = 1 << 3;
+
+/// One shard: its slots and the entries it holds.
+#[derive(Clone)]
+struct Shard {
+    slots: Vec<Slot>,
+    len: usize,
+}
 
 /// The table.
 #[derive(Clone)]
 pub(super) struct Memo {
-    slots: Vec<Slot>,
+    shards: Vec<Shard>,
     len: usize,
 }
 
 impl Default for Memo {
     fn default() -> Memo {
-        Memo { slots: vec![EMPTY; FIRST_CAPACITY], len: 0 }
+        let shard = Shard { slots: vec![EMPTY; FIRST_CAPACITY], len: 0 };
+        Memo { shards: vec![shard; SHARDS], len: 0 }
     }
 }
 
 impl std::fmt::Debug for Memo {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "Memo {{ len: {}, slots: {} }}", self.len, self.slots.len())
+        let slots: usize = self.shards.iter().map(|s| s.slots.len()).sum();
+        write!(f, "Memo {{ len: {}, shards: {}, slots: {slots} }}", self.len, self.shards.len())
     }
 }
 
-/// The home slot of a key in a table of `slots` slots (a power of two): splitmix64's finaliser
-/// of the two words, every key bit reaching every slot bit.
-fn home(lo: u64, hi: u64, slots: usize) -> usize {
+/// The hash of a key: splitmix64's finaliser of the two words, every key bit reaching every
+/// hash bit.
+fn hash(key: u128) -> u64 {
     let mix = |mut z: u64| {
         z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
         z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
         z ^ (z >> 31)
     };
-    (mix(lo ^ mix(hi.wrapping_add(0x9e37_79b9_7f4a_7c15))) as usize) & (slots - 1)
+    mix(key as u64 ^ mix(((key >> 64) as u64).wrapping_add(0x9e37_79b9_7f4a_7c15)))
 }
 
-impl Memo {
-    /// States held.
-    pub(super) fn len(&self) -> usize {
-        self.len
+/// The shard of a hash (its top bits).
+fn shard_of(h: u64) -> usize {
+    (h >> (u64::BITS - SHARD_BITS)) as usize
+}
+
+impl Shard {
+    /// The slot where the search for a key of hash `h` starts (the low bits of the hash).
+    fn home(&self, h: u64) -> usize {
+        (h as usize) & (self.slots.len() - 1)
     }
 
-    /// Bytes allocated (the slots' capacity).
-    pub(super) fn bytes(&self) -> usize {
-        self.slots.capacity() * size_of::<Slot>()
-    }
-
-    /// Reads the home slot of every key, in a loop with no branch on what it reads: the loads
-    /// are independent, so the processor overlaps their cache misses, and the lookups that
-    /// follow find the slots in cache.
-    pub(super) fn touch(&self, keys: impl Iterator<Item = u128>) {
-        let mut seen = 0u64;
-        for key in keys {
-            seen ^= self.slots[home(key as u64, (key >> 64) as u64, self.slots.len())].hi;
-        }
-        std::hint::black_box(seen);
-    }
-
-    /// The value of `key`, if held.
-    pub(super) fn get(&self, key: u128) -> Option<f64> {
-        let (lo, hi) = (key as u64, (key >> 64) as u64);
-        let mut i = home(lo, hi, self.slots.len());
+    fn get(&self, h: u64, lo: u64, hi: u64) -> Option<f64> {
+        let mut i = self.home(h);
         loop {
             let s = &self.slots[i];
-            if s.hi == u64::MAX {
+            if s.value.to_bits() == EMPTY_BITS {
                 return None;
             }
             if s.lo == lo && s.hi == hi {
@@ -87,20 +97,10 @@ impl Memo {
         }
     }
 
-    /// Holds `value` for `key`, which must not be held yet.
-    pub(super) fn insert(&mut self, key: u128, value: f64) {
-        assert!(key >> 64 != u128::from(u64::MAX), "state key {key:#x} is the empty mark");
-        if (self.len + 1) * 4 > self.slots.len() * 3 {
-            self.grow();
-        }
-        let (lo, hi) = (key as u64, (key >> 64) as u64);
-        self.place(Slot { lo, hi, value });
-        self.len += 1;
-    }
-
     fn place(&mut self, slot: Slot) {
-        let mut i = home(slot.lo, slot.hi, self.slots.len());
-        while self.slots[i].hi != u64::MAX {
+        let key = u128::from(slot.hi) << 64 | u128::from(slot.lo);
+        let mut i = self.home(hash(key));
+        while self.slots[i].value.to_bits() != EMPTY_BITS {
             assert!(
                 (self.slots[i].lo, self.slots[i].hi) != (slot.lo, slot.hi),
                 "state key inserted twice into the solver's table"
@@ -110,12 +110,56 @@ impl Memo {
         self.slots[i] = slot;
     }
 
-    fn grow(&mut self) {
-        let doubled = vec![EMPTY; self.slots.len() * 2];
-        let old = std::mem::replace(&mut self.slots, doubled);
-        for s in old.into_iter().filter(|s| s.hi != u64::MAX) {
-            self.place(s);
+    fn insert(&mut self, slot: Slot) {
+        if (self.len + 1) * 4 > self.slots.len() * 3 {
+            let doubled = vec![EMPTY; self.slots.len() * 2];
+            let old = std::mem::replace(&mut self.slots, doubled);
+            for s in old.into_iter().filter(|s| s.value.to_bits() != EMPTY_BITS) {
+                self.place(s);
+            }
         }
+        self.place(slot);
+        self.len += 1;
+    }
+}
+
+impl Memo {
+    /// States held.
+    pub(super) fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Bytes allocated (the shards' slot capacities and the shard list).
+    pub(super) fn bytes(&self) -> usize {
+        let slots: usize = self.shards.iter().map(|s| s.slots.capacity()).sum();
+        slots * size_of::<Slot>() + self.shards.capacity() * size_of::<Shard>()
+    }
+
+    /// Reads the home slot of every key, in a loop with no branch on what it reads: the loads
+    /// are independent, so the processor overlaps their cache misses, and the lookups that
+    /// follow find the slots in cache.
+    pub(super) fn touch(&self, keys: impl Iterator<Item = u128>) {
+        let mut seen = 0u64;
+        for key in keys {
+            let h = hash(key);
+            let shard = &self.shards[shard_of(h)];
+            seen ^= shard.slots[shard.home(h)].hi;
+        }
+        std::hint::black_box(seen);
+    }
+
+    /// The value of `key`, if held.
+    pub(super) fn get(&self, key: u128) -> Option<f64> {
+        let h = hash(key);
+        self.shards[shard_of(h)].get(h, key as u64, (key >> 64) as u64)
+    }
+
+    /// Holds `value` for `key`, which must not be held yet; `value` must not be a NaN.
+    pub(super) fn insert(&mut self, key: u128, value: f64) {
+        assert!(!value.is_nan(), "the solver's value of state key {key:#x} is a NaN");
+        let h = hash(key);
+        self.shards[shard_of(h)].insert(Slot { lo: key as u64, hi: (key >> 64) as u64, value });
+        self.len += 1;
     }
 }
 
@@ -126,16 +170,19 @@ mod tests {
     #[test]
     fn every_inserted_key_reads_back_across_growth_and_no_other_is_found() {
         let mut m = Memo::default();
-        let key = |i: u128| i.wrapping_mul(0x1234_5678_9abc_def1) & (u128::MAX >> 9);
-        for i in 0..5000u128 {
+        // Keys over all 128 bits, the top ones included.
+        let key = |i: u128| i.wrapping_mul(0x1234_5678_9abc_def1_0fed_cba9_8765_4321);
+        for i in 0..50_000u128 {
             assert_eq!(m.get(key(i)), None);
             m.insert(key(i), i as f64);
         }
-        assert_eq!(m.len(), 5000);
-        assert!(m.bytes() >= 5000 * 24 * 4 / 3, "{} bytes", m.bytes());
-        for i in 0..5000u128 {
+        assert_eq!(m.len(), 50_000);
+        assert!(m.bytes() >= 50_000 * 24 * 4 / 3, "{} bytes", m.bytes());
+        assert!(m.bytes() <= 50_000 * 64 + SHARDS * size_of::<Shard>(), "{} bytes", m.bytes());
+        for i in 0..50_000u128 {
             assert_eq!(m.get(key(i)), Some(i as f64));
         }
-        assert_eq!(m.get(key(5000)), None);
+        assert_eq!(m.get(key(50_000)), None);
+        assert_eq!(m.get(u128::MAX), None);
     }
 }

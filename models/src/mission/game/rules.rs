@@ -106,7 +106,9 @@ impl Game {
         }
     }
 
-    fn finished(&self, g: &Group) -> bool {
+    /// Whether a group is done: at its target, or with no vehicle left. A finished group never
+    /// moves again and counts only by its vehicles (m_p each at the end).
+    pub(super) fn finished(&self, g: &Group) -> bool {
         g.n == 0 || usize::from(g.node) == self.def.formations[usize::from(g.formation)].target
     }
 
@@ -134,12 +136,16 @@ impl Game {
     pub(super) fn live_zones(&self, x: &Packed) -> u8 {
         let shots = x.shots();
         let loaded = (0..shots.len()).filter(|&z| shots[z] > 0).fold(0u8, |m, z| m | 1 << z);
-        let ahead = x
-            .groups()
+        loaded & self.zones_ahead(x)
+    }
+
+    /// The zones on an edge some group of x can still take (a mask): no action from x or
+    /// from any later state reads the shots of another zone.
+    pub(super) fn zones_ahead(&self, x: &Packed) -> u8 {
+        x.groups()
             .iter()
             .filter(|g| !self.finished(g))
-            .fold(0u8, |m, g| m | self.ahead[usize::from(g.formation)][usize::from(g.node)]);
-        loaded & ahead
+            .fold(0u8, |m, g| m | self.ahead[usize::from(g.formation)][usize::from(g.node)])
     }
 
     /// The zone on an edge.

@@ -8,7 +8,7 @@
 //! per-placement `BTreeMap` memo over `State`s it replaced, operation for operation (the test
 //! `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` pins them).
 
-use super::def::{Action, Game, Packed, State};
+use super::def::{Action, Game, MAX_VEHICLES, Packed, State};
 use super::memo::Memo;
 
 /// The exact dynamic programme of every configuration (by its unit mask), memoised over
@@ -54,6 +54,7 @@ impl Solver {
     /// zones share entries); a moving red under its configuration, the key holding its index
     /// (a unit may move into a zone ahead, so nothing is shared), and with no live zone left
     /// (no zone with shots on an edge still to be taken) no unit can engage whatever moves.
+    /// The state part of the key is [`state_key`]'s.
     fn key(game: &Game, red: u16, x: &Packed) -> Result<(u128, u16), f64> {
         if game.mover_in(x.groups()).is_none() {
             return Err(game.terminal_packed(x));
@@ -64,15 +65,15 @@ impl Solver {
                 if units == 0 {
                     return Err(game.terminal_packed(x));
                 }
-                // At most 119 bits of state and 8 of units: never the table's empty mark.
-                Ok((x.key() << 8 | u128::from(units), u16::from(units)))
+                // At most 120 bits of state and 8 of units.
+                Ok((state_key(game, x) << 8 | u128::from(units), u16::from(units)))
             }
             Some(_) => {
                 if game.live_zones(x) == 0 {
                     return Err(game.terminal_packed(x));
                 }
-                // At most 127 bits (checked by `Game::new`): never the table's empty mark.
-                Ok((x.key() << game.config_bits() | u128::from(red), red))
+                // At most 128 bits (`Game::new` checks 127 for its own, one bit longer key).
+                Ok((state_key(game, x) << game.config_bits() | u128::from(red), red))
             }
         }
     }
@@ -149,6 +150,43 @@ impl Solver {
             game.red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, red, ys, out));
         (threats, e)
     }
+}
+
+/// The state part of the table's key of x, the same for every state whose game from here on is
+/// the same bit for bit: a 1 bit, then 11 bits per group still to finish, in turn order
+/// (formation 2, node 5, vehicles 3, moved 1: [`State::key`]'s fields), then 4 bits of the
+/// vehicles of the finished groups (at most [`MAX_VEHICLES`] = 9), then 2 bits of shots per
+/// zone, those of a zone no group can still reach written as 0. At most 1 + 9 · 11 + 4 + 8 · 2
+/// = 120 bits; the leading 1 marks where the groups start (their count is the key's length).
+///
+/// Why this loses nothing: a finished group never moves and is never the mover; its place in
+/// the turn order, its node, its flag and how its vehicles are split into groups are read by
+/// nothing but the survivors' count of the end values (an integer: m_p · survivors, exact); and
+/// no action from x or later takes an edge whose zone is behind every group, so those shots are
+/// never read. Two states with the same key therefore have the same actions, the same next
+/// keys and the same end values, and the recursion computes the same bits for both.
+fn state_key(game: &Game, x: &Packed) -> u128 {
+    const { assert!(MAX_VEHICLES < 16, "the finished vehicles' count has 4 bits") };
+    let mut k: u128 = 1;
+    let mut finished: u128 = 0;
+    for g in x.groups() {
+        if game.finished(g) {
+            finished += u128::from(g.n);
+            continue;
+        }
+        k = (k << 11)
+            | (u128::from(g.formation) << 9)
+            | (u128::from(g.node) << 4)
+            | (u128::from(g.n) << 1)
+            | u128::from(g.moved);
+    }
+    k = k << 4 | finished;
+    let ahead = game.zones_ahead(x);
+    for (z, &s) in x.shots().iter().enumerate() {
+        let s = if ahead >> z & 1 == 1 { s } else { 0 };
+        k = (k << 2) | u128::from(s);
+    }
+    k
 }
 
 /// The first action with the highest score (ties within 1e-12 go to the earlier action).
