@@ -32,15 +32,24 @@ pub(super) fn red_options(threats: [Option<usize>; 2]) -> impl Iterator<Item = [
         .filter(move |e| (!e[0] || threats[0].is_some()) && (!e[1] || threats[1].is_some()))
 }
 
-/// Scores next states in a batch: fills the vector with the value of each state, in order.
-pub(super) type Values<'a> = dyn FnMut(&[Packed], &mut Vec<f64>) + 'a;
+/// Scores next states in a batch: writes the value of each state to the slice (as long as the
+/// states), in order.
+pub(super) type Values<'a> = dyn FnMut(&[Packed], &mut [f64]) + 'a;
+
+/// Most next states of one red answer: (n₀ + 2)(n₁ + 2) for a split into n₀ + n₁ ≤ 7 vehicles,
+/// every option's loss draws together (at most 5 · 6 = 30).
+pub(super) const MAX_NEXT: usize = 32;
 
 /// A batch scorer that scores one state at a time with `value`.
 #[cfg(test)]
 pub(super) fn one_by_one<'a>(
     value: &'a mut dyn FnMut(&Packed) -> f64,
-) -> impl FnMut(&[Packed], &mut Vec<f64>) + 'a {
-    move |ys, out| out.extend(ys.iter().map(&mut *value))
+) -> impl FnMut(&[Packed], &mut [f64]) + 'a {
+    move |ys, out| {
+        for (y, o) in ys.iter().zip(out) {
+            *o = value(y);
+        }
+    }
 }
 
 /// The suppression outcomes of an action, (probability, shots after), in a fixed-size list: at
@@ -123,20 +132,22 @@ impl Game {
     }
 
     /// The units of `units` that can still engage from x: those in a zone with shots left on
-    /// an edge some group can still take. The game from x is the same under `units` and under
-    /// this subset (the same actions, threats, red options and transitions at every later
-    /// state: shots never come back and groups only move ahead), so its values are the same
-    /// bit for bit, and every placement with the same subset shares one table entry.
-    pub(super) fn live_units(&self, x: &Packed, units: u8) -> u8 {
-        units & self.live_zones(x)
+    /// an edge some group can still take (`ahead`, [`Game::zones_ahead`] of x). The game from x
+    /// is the same under `units` and under this subset (the same actions, threats, red options
+    /// and transitions at every later state: shots never come back and groups only move ahead),
+    /// so its values are the same bit for bit, and every placement with the same subset shares
+    /// one table entry.
+    pub(super) fn live_units(&self, x: &Packed, ahead: u8, units: u8) -> u8 {
+        units & self.live_zones(x, ahead)
     }
 
-    /// The zones with shots left on an edge some group can still take: where a unit could
-    /// still engage from x (under a moving red, whichever unit comes there).
-    pub(super) fn live_zones(&self, x: &Packed) -> u8 {
+    /// The zones with shots left on an edge some group can still take (`ahead`,
+    /// [`Game::zones_ahead`] of x): where a unit could still engage from x (under a moving red,
+    /// whichever unit comes there).
+    pub(super) fn live_zones(&self, x: &Packed, ahead: u8) -> u8 {
         let shots = x.shots();
         let loaded = (0..shots.len()).filter(|&z| shots[z] > 0).fold(0u8, |m, z| m | 1 << z);
-        loaded & self.zones_ahead(x)
+        loaded & ahead
     }
 
     /// The zones on an edge some group of x can still take (a mask): no action from x or
@@ -411,22 +422,27 @@ impl Game {
         threats: [Option<usize>; 2],
         values: &mut Values<'_>,
     ) -> (f64, [bool; 2]) {
-        let mut terms: Vec<(usize, f64)> = Vec::with_capacity(32);
-        let mut next: Vec<Packed> = Vec::with_capacity(32);
+        // Fixed-size lists (no allocation): the options' next states, each with its option
+        // and probability.
+        let mut option = [0usize; MAX_NEXT];
+        let mut p = [0.0; MAX_NEXT];
+        let mut next = [*x; MAX_NEXT];
+        let mut len = 0;
         for (k, e) in red_options(threats).enumerate() {
-            self.for_branches(x, a, shots, threats, e, &mut |p, y| {
-                terms.push((k, p));
-                next.push(*y);
+            self.for_branches(x, a, shots, threats, e, &mut |q, y| {
+                assert!(len < MAX_NEXT, "more than {MAX_NEXT} next states of one red answer");
+                (option[len], p[len], next[len]) = (k, q, *y);
+                len += 1;
             });
         }
-        let mut v = Vec::with_capacity(next.len());
-        values(&next, &mut v);
+        let mut v = [0.0; MAX_NEXT];
+        values(&next[..len], &mut v[..len]);
         let mut best = (f64::INFINITY, [false, false]);
         let mut i = 0;
         for (k, e) in red_options(threats).enumerate() {
             let mut sum = -0.0;
-            while i < terms.len() && terms[i].0 == k {
-                sum += terms[i].1 * v[i];
+            while i < len && option[i] == k {
+                sum += p[i] * v[i];
                 i += 1;
             }
             if sum < best.0 - 1e-12 {

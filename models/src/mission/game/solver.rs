@@ -10,6 +10,7 @@
 
 use super::def::{Action, Game, MAX_VEHICLES, Packed, State};
 use super::memo::Memo;
+use super::rules::MAX_NEXT;
 
 /// The exact dynamic programme of every configuration (by its unit mask), memoised over
 /// (state, live units): V(x) = max_a Q(x, a), V(terminal) = m_p · survivors. When red moves
@@ -59,21 +60,22 @@ impl Solver {
         if game.mover_in(x.groups()).is_none() {
             return Err(game.terminal_packed(x));
         }
+        let ahead = game.zones_ahead(x);
         match game.transition {
             None => {
-                let units = game.live_units(x, red as u8);
+                let units = game.live_units(x, ahead, red as u8);
                 if units == 0 {
                     return Err(game.terminal_packed(x));
                 }
                 // At most 120 bits of state and 8 of units.
-                Ok((state_key(game, x) << 8 | u128::from(units), u16::from(units)))
+                Ok((state_key(game, x, ahead) << 8 | u128::from(units), u16::from(units)))
             }
             Some(_) => {
-                if game.live_zones(x) == 0 {
+                if game.live_zones(x, ahead) == 0 {
                     return Err(game.terminal_packed(x));
                 }
                 // At most 128 bits (`Game::new` checks 127 for its own, one bit longer key).
-                Ok((state_key(game, x) << game.config_bits() | u128::from(red), red))
+                Ok((state_key(game, x, ahead) << game.config_bits() | u128::from(red), red))
             }
         }
     }
@@ -88,24 +90,29 @@ impl Solver {
     /// The values of the next states `ys` of a move made while red is `red`, in order. A
     /// static red: each state's value, their slots touched first, then each read or solved. A
     /// moving red: red moves once the move is played out, so each is Σ_c' T(red, c') V_c'(y).
-    fn values_packed(&mut self, game: &Game, red: u16, ys: &[Packed], out: &mut Vec<f64>) {
+    fn values_packed(&mut self, game: &Game, red: u16, ys: &[Packed], out: &mut [f64]) {
         if let Some(t) = &game.transition {
-            for y in ys {
+            for (y, o) in ys.iter().zip(out) {
                 let mut v = 0.0;
                 for &(c, q) in t.row(usize::from(red)) {
                     v += q * self.value_packed(game, c as u16, y);
                 }
-                out.push(v);
+                *o = v;
             }
             return;
         }
-        let keys: Vec<Result<(u128, u16), f64>> = ys.iter().map(|y| Solver::key(game, red, y)).collect();
+        assert!(ys.len() <= MAX_NEXT, "{} next states in one batch: at most {MAX_NEXT}", ys.len());
+        let mut keys = [Err(0.0); MAX_NEXT];
+        for (k, y) in keys.iter_mut().zip(ys) {
+            *k = Solver::key(game, red, y);
+        }
+        let keys = &keys[..ys.len()];
         self.memo.touch(keys.iter().filter_map(|k| k.ok().map(|k| k.0)));
-        for (y, k) in ys.iter().zip(keys) {
-            out.push(match k {
+        for ((y, k), o) in ys.iter().zip(keys).zip(out) {
+            *o = match *k {
                 Err(v) => v,
                 Ok((key, live)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, live, y, key)),
-            });
+            };
         }
     }
 
@@ -152,7 +159,7 @@ impl Solver {
     }
 }
 
-/// The state part of the table's key of x, the same for every state whose game from here on is
+/// The state part of the table's key of x (`ahead`: [`Game::zones_ahead`] of x), the same for every state whose game from here on is
 /// the same bit for bit: a 1 bit, then 11 bits per group still to finish, in turn order
 /// (formation 2, node 5, vehicles 3, moved 1: [`State::key`]'s fields), then 4 bits of the
 /// vehicles of the finished groups (at most [`MAX_VEHICLES`] = 9), then 2 bits of shots per
@@ -165,7 +172,7 @@ impl Solver {
 /// no action from x or later takes an edge whose zone is behind every group, so those shots are
 /// never read. Two states with the same key therefore have the same actions, the same next
 /// keys and the same end values, and the recursion computes the same bits for both.
-fn state_key(game: &Game, x: &Packed) -> u128 {
+fn state_key(game: &Game, x: &Packed, ahead: u8) -> u128 {
     const { assert!(MAX_VEHICLES < 16, "the finished vehicles' count has 4 bits") };
     let mut k: u128 = 1;
     let mut finished: u128 = 0;
@@ -181,7 +188,6 @@ fn state_key(game: &Game, x: &Packed) -> u128 {
             | u128::from(g.moved);
     }
     k = k << 4 | finished;
-    let ahead = game.zones_ahead(x);
     for (z, &s) in x.shots().iter().enumerate() {
         let s = if ahead >> z & 1 == 1 { s } else { 0 };
         k = (k << 2) | u128::from(s);
