@@ -420,6 +420,93 @@ mod tests {
         assert_eq!((h, states), (0x074b_79a5_c858_4962, 199_590), "{h:#x}");
     }
 
+    /// The solver as it was before its key dropped what the game from a state no longer
+    /// reads (cc5bbfe^): the same recursion and the same states not held, keyed by the whole
+    /// state ([`State::key`]: every group in turn order, every zone's shots) and the red.
+    #[derive(Default)]
+    struct WholeStateSolver {
+        memo: std::collections::BTreeMap<(u128, u16), f64>,
+    }
+
+    impl WholeStateSolver {
+        fn value(&mut self, g: &Game, red: u16, x: &Packed) -> f64 {
+            if g.mover_in(x.groups()).is_none() {
+                return g.terminal_packed(x);
+            }
+            let ahead = g.zones_ahead(x);
+            let (red, live) = match g.transition {
+                None => (u16::from(g.live_units(x, ahead, red as u8)), g.live_units(x, ahead, red as u8)),
+                Some(_) => (red, g.live_zones(x, ahead)),
+            };
+            if live == 0 {
+                return g.terminal_packed(x);
+            }
+            let key = (x.state().key(), red);
+            if let Some(v) = self.memo.get(&key) {
+                return *v;
+            }
+            let actions = g.actions_in(x.groups(), x.shots());
+            let qs = g.qs_packed(x, &actions, g.units_of(red), &mut |ys, out| {
+                for (y, o) in ys.iter().zip(out) {
+                    *o = match &g.transition {
+                        None => self.value(g, red, y),
+                        Some(t) => {
+                            let mut v = 0.0;
+                            for &(c, q) in t.row(usize::from(red)) {
+                                v += q * self.value(g, c as u16, y);
+                            }
+                            v
+                        }
+                    };
+                }
+            });
+            let best = qs.into_iter().fold(f64::NEG_INFINITY, f64::max);
+            self.memo.insert(key, best);
+            best
+        }
+    }
+
+    #[test]
+    fn the_table_keyed_by_what_the_game_still_reads_has_the_whole_state_tables_values_bit_for_bit() {
+        // Three formations (one, one and two vehicles) that all cross the base's zone, split,
+        // finish at different times and share zones; two units of two shots among four zones:
+        // states that differ only in their finished groups or in the shots of zones behind
+        // every group share an entry, and a zone's second shot matters.
+        let edges = [(0, 1), (1, 2), (1, 3), (2, 4), (3, 4), (4, 5), (2, 5)];
+        let zones = [(0, 0.3), (1, 0.4), (4, 0.25), (5, 0.5)];
+        let mut d = def(6, &edges, &zones, &[(1, 5), (1, 4), (2, 5)]);
+        (d.units, d.shots_per_unit) = (2, 2);
+        let fixed = Game::new(d.clone()).unwrap();
+        d.red_moves = super::super::RedMoves::Relocate(0.3);
+        let moving = Game::new(d).unwrap();
+        for g in [&fixed, &moving] {
+            let (mut s, mut whole) = (Solver::new(), WholeStateSolver::default());
+            let mut states: Vec<State> = Vec::new();
+            for c in 0..g.configs.len() {
+                for x in reachable(g, g.unit_mask(c)).0 {
+                    if !states.contains(&x) {
+                        states.push(x);
+                    }
+                }
+            }
+            let with_finished = states.iter().filter(|x| x.groups.iter().any(|gr| g.finished(gr))).count();
+            assert!(
+                states.len() > 3000 && with_finished > 2000,
+                "{} states, {with_finished} with a finished group",
+                states.len()
+            );
+            for c in 0..g.configs.len() {
+                let red = g.red_key(c);
+                for x in &states {
+                    let (a, b) = (s.value(g, red, x), whole.value(g, red, &Packed::of(x)));
+                    assert_eq!(a.to_bits(), b.to_bits(), "configuration {c}, {x:?}: {a} against {b}");
+                }
+            }
+            // Static: 967 entries against 7 656; moving: 1 944 against 26 766.
+            assert!(s.states() * 3 < whole.memo.len(), "{} entries against {}", s.states(), whole.memo.len());
+        }
+    }
+
     #[test]
     fn the_shared_red_answers_give_every_q_bit_for_bit() {
         let d = def(4, &[(0, 1), (0, 2), (1, 3), (2, 3)], &[(0, 0.5), (3, 0.3)], &[(2, 3), (1, 3)]);
