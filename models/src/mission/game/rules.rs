@@ -132,7 +132,7 @@ impl Game {
     }
 
     /// The units of `units` that can still engage from x: those in a zone with shots left on
-    /// an edge some group can still take (`ahead`, [`Game::zones_ahead`] of x). The game from x
+    /// an edge some group can still take (`ahead`, a mask of zones). The game from x
     /// is the same under `units` and under this subset (the same actions, threats, red options
     /// and transitions at every later state: shots never come back and groups only move ahead),
     /// so its values are the same bit for bit, and every placement with the same subset shares
@@ -141,22 +141,13 @@ impl Game {
         units & self.live_zones(x, ahead)
     }
 
-    /// The zones with shots left on an edge some group can still take (`ahead`,
-    /// [`Game::zones_ahead`] of x): where a unit could still engage from x (under a moving red,
+    /// The zones with shots left on an edge some group can still take (`ahead`, a mask of
+    /// zones): where a unit could still engage from x (under a moving red,
     /// whichever unit comes there).
     pub(super) fn live_zones(&self, x: &Packed, ahead: u8) -> u8 {
         let shots = x.shots();
         let loaded = (0..shots.len()).filter(|&z| shots[z] > 0).fold(0u8, |m, z| m | 1 << z);
         loaded & ahead
-    }
-
-    /// The zones on an edge some group of x can still take (a mask): no action from x or
-    /// from any later state reads the shots of another zone.
-    pub(super) fn zones_ahead(&self, x: &Packed) -> u8 {
-        x.groups()
-            .iter()
-            .filter(|g| !self.finished(g))
-            .fold(0u8, |m, g| m | self.ahead[usize::from(g.formation)][usize::from(g.node)])
     }
 
     /// The zone on an edge.

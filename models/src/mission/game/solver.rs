@@ -57,10 +57,7 @@ impl Solver {
     /// (no zone with shots on an edge still to be taken) no unit can engage whatever moves.
     /// The state part of the key is [`state_key`]'s.
     fn key(game: &Game, red: u16, x: &Packed) -> Result<(u128, u16), f64> {
-        if game.mover_in(x.groups()).is_none() {
-            return Err(game.terminal_packed(x));
-        }
-        let ahead = game.zones_ahead(x);
+        let Some((state, ahead)) = state_key(game, x) else { return Err(game.terminal_packed(x)) };
         match game.transition {
             None => {
                 let units = game.live_units(x, ahead, red as u8);
@@ -68,14 +65,14 @@ impl Solver {
                     return Err(game.terminal_packed(x));
                 }
                 // At most 120 bits of state and 8 of units.
-                Ok((state_key(game, x, ahead) << 8 | u128::from(units), u16::from(units)))
+                Ok((state << 8 | u128::from(units), u16::from(units)))
             }
             Some(_) => {
                 if game.live_zones(x, ahead) == 0 {
                     return Err(game.terminal_packed(x));
                 }
                 // At most 128 bits (`Game::new` checks 127 for its own, one bit longer key).
-                Ok((state_key(game, x, ahead) << game.config_bits() | u128::from(red), red))
+                Ok((state << game.config_bits() | u128::from(red), red))
             }
         }
     }
@@ -159,12 +156,14 @@ impl Solver {
     }
 }
 
-/// The state part of the table's key of x (`ahead`: [`Game::zones_ahead`] of x), the same for every state whose game from here on is
-/// the same bit for bit: a 1 bit, then 11 bits per group still to finish, in turn order
-/// (formation 2, node 5, vehicles 3, moved 1: [`State::key`]'s fields), then 4 bits of the
-/// vehicles of the finished groups (at most [`MAX_VEHICLES`] = 9), then 2 bits of shots per
-/// zone, those of a zone no group can still reach written as 0. At most 1 + 9 · 11 + 4 + 8 · 2
-/// = 120 bits; the leading 1 marks where the groups start (their count is the key's length).
+/// The state part of the table's key of x, with the zones on an edge some group can still
+/// take (a mask); None at the end (no group left to move). The key is the same for every state
+/// whose game from here on is the same bit for bit: a 1 bit, then 11 bits per group still to
+/// finish, in turn order (formation 2, node 5, vehicles 3, moved 1: [`State::key`]'s fields),
+/// then 4 bits of the vehicles of the finished groups (at most [`MAX_VEHICLES`] = 9), then 2
+/// bits of shots per zone, those of a zone no group can still reach written as 0. At most
+/// 1 + 9 · 11 + 4 + 8 · 2 = 120 bits; the leading 1 marks where the groups start (their count
+/// is the key's length).
 ///
 /// Why this loses nothing: a finished group never moves and is never the mover; its place in
 /// the turn order, its node, its flag and how its vehicles are split into groups are read by
@@ -172,27 +171,33 @@ impl Solver {
 /// no action from x or later takes an edge whose zone is behind every group, so those shots are
 /// never read. Two states with the same key therefore have the same actions, the same next
 /// keys and the same end values, and the recursion computes the same bits for both.
-fn state_key(game: &Game, x: &Packed, ahead: u8) -> u128 {
+fn state_key(game: &Game, x: &Packed) -> Option<(u128, u8)> {
     const { assert!(MAX_VEHICLES < 16, "the finished vehicles' count has 4 bits") };
-    let mut k: u128 = 1;
-    let mut finished: u128 = 0;
+    let (mut k, mut finished, mut ahead, mut to_move) = (1u128, 0u128, 0u8, false);
     for g in x.groups() {
         if game.finished(g) {
             finished += u128::from(g.n);
             continue;
         }
+        // A group still to finish that has not moved this round: someone moves (the mover is
+        // the first of them, [`Game::mover_in`]).
+        to_move |= !g.moved;
+        ahead |= game.ahead[usize::from(g.formation)][usize::from(g.node)];
         k = (k << 11)
             | (u128::from(g.formation) << 9)
             | (u128::from(g.node) << 4)
             | (u128::from(g.n) << 1)
             | u128::from(g.moved);
     }
+    if !to_move {
+        return None;
+    }
     k = k << 4 | finished;
     for (z, &s) in x.shots().iter().enumerate() {
         let s = if ahead >> z & 1 == 1 { s } else { 0 };
         k = (k << 2) | u128::from(s);
     }
-    k
+    Some((k, ahead))
 }
 
 /// The first action with the highest score (ties within 1e-12 go to the earlier action).
@@ -430,10 +435,8 @@ mod tests {
 
     impl WholeStateSolver {
         fn value(&mut self, g: &Game, red: u16, x: &Packed) -> f64 {
-            if g.mover_in(x.groups()).is_none() {
-                return g.terminal_packed(x);
-            }
-            let ahead = g.zones_ahead(x);
+            let Some((_, ahead)) = state_key(g, x) else { return g.terminal_packed(x) };
+            assert!(g.mover_in(x.groups()).is_some(), "{x:?}: state_key found a group to move");
             let (red, live) = match g.transition {
                 None => (u16::from(g.live_units(x, ahead, red as u8)), g.live_units(x, ahead, red as u8)),
                 Some(_) => (red, g.live_zones(x, ahead)),
