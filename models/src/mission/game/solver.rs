@@ -1,12 +1,17 @@
 //! The exact dynamic programme of the red configurations, memoised over states, one table for
 //! every unit placement.
 //!
-//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by the packed state and the units
-//! that can still engage from it ([`Game::live_units`]): placements that differ only in zones
-//! that are spent, cleared or behind every group share their entries. The recursion runs on
-//! [`Packed`] states (fixed size, no allocation per transition). The values are those of the
-//! per-placement `BTreeMap` memo over `State`s it replaced, operation for operation (the test
-//! `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` pins them).
+//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by what the game from a state
+//! still reads ([`state_key`]: the groups still to finish, the finished vehicles' count, the
+//! shots of the zones ahead) and the units that can still engage from it
+//! ([`Game::live_units`]): placements that differ only in zones that are spent, cleared or
+//! behind every group share their entries, and so do states that differ only in their
+//! finished groups. The recursion runs on [`Packed`] states (fixed size, no allocation per
+//! transition or red answer). The values are those of the per-placement `BTreeMap` memo over
+//! `State`s it replaced, operation for operation (the tests
+//! `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` and
+//! `the_table_keyed_by_what_the_game_still_reads_has_the_whole_state_tables_values_bit_for_bit`
+//! pin them).
 
 use super::def::{Action, Game, MAX_VEHICLES, Packed, State};
 use super::memo::Memo;
