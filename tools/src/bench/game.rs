@@ -11,9 +11,10 @@
 //! the size of the issue 17 graph that a new user tried. Between the two, case A's game with a
 //! moving red (`Relocate(0.2)`, as in `scenarios/case_a_moving.ron`): twelve configurations.
 //!
-//! Figures: `states` is the sum over unit placements of the states each placement's table holds
-//! (the work done), `table_states` those of the most dangerous placement's table (what `idcfd
-//! game` prints); `us_per_state` is the wall seconds of the whole solve over `states`;
+//! Figures: `states` is the entries of the solver's one table, shared by every placement (what
+//! `idcfd game` prints as `states`; fewer than the game's states, which share entries when
+//! they differ only in what the game from them no longer reads: docs/mission.md);
+//! `us_per_state` is the wall seconds of the whole solve over `states`;
 //! `heap_bytes_per_state` the bytes the tables hold (their allocated capacities) over `states`;
 //! `rss_bytes_per_state` the process's peak resident set (`VmHWM` of /proc/self/status, read
 //! after the case) less its resident set before the case (`VmRSS`), over `states`.
