@@ -1,15 +1,21 @@
 //! The exact dynamic programme of the red configurations, memoised over states, one table for
 //! every unit placement.
 //!
-//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by the packed state and the units
-//! that can still engage from it ([`Game::live_units`]): placements that differ only in zones
-//! that are spent, cleared or behind every group share their entries. The recursion runs on
-//! [`Packed`] states (fixed size, no allocation per transition). The values are those of the
-//! per-placement `BTreeMap` memo over `State`s it replaced, operation for operation (the test
-//! `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` pins them).
+//! The memo is a [`Memo`] (open addressing, fixed hash) keyed by what the game from a state
+//! still reads ([`state_key`]: the groups still to finish, the finished vehicles' count, the
+//! shots of the zones ahead) and the units that can still engage from it
+//! ([`Game::live_units`]): placements that differ only in zones that are spent, cleared or
+//! behind every group share their entries, and so do states that differ only in their
+//! finished groups. The recursion runs on [`Packed`] states (fixed size, no allocation per
+//! transition or red answer). The values are those of the per-placement `BTreeMap` memo over
+//! `State`s it replaced, operation for operation (the tests
+//! `case_a_tables_are_bit_for_bit_those_of_the_btreemap_solver` and
+//! `the_table_keyed_by_what_the_game_still_reads_has_the_whole_state_tables_values_bit_for_bit`
+//! pin them).
 
-use super::def::{Action, Game, Packed, State};
+use super::def::{Action, Game, MAX_VEHICLES, Packed, State};
 use super::memo::Memo;
+use super::rules::MAX_NEXT;
 
 /// The exact dynamic programme of every configuration (by its unit mask), memoised over
 /// (state, live units): V(x) = max_a Q(x, a), V(terminal) = m_p · survivors. When red moves
@@ -54,25 +60,24 @@ impl Solver {
     /// zones share entries); a moving red under its configuration, the key holding its index
     /// (a unit may move into a zone ahead, so nothing is shared), and with no live zone left
     /// (no zone with shots on an edge still to be taken) no unit can engage whatever moves.
+    /// The state part of the key is [`state_key`]'s.
     fn key(game: &Game, red: u16, x: &Packed) -> Result<(u128, u16), f64> {
-        if game.mover_in(x.groups()).is_none() {
-            return Err(game.terminal_packed(x));
-        }
+        let Some((state, ahead)) = state_key(game, x) else { return Err(game.terminal_packed(x)) };
         match game.transition {
             None => {
-                let units = game.live_units(x, red as u8);
+                let units = game.live_units(x, ahead, red as u8);
                 if units == 0 {
                     return Err(game.terminal_packed(x));
                 }
-                // At most 119 bits of state and 8 of units: never the table's empty mark.
-                Ok((x.key() << 8 | u128::from(units), u16::from(units)))
+                // At most 120 bits of state and 8 of units.
+                Ok((state << 8 | u128::from(units), u16::from(units)))
             }
             Some(_) => {
-                if game.live_zones(x) == 0 {
+                if game.live_zones(x, ahead) == 0 {
                     return Err(game.terminal_packed(x));
                 }
-                // At most 127 bits (checked by `Game::new`): never the table's empty mark.
-                Ok((x.key() << game.config_bits() | u128::from(red), red))
+                // At most 128 bits (`Game::new` checks 127 for its own, one bit longer key).
+                Ok((state << game.config_bits() | u128::from(red), red))
             }
         }
     }
@@ -87,24 +92,29 @@ impl Solver {
     /// The values of the next states `ys` of a move made while red is `red`, in order. A
     /// static red: each state's value, their slots touched first, then each read or solved. A
     /// moving red: red moves once the move is played out, so each is Σ_c' T(red, c') V_c'(y).
-    fn values_packed(&mut self, game: &Game, red: u16, ys: &[Packed], out: &mut Vec<f64>) {
+    fn values_packed(&mut self, game: &Game, red: u16, ys: &[Packed], out: &mut [f64]) {
         if let Some(t) = &game.transition {
-            for y in ys {
+            for (y, o) in ys.iter().zip(out) {
                 let mut v = 0.0;
                 for &(c, q) in t.row(usize::from(red)) {
                     v += q * self.value_packed(game, c as u16, y);
                 }
-                out.push(v);
+                *o = v;
             }
             return;
         }
-        let keys: Vec<Result<(u128, u16), f64>> = ys.iter().map(|y| Solver::key(game, red, y)).collect();
+        assert!(ys.len() <= MAX_NEXT, "{} next states in one batch: at most {MAX_NEXT}", ys.len());
+        let mut keys = [Err(0.0); MAX_NEXT];
+        for (k, y) in keys.iter_mut().zip(ys) {
+            *k = Solver::key(game, red, y);
+        }
+        let keys = &keys[..ys.len()];
         self.memo.touch(keys.iter().filter_map(|k| k.ok().map(|k| k.0)));
-        for (y, k) in ys.iter().zip(keys) {
-            out.push(match k {
+        for ((y, k), o) in ys.iter().zip(keys).zip(out) {
+            *o = match *k {
                 Err(v) => v,
                 Ok((key, live)) => self.memo.get(key).unwrap_or_else(|| self.solve(game, live, y, key)),
-            });
+            };
         }
     }
 
@@ -149,6 +159,50 @@ impl Solver {
             game.red_min_packed(&p, a, shots, threats, &mut |ys, out| self.values_packed(game, red, ys, out));
         (threats, e)
     }
+}
+
+/// The state part of the table's key of x, with the zones on an edge some group can still
+/// take (a mask); None at the end (no group left to move). The key is the same for every state
+/// whose game from here on is the same bit for bit: a 1 bit, then 11 bits per group still to
+/// finish, in turn order (formation 2, node 5, vehicles 3, moved 1: [`State::key`]'s fields),
+/// then 4 bits of the vehicles of the finished groups (at most [`MAX_VEHICLES`] = 9), then 2
+/// bits of shots per zone, those of a zone no group can still reach written as 0. At most
+/// 1 + 9 · 11 + 4 + 8 · 2 = 120 bits; the leading 1 marks where the groups start (their count
+/// is the key's length).
+///
+/// Why this loses nothing: a finished group never moves and is never the mover; its place in
+/// the turn order, its node, its flag and how its vehicles are split into groups are read by
+/// nothing but the survivors' count of the end values (an integer: m_p · survivors, exact); and
+/// no action from x or later takes an edge whose zone is behind every group, so those shots are
+/// never read. Two states with the same key therefore have the same actions, the same next
+/// keys and the same end values, and the recursion computes the same bits for both.
+fn state_key(game: &Game, x: &Packed) -> Option<(u128, u8)> {
+    const { assert!(MAX_VEHICLES < 16, "the finished vehicles' count has 4 bits") };
+    let (mut k, mut finished, mut ahead, mut to_move) = (1u128, 0u128, 0u8, false);
+    for g in x.groups() {
+        if game.finished(g) {
+            finished += u128::from(g.n);
+            continue;
+        }
+        // A group still to finish that has not moved this round: someone moves (the mover is
+        // the first of them, [`Game::mover_in`]).
+        to_move |= !g.moved;
+        ahead |= game.ahead[usize::from(g.formation)][usize::from(g.node)];
+        k = (k << 11)
+            | (u128::from(g.formation) << 9)
+            | (u128::from(g.node) << 4)
+            | (u128::from(g.n) << 1)
+            | u128::from(g.moved);
+    }
+    if !to_move {
+        return None;
+    }
+    k = k << 4 | finished;
+    for (z, &s) in x.shots().iter().enumerate() {
+        let s = if ahead >> z & 1 == 1 { s } else { 0 };
+        k = (k << 2) | u128::from(s);
+    }
+    Some((k, ahead))
 }
 
 /// The first action with the highest score (ties within 1e-12 go to the earlier action).
@@ -374,6 +428,91 @@ mod tests {
         // The digest of main's BTreeMap solver (b1635ff) over case A's six unit placements.
         let (h, states) = case_a_digest();
         assert_eq!((h, states), (0x074b_79a5_c858_4962, 199_590), "{h:#x}");
+    }
+
+    /// The solver as it was before its key dropped what the game from a state no longer
+    /// reads (cc5bbfe^): the same recursion and the same states not held, keyed by the whole
+    /// state ([`State::key`]: every group in turn order, every zone's shots) and the red.
+    #[derive(Default)]
+    struct WholeStateSolver {
+        memo: std::collections::BTreeMap<(u128, u16), f64>,
+    }
+
+    impl WholeStateSolver {
+        fn value(&mut self, g: &Game, red: u16, x: &Packed) -> f64 {
+            let Some((_, ahead)) = state_key(g, x) else { return g.terminal_packed(x) };
+            assert!(g.mover_in(x.groups()).is_some(), "{x:?}: state_key found a group to move");
+            let (red, live) = match g.transition {
+                None => (u16::from(g.live_units(x, ahead, red as u8)), g.live_units(x, ahead, red as u8)),
+                Some(_) => (red, g.live_zones(x, ahead)),
+            };
+            if live == 0 {
+                return g.terminal_packed(x);
+            }
+            let key = (x.state().key(), red);
+            if let Some(v) = self.memo.get(&key) {
+                return *v;
+            }
+            let actions = g.actions_in(x.groups(), x.shots());
+            let qs = g.qs_packed(x, &actions, g.units_of(red), &mut |ys, out| {
+                for (y, o) in ys.iter().zip(out) {
+                    *o = match &g.transition {
+                        None => self.value(g, red, y),
+                        Some(t) => {
+                            let mut v = 0.0;
+                            for &(c, q) in t.row(usize::from(red)) {
+                                v += q * self.value(g, c as u16, y);
+                            }
+                            v
+                        }
+                    };
+                }
+            });
+            let best = qs.into_iter().fold(f64::NEG_INFINITY, f64::max);
+            self.memo.insert(key, best);
+            best
+        }
+    }
+
+    #[test]
+    fn the_table_keyed_by_what_the_game_still_reads_has_the_whole_state_tables_values_bit_for_bit() {
+        // Three formations (one, one and two vehicles) that all cross the base's zone, split,
+        // finish at different times and share zones; two units of two shots among four zones:
+        // states that differ only in their finished groups or in the shots of zones behind
+        // every group share an entry, and a zone's second shot matters.
+        let edges = [(0, 1), (1, 2), (1, 3), (2, 4), (3, 4), (4, 5), (2, 5)];
+        let zones = [(0, 0.3), (1, 0.4), (4, 0.25), (5, 0.5)];
+        let mut d = def(6, &edges, &zones, &[(1, 5), (1, 4), (2, 5)]);
+        (d.units, d.shots_per_unit) = (2, 2);
+        let fixed = Game::new(d.clone()).unwrap();
+        d.red_moves = super::super::RedMoves::Relocate(0.3);
+        let moving = Game::new(d).unwrap();
+        for g in [&fixed, &moving] {
+            let (mut s, mut whole) = (Solver::new(), WholeStateSolver::default());
+            let mut states: Vec<State> = Vec::new();
+            for c in 0..g.configs.len() {
+                for x in reachable(g, g.unit_mask(c)).0 {
+                    if !states.contains(&x) {
+                        states.push(x);
+                    }
+                }
+            }
+            let with_finished = states.iter().filter(|x| x.groups.iter().any(|gr| g.finished(gr))).count();
+            assert!(
+                states.len() > 3000 && with_finished > 2000,
+                "{} states, {with_finished} with a finished group",
+                states.len()
+            );
+            for c in 0..g.configs.len() {
+                let red = g.red_key(c);
+                for x in &states {
+                    let (a, b) = (s.value(g, red, x), whole.value(g, red, &Packed::of(x)));
+                    assert_eq!(a.to_bits(), b.to_bits(), "configuration {c}, {x:?}: {a} against {b}");
+                }
+            }
+            // Static: 967 entries against 7 656; moving: 1 944 against 26 766.
+            assert!(s.states() * 3 < whole.memo.len(), "{} entries against {}", s.states(), whole.memo.len());
+        }
     }
 
     #[test]
