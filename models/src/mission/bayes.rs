@@ -208,6 +208,103 @@ impl Belief {
     }
 }
 
+/// One step of a [`Filter`]'s record.
+#[derive(Clone, Debug, PartialEq)]
+enum Step {
+    /// A report r weighed by its likelihood table.
+    Update(Likelihood, usize),
+    /// Red moved: the predict step.
+    Predict,
+}
+
+/// The forward filter of a moving red that accepts a late observation: a report on the
+/// configuration of an earlier epoch (an engagement drawn at an epoch and seen at the crossing,
+/// after red has moved on) is weighed against the belief of that epoch, and the predict and update
+/// steps after it are replayed, so the belief is the exact posterior of every report received,
+/// each on the epoch it is about (an out-of-sequence measurement in an HMM's forward recursion).
+/// Weighing it against the belief predicted since would take "zone z holds a unit now" for
+/// "zone z held one at the epoch": it zeroes the configuration red has moved to when the unit
+/// left. Epochs are counted by predict steps: epoch k is what lies between the k-th and the
+/// (k+1)-th.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Filter {
+    prior: Belief,
+    steps: Vec<Step>,
+    belief: Belief,
+}
+
+impl Filter {
+    /// A filter from `prior`, at epoch 0.
+    pub fn new(prior: Belief) -> Filter {
+        Filter { belief: prior.clone(), prior, steps: Vec::new() }
+    }
+
+    /// The posterior now.
+    pub fn belief(&self) -> &Belief {
+        &self.belief
+    }
+
+    /// The current epoch: predict steps so far.
+    pub fn epoch(&self) -> usize {
+        self.steps.iter().filter(|s| matches!(s, Step::Predict)).count()
+    }
+
+    /// A report on the configuration now ([`Belief::update`]; an impossible one is an error and
+    /// changes nothing, and is not kept).
+    pub fn update(&mut self, l: &Likelihood, r: usize) -> Result<(), BayesError> {
+        self.belief.update(l, r)?;
+        self.steps.push(Step::Update(l.clone(), r));
+        Ok(())
+    }
+
+    /// Red moved ([`Belief::predict`]).
+    pub fn predict(&mut self, t: &Transition) {
+        self.belief.predict(t);
+        self.steps.push(Step::Predict);
+    }
+
+    /// A report on the configuration of epoch `epoch` (≤ the current one): kept at the end of
+    /// that epoch's steps, and every step after it replayed from the prior. An update that is
+    /// impossible where it falls changes nothing (and is not kept), as in [`Filter::update`].
+    pub fn update_at(
+        &mut self,
+        epoch: usize,
+        l: &Likelihood,
+        r: usize,
+        t: &Transition,
+    ) -> Result<(), BayesError> {
+        let mut predicts = 0;
+        let at = self
+            .steps
+            .iter()
+            .position(|s| {
+                predicts += usize::from(matches!(s, Step::Predict));
+                predicts > epoch
+            })
+            .unwrap_or(self.steps.len());
+        let mut steps = self.steps.clone();
+        steps.insert(at, Step::Update(l.clone(), r));
+        let mut b = self.prior.clone();
+        let mut kept = Vec::with_capacity(steps.len());
+        for (i, s) in steps.into_iter().enumerate() {
+            let ok = match &s {
+                Step::Update(l, r) => b.update(l, *r),
+                Step::Predict => {
+                    b.predict(t);
+                    Ok(())
+                }
+            };
+            match ok {
+                Ok(()) => kept.push(s),
+                Err(e) if i == at => return Err(e),
+                Err(_) => {}
+            }
+        }
+        (self.steps, self.belief) = (kept, b);
+        Ok(())
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -264,6 +361,38 @@ mod tests {
         assert!(matches!(Likelihood::new(vec![vec![1.2, -0.2]]), Err(BayesError::OutOfRange(0, 0, _))));
         assert_eq!(Likelihood::new(vec![vec![0.5, 0.5], vec![1.0]]), Err(BayesError::Shape));
         assert!(Belief::new(vec![0.5, 0.4]).is_err());
+    }
+
+    #[test]
+    fn a_late_engagement_is_weighed_at_its_own_epoch_as_a_hand_computation() {
+        // Two configurations: A (a unit in the zone) and B (none). Red moves A→B with 0.2 and
+        // stays in B. The zone engaged at epoch 0 (A then, for certain); blue learns it after
+        // red's move and a report r (P(r | A) = 0.5, P(r | B) = 0.25) at epoch 1.
+        let t = Transition::new(vec![vec![0.8, 0.2], vec![0.0, 1.0]]).unwrap();
+        let engaged = Likelihood::new(vec![vec![1.0, 0.0], vec![0.0, 1.0]]).unwrap();
+        let report = Likelihood::new(vec![vec![0.5, 0.5], vec![0.25, 0.75]]).unwrap();
+        let mut f = Filter::new(Belief::uniform(2));
+        f.predict(&t);
+        f.update(&report, 0).unwrap();
+        assert_eq!(f.epoch(), 1);
+        f.update_at(0, &engaged, 0, &t).unwrap();
+        // Epoch 0: (1, 0); predicted: (0.8, 0.2); the report: (0.4, 0.05) / 0.45.
+        let want = [0.4 / 0.45, 0.05 / 0.45];
+        for (got, want) in f.belief().probabilities().iter().zip(want) {
+            assert!((got - want).abs() < 1e-12, "{got} vs {want}");
+        }
+        // Weighed against the belief now instead, it would rule out B, where red may be.
+        let mut now = Belief::uniform(2);
+        now.predict(&t);
+        now.update(&report, 0).unwrap();
+        now.update(&engaged, 0).unwrap();
+        assert_eq!(now.probabilities(), &[1.0, 0.0]);
+        // At the current epoch it is an ordinary update; an impossible one changes nothing.
+        let mut g = f.clone();
+        g.update_at(1, &engaged, 0, &t).unwrap();
+        assert_eq!(g.belief().probabilities(), &[1.0, 0.0]);
+        assert_eq!(g.update_at(1, &engaged, 1, &t), Err(BayesError::Impossible(1)));
+        assert_eq!(g.belief().probabilities(), &[1.0, 0.0]);
     }
 
     #[test]

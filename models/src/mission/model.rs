@@ -27,7 +27,7 @@
 
 use engine::{Context, Model, ModelId, SimDuration, SimTime, Stream};
 
-use super::bayes::Belief;
+use super::bayes::{Belief, Filter};
 use super::belief::{Beliefs, OnFaulty, Taken};
 use super::game::{Action, Group, Info, Player, State};
 pub use super::record::{Decision, DecisionReason, Engagement, Track};
@@ -53,9 +53,11 @@ pub struct MissionCore {
     /// Shots left per zone as blue knows them: suppression seen at once, engagements when the
     /// engaged group crosses the zone.
     known_shots: Vec<u8>,
-    /// The zone whose unit engages each track's current leg, until it crosses it.
-    pending_engagements: std::collections::BTreeMap<usize, usize>,
-    belief: Belief,
+    /// The zone whose unit engages each track's current leg, until it crosses it, and the
+    /// filter's epoch the engagement was drawn at (the configuration it tells of).
+    pending_engagements: std::collections::BTreeMap<usize, (usize, usize)>,
+    /// Blue's filter over red's configurations.
+    filter: Filter,
     /// What the decisions know of the vehicles: the alarms they accepted.
     pub beliefs: Beliefs,
     /// Vehicles the combat world hit (truth: never read by a decision).
@@ -130,7 +132,7 @@ impl MissionCore {
             truth,
             truth_at_start: (truth, 0),
             tracks,
-            belief,
+            filter: Filter::new(belief),
             reports: Stream::new(seed, "mission/reports"),
             suppress: Stream::new(seed, "mission/suppress"),
             losses: Stream::new(seed, "mission/losses"),
@@ -218,7 +220,7 @@ impl MissionCore {
     /// The policy's action for track `t` at `node`, with the belief so far.
     fn choose(&mut self, t: usize, node: usize) -> Option<Action> {
         let (x, _) = self.state_for(t, node);
-        self.player.choose(self.world.policy, &x, &self.belief, self.truth)
+        self.player.choose(self.world.policy, &x, self.filter.belief(), self.truth)
     }
 
     fn record(&mut self, t: usize, node: usize, a: &Action, now_s: f64, reason: DecisionReason) {
@@ -277,7 +279,7 @@ impl MissionCore {
             for z in self.world.game.def.reported[track.node].clone() {
                 let p = self.world.game.def.report_unit[self.world.game.configs[self.truth][z] as usize];
                 let r = usize::from(!self.reports.bernoulli(p));
-                let _ = self.belief.update(self.player.report_likelihood(z), r);
+                let _ = self.filter.update(self.player.report_likelihood(z), r);
             }
         }
         let (a, reason) = match self.overrides.remove(&t) {
@@ -300,8 +302,18 @@ impl MissionCore {
         for z in r.engaged_zones() {
             self.shots[z] = self.shots[z].saturating_sub(1);
         }
-        // Red moves once the move is drawn; the engagement reaches the filter at the crossing.
-        let moved = self.player.move_red(&mut self.truth, &mut self.belief, self.world.info, &mut self.red);
+        // Red moves once the move is drawn; the engagement reaches the filter at the crossing,
+        // as a report on the configuration of this epoch.
+        let epoch = self.filter.epoch();
+        let moved = self.player.step_red(&mut self.truth, &mut self.red);
+        if let Some(t) = &self.world.game.transition {
+            match self.world.info {
+                Info::Perfect => {
+                    self.filter = Filter::new(Belief::point_mass(t.configurations(), self.truth))
+                }
+                Info::Noisy => self.filter.predict(t),
+            }
+        }
         self.truth_at_start.1 += u32::from(moved);
         // Blue sees at once whether a zone it fired at was cleared.
         for m in [Some(a.head), a.tail].into_iter().flatten().filter(|m| m.fire) {
@@ -350,7 +362,7 @@ impl MissionCore {
                     hit: r.lost[k],
                 });
                 if let Ok(d) = SimDuration::from_secs_f64(at) {
-                    self.pending_engagements.insert(ti, z);
+                    self.pending_engagements.insert(ti, (z, epoch));
                     fx.engagements.push((d, ti as u32, r.lost[k]));
                 }
             }
@@ -376,10 +388,16 @@ impl MissionCore {
     /// the victims (indices), drawn uniformly among its members not hit yet. The group sees the
     /// engagement (the filter, the shots blue knows of), not whom it hit.
     pub fn engage(&mut self, t: usize, lost: u8, now_s: f64) -> Vec<u32> {
-        if let Some(z) = self.pending_engagements.remove(&t) {
+        if let Some((z, epoch)) = self.pending_engagements.remove(&t) {
             self.known_shots[z] = self.known_shots[z].saturating_sub(1);
             if self.world.info == Info::Noisy {
-                let _ = self.belief.update(self.player.engaged_likelihood(z), 0);
+                let l = self.player.engaged_likelihood(z);
+                // Red may have moved since the epoch: the engagement tells of that epoch's
+                // configuration, not of the one now (a static red has one epoch).
+                let _ = match &self.world.game.transition {
+                    Some(tr) => self.filter.update_at(epoch, l, 0, tr),
+                    None => self.filter.update(l, 0),
+                };
             }
         }
         let mut left: Vec<u32> =

@@ -463,12 +463,20 @@ impl Player {
     /// nothing.
     pub fn move_red(&self, truth: &mut usize, belief: &mut Belief, info: Info, stream: &mut Stream) -> bool {
         let Some(t) = &self.game.transition else { return false };
-        let before = *truth;
-        *truth = t.draw(before, stream.uniform());
+        let moved = self.step_red(truth, stream);
         match info {
             Info::Perfect => *belief = Belief::point_mass(t.configurations(), *truth),
             Info::Noisy => belief.predict(t),
         }
+        moved
+    }
+
+    /// The true configuration steps along red's chain (one draw of `stream`; a static red draws
+    /// nothing): [`Player::move_red`] without the belief. Returns whether it changed.
+    pub fn step_red(&self, truth: &mut usize, stream: &mut Stream) -> bool {
+        let Some(t) = &self.game.transition else { return false };
+        let before = *truth;
+        *truth = t.draw(before, stream.uniform());
         *truth != before
     }
 
