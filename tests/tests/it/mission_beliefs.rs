@@ -285,3 +285,29 @@ fn check_warns_of_a_mission_that_cannot_learn_of_its_losses_or_faults() {
         codes(&proximity_only)
     );
 }
+
+/// Sent home, a vehicle that can fly reaches the base. Case A Markov on seed 73 under `SendHome`:
+/// DAFD on the falling vehicle 8 names its healthy leader 7 faulty (measured: known at 104.6 s,
+/// about (66, −12) m from the base); 7 is detached, flies its leg to the base at the expelled
+/// altitude and holds there. The vehicle of `each_on_faulty_setting_is_what_the_policies_see`
+/// cannot: its floating motor 2 makes it sink from the fault's onset (40 s, 8 s before DNFD names
+/// it), under every `on_faulty` (under `Keep` and `CountAsLost` it ends lost on the ground), so
+/// the order it is given does not matter (docs/mission.md).
+#[test]
+fn a_healthy_vehicle_sent_home_reaches_the_base() {
+    let text = std::fs::read_to_string(scenario_path("case_a_markov.ron")).unwrap();
+    let sent = text.replace("            losses: Markov,", "            on_faulty: SendHome,\n            losses: Markov,");
+    assert_eq!(sent.matches("on_faulty").count(), 1, "case_a_markov.ron moved: update this test");
+    let mut b = built(&sent, 73);
+    let end = b.end();
+    b.sim.run_until(end, &mut engine::NoRecorder).unwrap();
+    let s = b.summary();
+    let m = s.mission.as_ref().unwrap();
+    let f = m.known_faults.iter().find(|f| f.vehicle == 7).unwrap();
+    assert_eq!((f.by, f.action), ("DAFD", "sent_home"), "{:?}", m.known_faults);
+    assert_eq!(s.vehicles[6].status, "healthy");
+    let v = &b.plant().unwrap().vehicles[6];
+    let from_base_m = libm::hypot(v.state[0], v.state[1]);
+    assert!(from_base_m < 1.0, "vehicle 7 ends {from_base_m} m from the base");
+    assert!((-v.state[2] - models::onboard::EXPELLED_ALTITUDE_M).abs() < 0.3, "altitude {}", -v.state[2]);
+}
