@@ -296,7 +296,10 @@ fn check_warns_of_a_mission_that_cannot_learn_of_its_losses_or_faults() {
 #[test]
 fn a_healthy_vehicle_sent_home_reaches_the_base() {
     let text = std::fs::read_to_string(scenario_path("case_a_markov.ron")).unwrap();
-    let sent = text.replace("            losses: Markov,", "            on_faulty: SendHome,\n            losses: Markov,");
+    let sent = text.replace(
+        "            losses: Markov,",
+        "            on_faulty: SendHome,\n            losses: Markov,",
+    );
     assert_eq!(sent.matches("on_faulty").count(), 1, "case_a_markov.ron moved: update this test");
     let mut b = built(&sent, 73);
     let end = b.end();
