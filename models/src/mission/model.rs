@@ -53,10 +53,8 @@ pub struct MissionCore {
     /// Shots left per zone as blue knows them: suppression seen at once, engagements when the
     /// engaged group crosses the zone.
     known_shots: Vec<u8>,
-    /// The zone whose unit engages each track's current leg, until it crosses it, and the
-    /// filter's epoch the engagement was drawn at (the configuration it tells of).
+    /// Per track: the zone engaging its current leg until it crosses it, and the filter's epoch.
     pending_engagements: std::collections::BTreeMap<usize, (usize, usize)>,
-    /// Blue's filter over red's configurations.
     filter: Filter,
     /// What the decisions know of the vehicles: the alarms they accepted.
     pub beliefs: Beliefs,
@@ -302,18 +300,8 @@ impl MissionCore {
         for z in r.engaged_zones() {
             self.shots[z] = self.shots[z].saturating_sub(1);
         }
-        // Red moves once the move is drawn; the engagement reaches the filter at the crossing,
-        // as a report on the configuration of this epoch.
-        let epoch = self.filter.epoch();
-        let moved = self.player.step_red(&mut self.truth, &mut self.red);
-        if let Some(t) = &self.world.game.transition {
-            match self.world.info {
-                Info::Perfect => {
-                    self.filter = Filter::new(Belief::point_mass(t.configurations(), self.truth))
-                }
-                Info::Noisy => self.filter.predict(t),
-            }
-        }
+        let (epoch, info) = (self.filter.epoch(), self.world.info); // red moves once the move is drawn
+        let moved = self.player.move_red_filtered(&mut self.truth, &mut self.filter, info, &mut self.red);
         self.truth_at_start.1 += u32::from(moved);
         // Blue sees at once whether a zone it fired at was cleared.
         for m in [Some(a.head), a.tail].into_iter().flatten().filter(|m| m.fire) {
@@ -391,13 +379,7 @@ impl MissionCore {
         if let Some((z, epoch)) = self.pending_engagements.remove(&t) {
             self.known_shots[z] = self.known_shots[z].saturating_sub(1);
             if self.world.info == Info::Noisy {
-                let l = self.player.engaged_likelihood(z);
-                // Red may have moved since the epoch: the engagement tells of that epoch's
-                // configuration, not of the one now (a static red has one epoch).
-                let _ = match &self.world.game.transition {
-                    Some(tr) => self.filter.update_at(epoch, l, 0, tr),
-                    None => self.filter.update(l, 0),
-                };
+                let _ = self.player.engaged_seen(&mut self.filter, z, epoch);
             }
         }
         let mut left: Vec<u32> =

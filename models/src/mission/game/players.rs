@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 
 use super::def::{Action, Game, State};
 use super::solver::{Solver, argmax};
-use crate::mission::bayes::{BayesError, Belief, Likelihood};
+use crate::mission::bayes::{BayesError, Belief, Filter, Likelihood};
 
 /// A blue policy of `idcfd game` (in scenarios by its variant name, `Rollout`; on the command
 /// line and in summaries by [`Policy::name`], `rollout`).
@@ -472,22 +472,46 @@ impl Player {
     }
 
     /// The true configuration steps along red's chain (one draw of `stream`; a static red draws
-    /// nothing): [`Player::move_red`] without the belief. Returns whether it changed.
-    pub fn step_red(&self, truth: &mut usize, stream: &mut Stream) -> bool {
+    /// nothing). Returns whether it changed.
+    fn step_red(&self, truth: &mut usize, stream: &mut Stream) -> bool {
         let Some(t) = &self.game.transition else { return false };
         let before = *truth;
         *truth = t.draw(before, stream.uniform());
         *truth != before
     }
 
+    /// [`Player::move_red`] with the airships' [`Filter`]: it predicts (noisy information) or
+    /// restarts on the truth (perfect information).
+    pub fn move_red_filtered(
+        &self,
+        truth: &mut usize,
+        filter: &mut Filter,
+        info: Info,
+        stream: &mut Stream,
+    ) -> bool {
+        let Some(t) = &self.game.transition else { return false };
+        let moved = self.step_red(truth, stream);
+        match info {
+            Info::Perfect => *filter = Filter::new(Belief::point_mass(t.configurations(), *truth)),
+            Info::Noisy => filter.predict(t),
+        }
+        moved
+    }
+
+    /// An engagement from zone `z`, drawn at the filter's epoch `epoch`, seen now: it tells of that
+    /// epoch's configuration, not of the one red may have moved to since ([`Filter::update_at`];
+    /// a static red has one epoch and gets the plain update).
+    pub fn engaged_seen(&self, filter: &mut Filter, z: usize, epoch: usize) -> Result<(), BayesError> {
+        let l = &self.game.engaged_likelihoods[z];
+        match &self.game.transition {
+            Some(t) => filter.update_at(epoch, l, 0, t),
+            None => filter.update(l, 0),
+        }
+    }
+
     /// The likelihood of a classification report on zone `z`.
     pub fn report_likelihood(&self, z: usize) -> &Likelihood {
         &self.game.report_likelihoods[z]
-    }
-
-    /// The likelihood of "zone `z` engaged" (a unit is there).
-    pub fn engaged_likelihood(&self, z: usize) -> &Likelihood {
-        &self.game.engaged_likelihoods[z]
     }
 
     /// One move played out, and what blue learns of its losses ([`Detection`]): the state after
