@@ -92,7 +92,7 @@ impl Separation {
                 let u = p / d;
                 e = yield_to(e, u, keep_m - d);
                 trim -= trim.dot(&u).max(0.0) * u;
-                squeeze.add(p, keep_m - d);
+                squeeze.add(p, w, keep_m - d);
             }
             kept.push((vehicle, t));
         }
@@ -106,47 +106,54 @@ impl Separation {
 /// from behind into the one ahead (a string compressing behind a vehicle that stopped, or a
 /// faulty one closing from behind) is kept where it is by two equal and opposite pushes while
 /// both close on it, the local minimum of a potential field (Koren & Borenstein 1991). The
-/// part of the pushes that cancels goes sideways instead: out of the line, to the side with
-/// more room (away from the pushing vehicles' mean position across it; on the line, to the
-/// right of this vehicle's course, as the rules of the air turn an overtaken or head-on
-/// aircraft, ICAO Annex 2, 3.2.2).
+/// part of the pushes that cancels goes sideways instead: out of the line, away from the side
+/// the closest pusher already moves to (van den Berg, Lin & Manocha's reciprocal velocity
+/// obstacles, 2008, pass on the side the relative velocity favours: two neighbours then do not
+/// step aside together), else to the side with more room (away from the pushing vehicles' mean
+/// position across it), else to the right of this vehicle's course, as the rules of the air turn
+/// an overtaken or head-on aircraft (ICAO Annex 2, 3.2.2).
 #[derive(Clone, Copy, Debug, Default)]
 struct Squeeze {
     /// Σ of the pushes, shortfall × (away from the vehicle), m.
     net: Vec2,
     /// Σ of their lengths, m.
     total: f64,
-    /// The direction to the vehicle with the largest shortfall, and that shortfall.
-    main: Option<(Vec2, f64)>,
+    /// The direction to the vehicle with the largest shortfall, its tracked relative velocity,
+    /// and that shortfall.
+    main: Option<(Vec2, Vec2, f64)>,
     /// Σ of the relative positions of the pushing vehicles, m.
     at: Vec2,
 }
 
 impl Squeeze {
-    fn add(&mut self, p: Vec2, shortfall_m: f64) {
+    fn add(&mut self, p: Vec2, w: Vec2, shortfall_m: f64) {
         let u = p / libm::hypot(p[0], p[1]);
         self.net -= shortfall_m * u;
         self.total += shortfall_m;
         self.at += p;
-        if self.main.is_none_or(|(_, s)| shortfall_m > s) {
-            self.main = Some((u, shortfall_m));
+        if self.main.is_none_or(|(_, _, s)| shortfall_m > s) {
+            self.main = Some((u, w, shortfall_m));
         }
     }
 
     /// The sideways step: the pushes' cancelled part, half of Σ|push| − |Σ push| (the
     /// shortfall itself when two equal pushes oppose), across the line to the closest one.
     fn sidestep(&self, own_velocity_mps: Vec2) -> Vec2 {
-        let Some((u, _)) = self.main else {
+        let Some((u, w, _)) = self.main else {
             return Vec2::zeros();
         };
         let cancelled = (self.total - libm::hypot(self.net[0], self.net[1])) / 2.0;
         if cancelled <= 1e-9 {
             return Vec2::zeros();
         }
-        // Across the line; to the side away from the pushers, or right of the course.
+        // Across the line: away from the side the closest one is already moving to (as a
+        // reciprocal velocity obstacle picks the side the relative motion favours, so that two
+        // neighbours do not step the same way), else away from the pushers, else right.
         let n = Vec2::new(-u[1], u[0]);
-        let lateral = self.at.dot(&n);
-        let side = if libm::fabs(lateral) > 0.05 {
+        let (drift, lateral) = (w.dot(&n), self.at.dot(&n));
+        let side = if libm::fabs(drift) > 0.05 {
+            -drift.signum()
+        } else if libm::fabs(lateral) > 0.05 {
             -lateral.signum()
         } else {
             let right = Vec2::new(own_velocity_mps[1], -own_velocity_mps[0]);

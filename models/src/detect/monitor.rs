@@ -1,5 +1,5 @@
 //! What one onboard computer runs for detection: its detectors (PROXIMITY, DAFD, DNFD and any
-//! user's, behind [`FaultDetector`]) on the vehicle it follows and its tail followers, the trust
+//! user's, behind [`FaultDetector`]) on the vehicle it follows and on its followers, the trust
 //! rules every claim passes, its view of the formation graph, and reconfiguration.
 //!
 //! Each vehicle keeps its own [`FormationView`], built from the scenario's graph and changed

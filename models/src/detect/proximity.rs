@@ -1,5 +1,5 @@
 //! PROXIMITY behind the detector interface: losses seen by the proximity sensors, on the vehicle
-//! this one follows and on its tail followers (docs/detection.md, "Losses seen by the proximity
+//! this one follows and on its followers (docs/detection.md, "Losses seen by the proximity
 //! sensors", and the "leaving" rule of "Whom to believe").
 
 use std::collections::{BTreeMap, VecDeque};
@@ -22,25 +22,38 @@ pub struct Proximity {
     missing: u32,
     /// Consecutive samples each follower of this vehicle has been missing or far out of its slot.
     follower_missing: BTreeMap<u32, u32>,
+    /// (time, slot error) of each follower over the last 5 s ([`leaving`]).
+    follower_history: BTreeMap<u32, VecDeque<(u32, u64, f64)>>,
 }
 
 impl Proximity {
-    /// Whether followed vehicle `j` is leaving its slot: farther than `far_m` from it and not
-    /// closing on it (its error has not fallen by 1 m in the last 5 s: a vehicle re-attaching
-    /// closes at `reattach_speed_mps`, 2 m in 5 s at the default). Keeps the history of j's error.
+    /// Whether followed vehicle `j` is leaving its slot ([`leaving`]).
     fn leaving(&mut self, j: u32, errors: Option<(f64, f64)>, now_ns: u64, far_m: f64) -> bool {
-        const SPAN_NS: u64 = 5_000_000_000;
-        if self.slot_history.front().is_some_and(|h| h.0 != j) {
-            self.slot_history.clear();
-        }
-        let Some((e, _)) = errors else { return false };
-        self.slot_history.push_back((j, now_ns, e));
-        while self.slot_history.front().is_some_and(|h| now_ns - h.1 > SPAN_NS) {
-            self.slot_history.pop_front();
-        }
-        let oldest = self.slot_history.front().filter(|h| now_ns - h.1 >= SPAN_NS * 4 / 5);
-        e > far_m && oldest.is_some_and(|h| e > h.2 - 1.0)
+        leaving(&mut self.slot_history, j, errors.map(|e| e.0), now_ns, far_m)
     }
+}
+
+/// Whether vehicle `j` is leaving its slot: its slot error `error` farther than `far_m` and not
+/// closing (it has not fallen by 1 m in the last 5 s: a vehicle re-attaching closes at
+/// `reattach_speed_mps`, 2 m in 5 s at the default). Keeps the history of j's error.
+fn leaving(
+    history: &mut VecDeque<(u32, u64, f64)>,
+    j: u32,
+    error: Option<f64>,
+    now_ns: u64,
+    far_m: f64,
+) -> bool {
+    const SPAN_NS: u64 = 5_000_000_000;
+    if history.front().is_some_and(|h| h.0 != j) {
+        history.clear();
+    }
+    let Some(e) = error else { return false };
+    history.push_back((j, now_ns, e));
+    while history.front().is_some_and(|h| now_ns - h.1 > SPAN_NS) {
+        history.pop_front();
+    }
+    let oldest = history.front().filter(|h| now_ns - h.1 >= SPAN_NS * 4 / 5);
+    e > far_m && oldest.is_some_and(|h| e > h.2 - 1.0)
 }
 
 impl FaultDetector for Proximity {
@@ -48,29 +61,45 @@ impl FaultDetector for Proximity {
         Detector::Proximity
     }
 
-    /// On this vehicle's tail followers (nobody follows them): the first one missing, or far out
-    /// of its slot while this vehicle keeps its own, for `proximity.missing_samples` samples.
-    /// A follower that others follow is watched by them (the check on j), with DAFD and DNFD
-    /// besides.
+    /// On this vehicle's followers: the first one missing, or far out of its slot while this
+    /// vehicle keeps its own (and, unless it is a tail, leaving it), for
+    /// `proximity.missing_samples` samples. A follower that others
+    /// follow is watched by them too (the check on j, DAFD and DNFD), but a faulty vehicle that
+    /// leaves drags them with it: they are out of their own slots, so the trust rules keep them
+    /// from accusing it, and only the vehicle it follows, which keeps its slot, can (a
+    /// lock-in-place on 5 led 6–9 60 m off the path for 124 s before anyone spoke).
     fn watch_followers(&mut self, s: &Sample<'_>, _ev: &mut Evidence) -> Option<Claim> {
         let prox = s.rt.spec.proximity;
         let view = s.view;
         let n = view.leader_of.len() as u32;
         let follows =
             |f: u32, l: u32| !view.excluded[f as usize] && view.j(f).is_some_and(|e| e.vehicle == l);
-        let followers: Vec<(u32, f64)> = (0..n)
-            .filter(|&f| follows(f, s.me) && !(0..n).any(|g| follows(g, f)))
-            .filter_map(|f| view.j(f).map(|e| (f, e.range_m)))
+        let followers: Vec<(u32, f64, bool)> = (0..n)
+            .filter(|&f| follows(f, s.me))
+            .filter_map(|f| view.j(f).map(|e| (f, e.range_m, !(0..n).any(|g| follows(g, f)))))
             .collect();
-        self.follower_missing.retain(|f, _| followers.iter().any(|(g, _)| g == f));
+        self.follower_missing.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
+        self.follower_history.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
         let mut found = None;
-        for (f, range_m) in followers {
+        for (f, range_m, tail) in followers {
             let rel = s.rel_m(f);
-            let far = s.gates.self_ok
-                && rel.is_some_and(|r| {
-                    length(r) > prox.range_factor * range_m
-                        && s.slots.leaves_slot(view, f, s.measurement, s.now_ns, s.plan)
-                });
+            let far_m = prox.range_factor * range_m;
+            // Out of range and out of its slot by more than this vehicle; a follower that others
+            // follow must also not be closing on it: one re-attaching from afar, after a faulty
+            // vehicle ahead of it was expelled, is on its way back, not leaving (without this,
+            // the dragged tail of a lock-in-place on 5 was named vehicle after vehicle). A tail
+            // has no other watcher: it is named without that wait, as before.
+            let errors = rel
+                .filter(|r| length(*r) > far_m)
+                .and_then(|_| s.slots.slot_errors(view, f, s.measurement, s.now_ns, s.plan))
+                .filter(|e| s.slots.accuses(*e));
+            let history = self.follower_history.entry(f).or_default();
+            let out = if tail {
+                errors.is_some()
+            } else {
+                leaving(history, f, errors.map(|e| e.0), s.now_ns, far_m)
+            };
+            let far = s.gates.self_ok && out;
             let count = self.follower_missing.entry(f).or_default();
             *count = if rel.is_none() || (far && !s.gates.held) { *count + 1 } else { 0 };
             // An alarm already raised on f is on its way (a network period): one is enough.

@@ -158,3 +158,39 @@ fn a_follower_behind_a_stopping_leader_keeps_its_braking() {
     let s = run(&text, 13);
     assert!(s.collisions.is_empty(), "{:?}", s.collisions);
 }
+
+#[test]
+fn a_faulty_vehicle_that_drags_its_followers_away_is_named_by_the_vehicle_it_follows() {
+    // docs/detection.md "Every vehicle also watches its followers": a lock-in-place of motor 2
+    // on vehicle 5 yaws it and it leads 6-9 off the path. 6, dragged along, is out of its own
+    // slot, so the trust rules keep it from accusing 5; before 4 watched its non-tail followers,
+    // 5 was named by 6 only at 280.1 s (seed 119, then 9 named 8 and 7 named 9, healthy both)
+    // and at 292.6 s (seed 106, then 7 named 6). 4 keeps its slot and names 5 first.
+    let text = with_faults(
+        &scenario_text("bench/fault_kinds.ron").replace("duration_s: 1150.0", "duration_s: 380.0"),
+        "(vehicle: 5, motor: 2, kind: LockInPlace, onset_s: 240.0)",
+    );
+    for (seed, by_s) in [(119, 270.0), (106, 280.0)] {
+        let s = run(&text, seed);
+        let first = s.detections.first().expect("5 is named");
+        assert_eq!((first.monitor, first.suspect), (4, 5), "seed {seed}: {:?}", s.detections);
+        assert!(first.time_s < by_s, "seed {seed}: {:?}", s.detections);
+        assert!(s.detections.iter().all(|d| d.suspect == 5), "seed {seed}: {:?}", s.detections);
+    }
+}
+
+#[test]
+fn a_vehicle_squeezed_between_two_steps_aside_instead_of_into_the_one_ahead() {
+    // docs/model.md "Separation", fourth pass: pushed from behind by a vehicle closing on it and
+    // held back by the one ahead, a vehicle took whichever push its sensor listed last, and
+    // was pushed into the other: with a lock-in-place of motor 2 on 5, 5 pushed 4 into 3
+    // (seed 20, 263.5 s); with a float of motor 2 on 5, 8 was pushed into 7 (seed 10, 261.8 s).
+    // The pushes are now summed and the part that cancels goes sideways.
+    let short = scenario_text("bench/fault_kinds.ron").replace("duration_s: 1150.0", "duration_s: 290.0");
+    for (kind, seed) in [("LockInPlace", 20), ("Float", 10)] {
+        let text = with_faults(&short, &format!("(vehicle: 5, motor: 2, kind: {kind}, onset_s: 240.0)"));
+        let s = run(&text, seed);
+        let healthy_pairs: Vec<_> = s.collisions.iter().filter(|x| x.faulty.is_empty()).collect();
+        assert!(healthy_pairs.is_empty(), "{kind} seed {seed}: {healthy_pairs:?}");
+    }
+}
