@@ -36,7 +36,8 @@ pub enum ErrorKind {
 pub struct ScenarioError {
     /// What kind of problem it is.
     pub kind: ErrorKind,
-    /// Field path, such as `world.Phold.remote_prob`; empty for syntax errors.
+    /// Field path, such as `world.Phold.remote_prob`; for syntax errors, the field the parser
+    /// stopped in, read from the text (empty at the top level).
     pub path: String,
     /// 1-based line and column, where the parser knows them.
     pub line_col: Option<(usize, usize)>,

@@ -10,6 +10,7 @@ pub mod airships;
 mod checker;
 pub mod distribution;
 mod error;
+mod locate;
 pub mod mission;
 pub mod reflect;
 mod schema;
@@ -55,7 +56,7 @@ impl ScenarioFile {
                 };
                 fail(vec![ScenarioError {
                     kind: ErrorKind::Syntax,
-                    path: String::new(),
+                    path: locate::field_path_at(text, line, col),
                     line_col: Some((line, col)),
                     message,
                 }])
