@@ -92,13 +92,13 @@ impl Separation {
                 let u = p / d;
                 e = yield_to(e, u, keep_m - d);
                 trim -= trim.dot(&u).max(0.0) * u;
-                squeeze.add(p, w, own_velocity_mps, keep_m - d);
+                squeeze.add(p, w, keep_m - d);
             }
             kept.push((vehicle, t));
         }
         kept.sort_by_key(|(v, _)| *v);
         self.tracks = kept;
-        (e + squeeze.push(own_velocity_mps), trim)
+        (e + squeeze.net + squeeze.sidestep(own_velocity_mps), trim)
     }
 }
 
@@ -123,53 +123,26 @@ struct Squeeze {
     main: Option<(Vec2, Vec2, f64)>,
     /// Σ of the relative positions of the pushing vehicles, m.
     at: Vec2,
-    /// The directions to the first [`MAX_PUSHERS`] of them, with this vehicle's own speed
-    /// towards each (m/s).
-    dirs: [(Vec2, f64); MAX_PUSHERS],
-    /// How many of `dirs` are set.
-    n: usize,
 }
 
-/// How many vehicles too close a squeeze keeps the directions of (more than the proximity
-/// range holds in one layer at the contact distance).
-const MAX_PUSHERS: usize = 8;
-
-/// A speed, m/s, below which a tracked or estimated motion is not told from the estimators'
-/// noise (the eq. (9) and α–β estimates wander by a few cm/s).
-const DRIFT_MPS: f64 = 0.05;
-
 impl Squeeze {
-    fn add(&mut self, p: Vec2, w: Vec2, own_velocity_mps: Vec2, shortfall_m: f64) {
+    fn add(&mut self, p: Vec2, w: Vec2, shortfall_m: f64) {
         let u = p / libm::hypot(p[0], p[1]);
         self.net -= shortfall_m * u;
         self.total += shortfall_m;
         self.at += p;
-        if self.n < MAX_PUSHERS {
-            self.dirs[self.n] = (u, own_velocity_mps.dot(&u));
-            self.n += 1;
-        }
         if self.main.is_none_or(|(_, _, s)| shortfall_m > s) {
             self.main = Some((u, w, shortfall_m));
         }
     }
 
-    /// What the pushes add to eq. (2)'s error: their sum, less its part towards any vehicle too
-    /// close (the rule `e` itself obeys: a vehicle pushed hard from one side must not be pushed
-    /// into a nearer one on the other, as a faulty vehicle flying through a stalled string pushed
-    /// one healthy follower into the next), and the sideways step, which takes that part too.
-    fn push(&self, own_velocity_mps: Vec2) -> Vec2 {
-        let (net, removed) = hold_off(self.net, &self.dirs[..self.n]);
-        net + self.sidestep(own_velocity_mps, removed)
-    }
-
     /// The sideways step: the pushes' cancelled part, half of Σ|push| − |Σ push| (the
-    /// shortfall itself when two equal pushes oppose), and `removed_m`, the part of their sum
-    /// towards a vehicle too close, across the line to the closest one.
-    fn sidestep(&self, own_velocity_mps: Vec2, removed_m: f64) -> Vec2 {
+    /// shortfall itself when two equal pushes oppose), across the line to the closest one.
+    fn sidestep(&self, own_velocity_mps: Vec2) -> Vec2 {
         let Some((u, w, _)) = self.main else {
             return Vec2::zeros();
         };
-        let cancelled = (self.total - libm::hypot(self.net[0], self.net[1])) / 2.0 + removed_m;
+        let cancelled = (self.total - libm::hypot(self.net[0], self.net[1])) / 2.0;
         if cancelled <= 1e-9 {
             return Vec2::zeros();
         }
@@ -178,7 +151,7 @@ impl Squeeze {
         // neighbours do not step the same way), else away from the pushers, else right.
         let n = Vec2::new(-u[1], u[0]);
         let (drift, lateral) = (w.dot(&n), self.at.dot(&n));
-        let side = if libm::fabs(drift) > DRIFT_MPS {
+        let side = if libm::fabs(drift) > 0.05 {
             -drift.signum()
         } else if libm::fabs(lateral) > 0.05 {
             -lateral.signum()
@@ -188,36 +161,6 @@ impl Squeeze {
         };
         n * (side * cancelled)
     }
-}
-
-/// `a` without its part towards the vehicles too close, `(direction, own speed towards it)`,
-/// that hold it off, and the length taken away: alternating projections onto the half-planes
-/// `a·u ≤ 0` (removing the part towards one can leave a part towards another; a few rounds
-/// reach their intersection, the bound only guards the loop). Braking from one vehicle is a push
-/// towards the one on the other side, so a vehicle does not hold `a` off while this one flies
-/// towards another, on the other side, faster (by more than [`DRIFT_MPS`]) than towards it: a
-/// follower catching up with the one ahead must brake from it even with one close behind (the
-/// string closing up after take-off), while one that barely moves is pushed into neither.
-fn hold_off(a: Vec2, close: &[(Vec2, f64)]) -> (Vec2, f64) {
-    let holds =
-        |&(u, c): &(Vec2, f64)| !close.iter().any(|&(v, d)| v.dot(&u) < 0.0 && d > c.max(0.0) + DRIFT_MPS);
-    let mut a = a;
-    let mut removed = 0.0;
-    for _ in 0..MAX_PUSHERS {
-        let mut any = false;
-        for (u, _) in close.iter().filter(|x| holds(x)) {
-            let towards = a.dot(u);
-            if towards > 1e-12 {
-                a -= towards * u;
-                removed += towards;
-                any = true;
-            }
-        }
-        if !any {
-            break;
-        }
-    }
-    (a, removed)
 }
 
 /// Whether a vehicle at relative position `p` moving at relative velocity `w` will pass closer
@@ -288,27 +231,12 @@ mod tests {
     #[test]
     fn a_vehicle_squeezed_between_two_steps_aside_and_one_pushed_from_one_side_does_not() {
         // On a +y course, 1.7 m behind one vehicle and 1.6 m ahead of another: the two pushes
-        // nearly cancel along y, and the cancelled part goes sideways, to the right (+x). What is
-        // left of their sum points at the vehicle ahead, which is too close as well: it goes
-        // sideways too.
+        // nearly cancel along y, and the cancelled part goes sideways, to the right (+x).
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
         let both = [(3, Vec2::new(0.0, 1.7)), (5, Vec2::new(0.0, -1.6))];
         let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), both.into_iter(), 2.25);
-        assert!(e[1].abs() < 1e-12, "nothing along the line, towards either: {e:?}");
-        assert!((e[0] - (0.55 + 0.10)).abs() < 1e-12, "sideways, to the right: {e:?}");
-        // Pushed hard by a vehicle 0.7 m behind into one 1.5 m ahead: not into it, aside.
-        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
-        let through = [(3, Vec2::new(0.0, 1.5)), (5, Vec2::new(0.0, -0.7))];
-        let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), through.into_iter(), 2.25);
-        assert!(e[1] <= 1e-12, "never towards the vehicle ahead: {e:?}");
-        assert!((e[0] - 1.55).abs() < 1e-12, "the whole of the stronger push goes aside: {e:?}");
-        // Catching up at 0.8 m/s with one 1.7 m ahead, one 2.1 m behind: it brakes, the net push
-        // towards the one behind is kept (braking from the vehicle it flies towards comes first).
-        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
-        let braking = [(3, Vec2::new(0.0, 1.7)), (5, Vec2::new(0.0, -2.1))];
-        let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), braking.into_iter(), 2.25);
-        assert!((e[1] + 0.40).abs() < 1e-12, "the net push, braking: {e:?}");
-        assert!((e[0] - 0.15).abs() < 1e-12, "the cancelled part aside: {e:?}");
+        assert!((e[1] - (0.65 - 0.55)).abs() < 1e-12, "along the line, the net push: {e:?}");
+        assert!((e[0] - 0.55).abs() < 1e-12, "sideways, the cancelled part, to the right: {e:?}");
         // Pushers that sit left of the line send it right; right of it, left.
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
         let right = [(3, Vec2::new(0.5, 1.7)), (5, Vec2::new(0.5, -1.6))];

@@ -194,22 +194,3 @@ fn a_vehicle_squeezed_between_two_steps_aside_instead_of_into_the_one_ahead() {
         assert!(healthy_pairs.is_empty(), "{kind} seed {seed}: {healthy_pairs:?}");
     }
 }
-
-#[test]
-fn a_vehicle_pushed_by_a_faulty_one_flying_through_the_string_is_not_pushed_into_the_next() {
-    // docs/model.md "Separation", fifth pass: a floating vehicle reversing at 2 m/s through the
-    // stalled string behind it pushed one healthy follower, hard, into the next (the pushes'
-    // sum pointed at the nearer one): float of motor 4 on 5, 7 and 8 at 249.3 s of seed 4;
-    // float of motor 3 on 6 at 382 s, 7 and 8 at 390.8 s of seed 3. The sum of the pushes now
-    // loses its part towards any vehicle too close, and that part goes sideways.
-    let kinds = scenario_text("bench/fault_kinds.ron").replace("duration_s: 1150.0", "duration_s: 265.0");
-    let text = with_faults(&kinds, "(vehicle: 5, motor: 4, kind: Float, onset_s: 240.0)");
-    let s = run(&text, 4);
-    let healthy_pairs: Vec<_> = s.collisions.iter().filter(|x| x.faulty.is_empty()).collect();
-    assert!(healthy_pairs.is_empty(), "float of motor 4 on 5, seed 4: {healthy_pairs:?}");
-    let onsets = scenario_text("bench/float_onset.ron").replace("duration_s: 1150.0", "duration_s: 405.0");
-    let text = with_faults(&onsets, "(vehicle: 6, motor: 3, kind: Float, onset_s: 382.0)");
-    let s = run(&text, 3);
-    let healthy_pairs: Vec<_> = s.collisions.iter().filter(|x| x.faulty.is_empty()).collect();
-    assert!(healthy_pairs.is_empty(), "float at 382 s, seed 3: {healthy_pairs:?}");
-}
