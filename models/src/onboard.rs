@@ -21,8 +21,8 @@
 use engine::{Context, Model, ModelId, SimTime};
 
 use crate::airship::control::{
-    AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, alpha_beta_gains, formation_error,
-    leader_tilt, plan_trim, ramp_slot,
+    AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, Ramp, alpha_beta_gains,
+    formation_error, leader_tilt, plan_trim, ramp_slot,
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
@@ -85,7 +85,7 @@ pub struct OnboardCore {
     slot_error_m: f64,
     /// After a re-attachment, the slot offset (ρ cos λ, ρ sin λ) this vehicle is steered to,
     /// moving from where it was to the new slot at `reattach_speed_mps`; None: at the slot.
-    slot_ramp_m: Option<Vec2>,
+    slot_ramp_m: Option<Ramp>,
     /// A re-attachment happened and the ramp starts at the next control tick.
     ramp_pending: bool,
     /// Control period, s.

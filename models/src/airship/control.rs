@@ -125,32 +125,57 @@ pub fn yield_to(mut e: Vec2, u: Vec2, shortfall_m: f64) -> Vec2 {
     e
 }
 
+/// A re-attachment's ramp under way ([`ramp_slot`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ramp {
+    /// The offset (ρ cos λ, ρ sin λ) the follower is steered to, in the heading's frame, m.
+    pub offset_m: Vec2,
+    /// The ramp comes no closer to the new leader than this, m.
+    pub clear_m: f64,
+}
+
 /// Re-attachment at a bounded speed ([DEPARTURE], docs/model.md): the first followed edge's
 /// offset (ρ cos λ, ρ sin λ) moves from `ramp` towards the edge's own offset by at most
 /// `step_m` this tick, and `first` is steered to it. On the tick after a re-attachment
-/// (`start`), the ramp starts where the new leader is, in the heading's frame. Returns the ramp
-/// still to go (None: at the slot).
+/// (`start`), the ramp starts where the new leader is, in the heading's frame. It never comes
+/// closer to the new leader than it starts or ends: where the straight way would, it goes round
+/// the leader at that distance. Returns the ramp still to go (None: at the slot).
 pub fn ramp_slot(
     first: &mut FormationTerm,
-    ramp: Option<Vec2>,
+    ramp: Option<Ramp>,
     start: bool,
     heading_rad: f64,
     step_m: f64,
-) -> Option<Vec2> {
+) -> Option<Ramp> {
     let (sn, cs) = libm::sincos(heading_rad);
-    let r = first.rel_meas_m;
-    let ramp = if start { Some(Vec2::new(cs * r[0] + sn * r[1], -sn * r[0] + cs * r[1])) } else { ramp };
-    let d = ramp?;
     let (ls, lc) = libm::sincos(first.los_rad);
-    let gap = first.range_m * Vec2::new(lc, ls) - d;
+    let target = first.range_m * Vec2::new(lc, ls);
+    let r = first.rel_meas_m;
+    let ramp = if start {
+        let d = Vec2::new(cs * r[0] + sn * r[1], -sn * r[0] + cs * r[1]);
+        let near = libm::hypot(d[0], d[1]).min(libm::hypot(target[0], target[1]));
+        Some(Ramp { offset_m: d, clear_m: near })
+    } else {
+        ramp
+    };
+    let Ramp { offset_m: d, clear_m: clear } = ramp?;
+    let gap = target - d;
     let len = libm::hypot(gap[0], gap[1]);
     if len <= step_m {
         return None;
     }
-    let d = d + gap * (step_m / len);
+    let mut d = d + gap * (step_m / len);
+    // Round the leader, not through it: a follower re-attached from beside or ahead of its new
+    // leader (the vehicle it followed was expelled while the string was bunched) had its slot
+    // moved straight through the leader, 1.5 m from its centre, and flew into it (lock-in-place
+    // of motor 4 on 5, seed 120: 6 into 4).
+    let at = libm::hypot(d[0], d[1]);
+    if at < clear && at > 1e-9 {
+        d *= clear / at;
+    }
     first.range_m = libm::hypot(d[0], d[1]);
     first.los_rad = libm::atan2(d[1], d[0]);
-    Some(d)
+    Some(Ramp { offset_m: d, clear_m: clear })
 }
 
 /// The plan's trim ([DEPARTURE], docs/model.md "The plan's trim"): the tilt that flies the
@@ -385,6 +410,36 @@ mod tests {
         assert!((u2 - (0.15 * 1.05 + 0.3 * 0.05 * a / 0.2)).abs() < 1e-12, "{u2}");
         // and the command is clamped to the tilt bound
         assert_eq!(h.tilt(&g, Vec2::new(9.0, -9.0), Vec2::zeros()), Vec2::new(0.25, -0.25));
+    }
+
+    #[test]
+    fn a_re_attachment_ramp_goes_round_the_new_leader() {
+        // The new leader 2.6 m behind and 2.1 m to the left of the follower (heading 0, so the
+        // heading frame is the world's), its slot 6 m straight behind it: the straight ramp
+        // would pass 1.5 m from the leader's centre; it keeps the 3.34 m it starts at instead.
+        // The edge is rebuilt every tick, as the onboard computer does.
+        let edge = |rel: Vec2| FormationTerm { rel_meas_m: rel, range_m: 6.0, los_rad: 0.0, weight: 1.0 };
+        let start = libm::hypot(2.6, 2.1);
+        let mut ramp = ramp_slot(&mut edge(Vec2::new(-2.6, 2.1)), None, true, 0.0, 0.04);
+        let mut closest = f64::INFINITY;
+        let mut ticks = 0;
+        while let Some(r) = ramp {
+            closest = closest.min(libm::hypot(r.offset_m[0], r.offset_m[1]));
+            ramp = ramp_slot(&mut edge(Vec2::new(-2.6, 2.1)), ramp, false, 0.0, 0.04);
+            ticks += 1;
+            assert!(ticks < 2000, "the ramp must reach the slot");
+        }
+        assert!(closest >= start - 1e-9, "closest {closest}, started at {start}");
+        assert!(f64::from(ticks) > (6.0 + 2.6) / 0.04, "round, not straight: {ticks} ticks");
+        // Straight behind, 3 m to 6 m: the straight ramp, untouched (0.04 m a tick).
+        let mut ramp = ramp_slot(&mut edge(Vec2::new(3.0, 0.0)), None, true, 0.0, 0.04);
+        let mut last = 3.0;
+        while let Some(r) = ramp {
+            assert!((r.offset_m[0] - last - 0.04).abs() < 1e-9 && r.offset_m[1] == 0.0, "{r:?}");
+            last = r.offset_m[0];
+            ramp = ramp_slot(&mut edge(Vec2::new(3.0, 0.0)), ramp, false, 0.0, 0.04);
+        }
+        assert!((last - 6.0).abs() < 0.041, "{last}");
     }
 
     #[test]

@@ -194,3 +194,16 @@ fn a_vehicle_squeezed_between_two_steps_aside_instead_of_into_the_one_ahead() {
         assert!(healthy_pairs.is_empty(), "{kind} seed {seed}: {healthy_pairs:?}");
     }
 }
+
+#[test]
+fn a_follower_re_attached_from_beside_its_new_leader_goes_round_it() {
+    // docs/model.md "Re-attachment at a bounded speed": after the locked 5 was expelled, 6 was
+    // beside and ahead of 4, its new leader; its slot ramped straight through 4 and 6 flew into
+    // it at 321.3 s (lock-in-place of motor 4 on 5, seed 120, a fresh seed of the fourth pass's
+    // hold-out). The ramp now goes round the leader.
+    let kinds = scenario_text("bench/fault_kinds.ron").replace("duration_s: 1150.0", "duration_s: 340.0");
+    let text = with_faults(&kinds, "(vehicle: 5, motor: 4, kind: LockInPlace, onset_s: 240.0)");
+    let s = run(&text, 120);
+    let healthy_pairs: Vec<_> = s.collisions.iter().filter(|x| x.faulty.is_empty()).collect();
+    assert!(healthy_pairs.is_empty(), "lock-in-place of motor 4 on 5, seed 120: {healthy_pairs:?}");
+}
