@@ -83,8 +83,9 @@ pub struct OnboardCore {
     slot_behind_m: f64,
     /// |formation error| at the last control tick, m.
     slot_error_m: f64,
-    /// After a re-attachment, the slot offset (ρ cos λ, ρ sin λ) this vehicle is steered to,
-    /// moving from where it was to the new slot at `reattach_speed_mps`; None: at the slot.
+    /// After a re-attachment, the ramp under way: the slot offset (ρ cos λ, ρ sin λ) this vehicle
+    /// is steered to, moving from where it was to the new slot at `reattach_speed_mps`, and how
+    /// close to the new leader it may pass ([`ramp_slot`]); None: at the slot.
     slot_ramp_m: Option<Ramp>,
     /// A re-attachment happened and the ramp starts at the next control tick.
     ramp_pending: bool,
