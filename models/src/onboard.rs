@@ -429,9 +429,9 @@ impl OnboardCore {
         let pos = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
         // Every vehicle sensed, but those this one knows to be expelled (they left the layer).
         let excluded = self.detectors.as_ref().map(|d| &d.view.excluded);
-        let near: Vec<(u32, Vec2)> = (m.neighbours.iter().chain(&m.nearby))
+        let near: Vec<(u32, Vec2, f64)> = (m.neighbours.iter().chain(&m.nearby))
             .filter(|n| !excluded.is_some_and(|x| x.get(n.vehicle as usize).copied().unwrap_or(false)))
-            .map(|n| (n.vehicle, n.rel_m))
+            .map(|n| (n.vehicle, n.rel_m, n.dz_m))
             .collect();
         let v = self.estimator.velocity_mps();
         let tilt = match &self.role {

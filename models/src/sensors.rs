@@ -4,7 +4,8 @@
 //! shifts another's draws: `airship/{id}/gps` (x, y), `airship/{id}/imu` (z, attitude, gyro
 //! rates, vertical speed) and `airship/{id}/proximity` (relative positions of the neighbours it
 //! senses), and `airship/{id}/nearby` for the other vehicles within the proximity sensor's range
-//! (separation only), so that those never shift the draws the detectors see. Noise is zero-mean Gaussian with the σ of [`SensorNoise`].
+//! (separation only), so that those never shift the draws the detectors see, and
+//! `airship/{id}/elevation` for the relative altitude of every vehicle it senses (separation only). Noise is zero-mean Gaussian with the σ of [`SensorNoise`].
 
 use engine::Stream;
 
@@ -29,6 +30,7 @@ pub struct SensorStreams {
     imu: Stream,
     proximity: Stream,
     nearby: Stream,
+    elevation: Stream,
 }
 
 impl SensorStreams {
@@ -39,6 +41,7 @@ impl SensorStreams {
             imu: Stream::new(seed, &format!("airship/{id}/imu")),
             proximity: Stream::new(seed, &format!("airship/{id}/proximity")),
             nearby: Stream::new(seed, &format!("airship/{id}/nearby")),
+            elevation: Stream::new(seed, &format!("airship/{id}/elevation")),
         }
     }
 
@@ -80,5 +83,11 @@ impl SensorStreams {
             self.nearby.normal(other[X] - me[X], n.proximity_m),
             self.nearby.normal(other[Y] - me[Y], n.proximity_m),
         )
+    }
+
+    /// A noisy altitude of sensed vehicle `other` relative to `me`, from its own stream (for
+    /// separation only: the envelopes are three-dimensional), with the proximity sensor's σ.
+    pub fn elevation(&mut self, me: &State, other: &State, n: &SensorNoise) -> f64 {
+        self.elevation.normal(other[Z] - me[Z], n.proximity_m)
     }
 }

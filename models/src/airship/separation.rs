@@ -51,7 +51,7 @@ impl Separation {
         e: Vec2,
         trim_rad: Vec2,
         own_velocity_mps: Vec2,
-        sensed: impl Iterator<Item = (u32, Vec2)>,
+        sensed: impl Iterator<Item = (u32, Vec2, f64)>,
         separation_m: f64,
     ) -> (Vec2, Vec2) {
         if separation_m <= 0.0 {
@@ -61,13 +61,20 @@ impl Separation {
         let mut kept = Vec::with_capacity(self.tracks.len());
         let mut e = e;
         let mut squeeze = Squeeze::default();
-        for (vehicle, rel_m) in sensed {
+        for (vehicle, rel_m, dz_m) in sensed {
             let mut t = match self.tracks.binary_search_by_key(&vehicle, |(v, _)| *v) {
                 Ok(i) => self.tracks[i].1,
                 Err(_) => AlphaBeta::new(self.gains, self.period_s),
             };
             let p = t.update(rel_m);
             let d = libm::hypot(p[0], p[1]);
+            // The horizontal share of the push: whole while the other is more beside than above
+            // or below, fading to zero straight above or below it (`d / |dz|` past 45° of
+            // elevation). Such a vehicle is passed over or under: the horizontal direction to
+            // it turns round as it passes, and a push of full length turning round with it
+            // kicked the follower, through the law's derivative, into its neighbour.
+            let dz = libm::fabs(dz_m);
+            let share = if dz > d { d / dz } else { 1.0 };
             // Its own stopping distance less the other's, if the other braked as hard (the
             // safe distance of responsibility-sensitive safety): v_own² − v_other², their speeds
             // along the line between them (towards the other, away from this one). A vehicle
@@ -88,11 +95,23 @@ impl Separation {
             // applied one at a time, a later vehicle's "no part towards it" took the earlier
             // one's push away again (a vehicle squeezed between two was pushed into the first).
             // The plan's trim must not fly it into the vehicle either: its part towards it goes.
+            //
+            // A vehicle steeply above or below (`share` < 1) takes `share`² of that part of e
+            // and of the trim and pushes with `share` of its shortfall: both fade to nothing
+            // straight above or below, instead of turning round at full length as it passes
+            // over (issue 16, sixth pass). In one layer, and beside, the rule is unchanged.
             if d < keep_m && d > 1e-9 {
                 let u = p / d;
-                e = yield_to(e, u, keep_m - d);
-                trim -= trim.dot(&u).max(0.0) * u;
-                squeeze.add(p, w, keep_m - d);
+                let shortfall = keep_m - d;
+                if share < 1.0 {
+                    let s2 = share * share;
+                    e += s2 * (yield_to(e, u, shortfall) - e);
+                    trim -= s2 * trim.dot(&u).max(0.0) * u;
+                } else {
+                    e = yield_to(e, u, shortfall);
+                    trim -= trim.dot(&u).max(0.0) * u;
+                }
+                squeeze.add(p, w, shortfall * share);
             }
             kept.push((vehicle, t));
         }
@@ -197,11 +216,23 @@ mod tests {
         let (mut e_still, mut e_closing) = (e, e);
         for k in 0..40 {
             e_still = still
-                .apply(e, Vec2::zeros(), Vec2::new(0.8, 0.0), std::iter::once((3, Vec2::new(2.5, 0.0))), 2.25)
+                .apply(
+                    e,
+                    Vec2::zeros(),
+                    Vec2::new(0.8, 0.0),
+                    std::iter::once((3, Vec2::new(2.5, 0.0), 0.0)),
+                    2.25,
+                )
                 .0;
             let d = 2.5 + 0.6 * 0.1 * (40 - k) as f64;
             e_closing = closing
-                .apply(e, Vec2::zeros(), Vec2::new(0.8, 0.0), std::iter::once((3, Vec2::new(d, 0.0))), 2.25)
+                .apply(
+                    e,
+                    Vec2::zeros(),
+                    Vec2::new(0.8, 0.0),
+                    std::iter::once((3, Vec2::new(d, 0.0), 0.0)),
+                    2.25,
+                )
                 .0;
         }
         assert_eq!(e_still, e, "a vehicle at 2.5 m that does not close changes nothing");
@@ -212,7 +243,7 @@ mod tests {
         for k in 0..40 {
             let d = 2.5 + 0.6 * 0.1 * (40 - k) as f64;
             e_rammed = rammed
-                .apply(e, Vec2::zeros(), Vec2::zeros(), std::iter::once((3, Vec2::new(d, 0.0))), 2.25)
+                .apply(e, Vec2::zeros(), Vec2::zeros(), std::iter::once((3, Vec2::new(d, 0.0), 0.0)), 2.25)
                 .0;
         }
         assert_eq!(e_rammed, e, "braking is the share of the vehicle that closes");
@@ -222,7 +253,13 @@ mod tests {
         for k in 0..40 {
             let x = 2.0 + 0.06 * (40 - k) as f64;
             e_passing = passing
-                .apply(e, Vec2::zeros(), Vec2::new(0.8, 0.0), std::iter::once((3, Vec2::new(x, 3.0))), 2.25)
+                .apply(
+                    e,
+                    Vec2::zeros(),
+                    Vec2::new(0.8, 0.0),
+                    std::iter::once((3, Vec2::new(x, 3.0), 0.0)),
+                    2.25,
+                )
                 .0;
         }
         assert_eq!(e_passing, e, "a vehicle that will pass at 3 m is no conflict");
@@ -233,20 +270,47 @@ mod tests {
         // On a +y course, 1.7 m behind one vehicle and 1.6 m ahead of another: the two pushes
         // nearly cancel along y, and the cancelled part goes sideways, to the right (+x).
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
-        let both = [(3, Vec2::new(0.0, 1.7)), (5, Vec2::new(0.0, -1.6))];
+        let both = [(3, Vec2::new(0.0, 1.7), 0.0), (5, Vec2::new(0.0, -1.6), 0.0)];
         let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), both.into_iter(), 2.25);
         assert!((e[1] - (0.65 - 0.55)).abs() < 1e-12, "along the line, the net push: {e:?}");
         assert!((e[0] - 0.55).abs() < 1e-12, "sideways, the cancelled part, to the right: {e:?}");
         // Pushers that sit left of the line send it right; right of it, left.
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
-        let right = [(3, Vec2::new(0.5, 1.7)), (5, Vec2::new(0.5, -1.6))];
+        let right = [(3, Vec2::new(0.5, 1.7), 0.0), (5, Vec2::new(0.5, -1.6), 0.0)];
         let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), right.into_iter(), 2.25);
         assert!(e[0] < -0.3, "away from the pushers' side: {e:?}");
         // One vehicle only, or two on the same side: nothing cancels, no sidestep.
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
-        let one = [(3, Vec2::new(0.0, 1.7))];
+        let one = [(3, Vec2::new(0.0, 1.7), 0.0)];
         let (e, _) = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(0.0, 0.8), one.into_iter(), 2.25);
         assert_eq!(e, Vec2::new(0.0, -(2.25 - 1.7)));
+    }
+
+    #[test]
+    fn a_vehicle_passing_overhead_pushes_less_the_steeper_it_is_and_not_at_all_straight_above() {
+        // A vehicle 1.45 m above passes over this one along +x (the floating vehicle of issue
+        // 16's sixth pass): the push's length fades with d / |dz| once it is steeper than 45°,
+        // so it goes through zero as it passes instead of turning round at full length.
+        let push = |x: f64, dz: f64| {
+            let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
+            s.apply(
+                Vec2::zeros(),
+                Vec2::zeros(),
+                Vec2::zeros(),
+                std::iter::once((3, Vec2::new(x, 0.0), dz)),
+                2.25,
+            )
+            .0
+        };
+        for x in [-1.0, -0.5, -0.1, 0.1, 0.5, 1.0] {
+            let p = push(x, 1.45);
+            let full = 2.25 - libm::fabs(x);
+            assert!((p[0] + x.signum() * full * libm::fabs(x) / 1.45).abs() < 1e-12, "x {x}: {p:?}");
+        }
+        assert!(libm::fabs(push(0.05, 1.45)[0]) < 0.08, "almost straight above, almost no push");
+        // Beside (45° or flatter), or in its layer: the plane rule exactly.
+        assert_eq!(push(1.6, 1.45), push(1.6, 0.0));
+        assert_eq!(push(1.6, 0.0), Vec2::new(-(2.25 - 1.6), 0.0));
     }
 
     #[test]
@@ -255,7 +319,7 @@ mod tests {
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
         let r = Vec2::new(1.8, 0.3);
         // The first measurement starts the track where it is.
-        let (e2, _) = s.apply(e, Vec2::zeros(), Vec2::zeros(), std::iter::once((2, r)), 2.25);
+        let (e2, _) = s.apply(e, Vec2::zeros(), Vec2::zeros(), std::iter::once((2, r, 0.0)), 2.25);
         assert_eq!(e2, with_separation(e, std::iter::once(r), 2.25));
     }
 
@@ -264,15 +328,20 @@ mod tests {
         let trim = Vec2::new(0.2, 0.05);
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.36);
         let (_, near) =
-            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(2.0, 0.0))), 2.25);
+            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(2.0, 0.0), 0.0)), 2.25);
         assert_eq!(near, Vec2::new(0.0, 0.05), "the part towards the vehicle ahead goes, the rest stays");
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.36);
         let (_, far) =
-            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(3.0, 0.0))), 2.25);
+            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(3.0, 0.0), 0.0)), 2.25);
         assert_eq!(far, trim);
         let mut s = Separation::new((0.246, 0.0347), 0.1, 0.36);
-        let (_, behind) =
-            s.apply(Vec2::zeros(), trim, Vec2::zeros(), std::iter::once((2, Vec2::new(-2.0, 0.0))), 2.25);
+        let (_, behind) = s.apply(
+            Vec2::zeros(),
+            trim,
+            Vec2::zeros(),
+            std::iter::once((2, Vec2::new(-2.0, 0.0), 0.0)),
+            2.25,
+        );
         assert_eq!(behind, trim, "a vehicle behind takes nothing from a forward trim");
     }
 }

@@ -50,6 +50,9 @@ pub struct NeighbourMeasurement {
     pub vehicle: u32,
     /// (x_j − x_i, y_j − y_i) + noise, m.
     pub rel_m: Vec2,
+    /// z_j − z_i + noise, m, from its own stream: for separation only, which keeps clear of
+    /// envelopes in three dimensions (docs/model.md, "Separation"); no detector reads it.
+    pub dz_m: f64,
 }
 
 /// Everything one vehicle measures at a sample.
@@ -81,6 +84,7 @@ impl Measurement {
                 out.extend_from_slice(&n.vehicle.to_le_bytes());
                 out.extend_from_slice(&n.rel_m[0].to_bits().to_le_bytes());
                 out.extend_from_slice(&n.rel_m[1].to_bits().to_le_bytes());
+                out.extend_from_slice(&n.dz_m.to_bits().to_le_bytes());
             }
         }
     }

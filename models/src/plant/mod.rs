@@ -457,7 +457,8 @@ impl PlantCore {
                 if other.status == Status::Healthy {
                     let other_state = other.state;
                     let rel_m = self.vehicles[i].streams.relative(&me, &other_state, &self.noise);
-                    neighbours.push(NeighbourMeasurement { vehicle: j, rel_m });
+                    let dz_m = self.vehicles[i].streams.elevation(&me, &other_state, &self.noise);
+                    neighbours.push(NeighbourMeasurement { vehicle: j, rel_m, dz_m });
                 }
             }
             // Others in range and in its layer, not followed: for separation only (docs/model.md).
@@ -468,7 +469,8 @@ impl PlantCore {
                 let (s, alive) = (o.state, o.status == Status::Healthy);
                 if alive && in_sensor_layer(&me, r_me, &s, o.envelope_radius_m, range) {
                     let rel_m = self.vehicles[i].streams.nearby(&me, &s, &self.noise);
-                    nearby.push(NeighbourMeasurement { vehicle: j as u32, rel_m });
+                    let dz_m = self.vehicles[i].streams.elevation(&me, &s, &self.noise);
+                    nearby.push(NeighbourMeasurement { vehicle: j as u32, rel_m, dz_m });
                 }
             }
             let v = &mut self.vehicles[i];

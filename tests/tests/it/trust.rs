@@ -207,3 +207,17 @@ fn a_follower_re_attached_from_beside_its_new_leader_goes_round_it() {
     let healthy_pairs: Vec<_> = s.collisions.iter().filter(|x| x.faulty.is_empty()).collect();
     assert!(healthy_pairs.is_empty(), "lock-in-place of motor 4 on 5, seed 120: {healthy_pairs:?}");
 }
+
+#[test]
+fn a_floating_vehicle_passing_over_its_followers_does_not_kick_them_into_each_other() {
+    // docs/model.md "Separation", sixth pass: the float on motor 3 of 6 on the −x leg (382 s)
+    // sends 6 back through the stalled string 1.45 m above its followers; its full-length push
+    // on 8 turned round as it passed over, and the derivative of that turn flew 8 into 7 at
+    // 390.8 s (seed 3). The push now fades as the other vehicle is more above than beside.
+    let text = scenario_text("bench/float_onset.ron")
+        .replace("duration_s: 1150.0", "duration_s: 400.0")
+        .replace("kind: Float, onset_s: 242.0", "kind: Float, onset_s: 382.0");
+    let s = run(&text, 3);
+    assert!(s.collisions.is_empty(), "float at 382 s, seed 3: {:?}", s.collisions);
+    assert!(s.detections.iter().any(|d| d.suspect == 6), "6 is still named: {:?}", s.detections);
+}
