@@ -122,6 +122,11 @@ pub struct DnfdSettings {
     pub t_dc_margin_s: f64,
     /// N_c, consecutive F = 1 before declaring. Default 5.
     pub confirm: u32,
+    /// A "changed" of k's test counts in eq. (15) once it holds on this many consecutive
+    /// decisions of k (shorter runs are the test's false alarms, not a change of k that could
+    /// explain the monitor's). Default 1, the paper's rule: 3 lifts DNFD's share of case B's
+    /// float but names healthy vehicles in case A (measured, docs/detection.md).
+    pub k_confirm: u32,
     /// DNFD is off below this own speed, m/s. Default 0.2.
     pub speed_min_mps: f64,
     /// F (and a PROXIMITY range alarm) stays 0 unless the monitor measures j at least this
@@ -151,6 +156,7 @@ impl Default for DnfdSettings {
             t_dc_s: None,
             t_dc_margin_s: 10.0,
             confirm: 5,
+            k_confirm: 1,
             speed_min_mps: 0.2,
             slot_error_m: 1.5,
             slot_margin_m: 0.5,

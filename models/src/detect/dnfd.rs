@@ -48,10 +48,15 @@ impl DecisionLog {
     }
 
     /// k's decision held constant over all of [t − t_dc, t], with no two consecutive decisions
-    /// (nor the window's ends) more than `gap_ns` apart: `Some(changed)`; otherwise `None`.
-    pub fn constant_over(&self, t_ns: u64, t_dc_ns: u64, gap_ns: u64) -> Option<bool> {
+    /// (nor the window's ends) more than `gap_ns` apart: `Some(changed)`; otherwise `None`. A run
+    /// of "changed" shorter than `persist` consecutive decisions (counted over the whole log, so
+    /// a run that began before the window counts whole) reads as "unchanged": the change test's
+    /// own false alarms are not a change of k that could explain the monitor's (`persist` = 1:
+    /// the paper's rule).
+    pub fn constant_over(&self, t_ns: u64, t_dc_ns: u64, gap_ns: u64, persist: u32) -> Option<bool> {
         let from = t_ns.checked_sub(t_dc_ns)?;
-        let mut inside = self.log.iter().filter(|d| d.t_ns >= from && d.t_ns <= t_ns);
+        let effective = self.persistent(persist);
+        let mut inside = effective.iter().filter(|d| d.t_ns >= from && d.t_ns <= t_ns);
         let first = inside.next()?;
         if first.t_ns - from > gap_ns {
             return None;
@@ -64,6 +69,21 @@ impl DecisionLog {
             last = d;
         }
         (t_ns - last.t_ns <= gap_ns).then_some(first.changed)
+    }
+
+    /// The log with every run of "changed" shorter than `persist` decisions read as unchanged.
+    fn persistent(&self, persist: u32) -> Vec<Decision> {
+        let mut out: Vec<Decision> = self.log.iter().copied().collect();
+        let mut start = 0;
+        while start < out.len() {
+            let value = out[start].changed;
+            let end = (start..out.len()).find(|&i| out[i].changed != value).unwrap_or(out.len());
+            if value && ((end - start) as u64) < u64::from(persist) {
+                out[start..end].iter_mut().for_each(|d| d.changed = false);
+            }
+            start = end;
+        }
+        out
     }
 }
 
@@ -119,19 +139,41 @@ mod tests {
         for t in 0..=20u64 {
             log.push(Decision { t_ns: t * S / 2, changed: false }, 30 * S);
         }
-        assert_eq!(log.constant_over(10 * S, 10 * S, S), Some(false));
+        assert_eq!(log.constant_over(10 * S, 10 * S, S, 1), Some(false));
         // Window reaching before the first decision.
-        assert_eq!(log.constant_over(10 * S, 11 * S, S), None);
+        assert_eq!(log.constant_over(10 * S, 11 * S, S, 1), None);
         // A gap of 2 s.
         let mut gap = DecisionLog::default();
         for t in [0, 1, 2, 3, 5, 6, 7, 8, 9, 10] {
             gap.push(Decision { t_ns: t * S, changed: false }, 30 * S);
         }
-        assert_eq!(gap.constant_over(10 * S, 9 * S, S), None);
-        assert_eq!(gap.constant_over(10 * S, 5 * S, S), Some(false));
+        assert_eq!(gap.constant_over(10 * S, 9 * S, S, 1), None);
+        assert_eq!(gap.constant_over(10 * S, 5 * S, S, 1), Some(false));
         // Mixed decisions.
         log.push(Decision { t_ns: 11 * S, changed: true }, 30 * S);
-        assert_eq!(log.constant_over(11 * S, 5 * S, S), None);
+        assert_eq!(log.constant_over(11 * S, 5 * S, S, 1), None);
+    }
+
+    #[test]
+    fn a_flicker_of_k_shorter_than_the_persistence_is_no_change_of_k() {
+        // k's decisions every 0.5 s over 20 s, "changed" once at 5 s (one decision): with the
+        // paper's rule (persist 1) the window is mixed, with persist 3 it is unchanged.
+        let mut log = DecisionLog::default();
+        for t in 0..=40u64 {
+            log.push(Decision { t_ns: t * S / 2, changed: t == 10 }, 30 * S);
+        }
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1), None);
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 3), Some(false));
+        // Three consecutive "changed" (1.5 s) is a change of k: the window is mixed.
+        let mut real = DecisionLog::default();
+        for t in 0..=40u64 {
+            real.push(Decision { t_ns: t * S / 2, changed: (10..13).contains(&t) }, 30 * S);
+        }
+        assert_eq!(real.constant_over(20 * S, 18 * S, S, 3), None);
+        // A run that began before the window counts whole: its last decision inside is still
+        // part of a change of k.
+        assert_eq!(real.constant_over(20 * S, 14 * S, S, 3), None);
+        assert_eq!(real.constant_over(20 * S, 13 * S, S, 3), Some(false));
     }
 
     #[test]

@@ -100,7 +100,8 @@ impl FaultDetector for DnfdDetector {
         }
         // Missing decisions (lost packets, too few samples) are missing information, not change:
         // gaps up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
-        let k_constant = ev.k.log.constant_over(now_ns, s.slots.t_dc_ns(s.view), 10 * rt.tn_ns);
+        let k_constant =
+            ev.k.log.constant_over(now_ns, s.slots.t_dc_ns(s.view), 10 * rt.tn_ns, self.settings.k_confirm);
         let f = decision_function(e.changed, k_constant)
             && s.slots.leaves_slot(s.view, j.vehicle, s.measurement, now_ns, s.plan);
         ev.telemetry.f = f;

@@ -5,6 +5,7 @@
 use std::collections::{BTreeMap, VecDeque};
 
 use super::api::{Claim, Evidence, FaultDetector, Sample};
+use super::config::DnfdSettings;
 use crate::event::Detector;
 use crate::formation::FollowEdge;
 use crate::geom::length;
@@ -128,9 +129,14 @@ impl FaultDetector for Proximity {
                 // cannot keep up with a k that leaves is not the one who left).
                 let leaving = self.leaving(j.vehicle, errors, s.now_ns, far_m);
                 let t_dc = s.slots.t_dc_ns(s.view);
+                let k_confirm =
+                    s.rt.spec
+                        .dnfd
+                        .as_ref()
+                        .map_or_else(|| DnfdSettings::default().k_confirm, |d| d.k_confirm);
                 self.j_leaving = accused
                     && leaving
-                    && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns) == Some(false);
+                    && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns, k_confirm) == Some(false);
             }
             self.j_accused_in_range = out_of_range && accused;
         } else {

@@ -221,3 +221,26 @@ fn a_floating_vehicle_passing_over_its_followers_does_not_kick_them_into_each_ot
     assert!(s.collisions.is_empty(), "float at 382 s, seed 3: {:?}", s.collisions);
     assert!(s.detections.iter().any(|d| d.suspect == 6), "6 is still named: {:?}", s.detections);
 }
+
+#[test]
+fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
+    // docs/detection.md, "k's change must persist": on case B's calibration seed 1017 vehicle
+    // 5's (k's) test said "changed" for one decision at 230.6 s, and under the paper's rule (the
+    // default) that vetoes F for t_dc = 25 s, so the float on 6 waits for PROXIMITY. With k's
+    // change asked to persist for 3 decisions, DNFD on 7 names 6 first.
+    let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0");
+    let first_on_6 = |s: &models::RunSummary| {
+        s.detections.iter().find(|d| d.suspect == 6).map(|d| (d.detector, d.monitor, d.time_s))
+    };
+    let paper = run(&text, 1017);
+    assert_eq!(first_on_6(&paper).map(|d| d.0), Some("PROXIMITY"), "{:?}", paper.detections);
+    let persist = text.replace(
+        "dafd: (threshold_m: 0.2900),",
+        "dafd: (threshold_m: 0.2900),\n            dnfd: (k_confirm: 3),",
+    );
+    let now = run(&persist, 1017);
+    let (detector, monitor, t) = first_on_6(&now).expect("6 is named");
+    assert_eq!((detector, monitor), ("DNFD", 7), "{:?}", now.detections);
+    assert!(t - 240.0 < 10.0, "within 10 s of the float: {t}");
+    assert!(now.detections.iter().all(|d| d.suspect == 2 || d.suspect == 6), "{:?}", now.detections);
+}

@@ -107,6 +107,9 @@ pub(crate) fn detection(
         if n.confirm == 0 {
             c.out_of_range(format!("{p}.confirm"), "must be at least 1");
         }
+        if n.k_confirm == 0 {
+            c.out_of_range(format!("{p}.k_confirm"), "must be at least 1");
+        }
         if let Some(t) = n.t_dc_s {
             c.positive(&format!("{p}.t_dc_s"), t);
         }
