@@ -25,6 +25,12 @@ pub struct Proximity {
     follower_missing: BTreeMap<u32, u32>,
     /// (time, slot error) of each follower over the last 5 s ([`leaving`]).
     follower_history: BTreeMap<u32, VecDeque<(u32, u64, f64)>>,
+    /// Each follower, and whether it is closing a re-attachment gap: it became this vehicle's
+    /// follower after the first sample and has not yet come within `slot_error_m` of its range.
+    /// A tail closing its gap is judged by the leaving rule, not named at once.
+    follower_closing: BTreeMap<u32, bool>,
+    /// The followers of the first sample have been recorded.
+    watching: bool,
 }
 
 impl Proximity {
@@ -81,7 +87,10 @@ impl FaultDetector for Proximity {
             .collect();
         self.follower_missing.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
         self.follower_history.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
+        self.follower_closing.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
         let mut found = None;
+        let first = !self.watching;
+        self.watching = true;
         for (f, range_m, tail) in followers {
             let rel = s.rel_m(f);
             let far_m = prox.range_factor * range_m;
@@ -94,8 +103,25 @@ impl FaultDetector for Proximity {
                 .filter(|r| length(*r) > far_m)
                 .and_then(|_| s.slots.slot_errors(view, f, s.measurement, s.now_ns, s.plan))
                 .filter(|e| s.slots.accuses(*e));
+            // A follower that became this vehicle's follower after the first sample was
+            // re-attached: until it has come within `slot_error_m` of its range it is closing
+            // a re-attachment gap (the settling of docs/detection.md's re-attachment figures),
+            // and a tail among them is judged as the others are, by whether it closes (issue
+            // 16: a new edge must not accuse a vehicle still closing its gap; a tail re-attached
+            // 16 m behind its new leader, still braking from the faulty vehicle it had followed
+            // away, was named 1.5 s later).
+            let settle_m = range_m
+                + s.rt
+                    .spec
+                    .dnfd
+                    .as_ref()
+                    .map_or_else(|| DnfdSettings::default().slot_error_m, |d| d.slot_error_m);
+            let closing = self.follower_closing.entry(f).or_insert(!first);
+            if rel.is_some_and(|r| length(r) <= settle_m) {
+                *closing = false;
+            }
             let history = self.follower_history.entry(f).or_default();
-            let out = if tail {
+            let out = if tail && !*closing {
                 errors.is_some()
             } else {
                 leaving(history, f, errors.map(|e| e.0), s.now_ns, far_m)

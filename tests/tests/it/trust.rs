@@ -244,3 +244,21 @@ fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
     assert!(t - 240.0 < 10.0, "within 10 s of the float: {t}");
     assert!(now.detections.iter().all(|d| d.suspect == 2 || d.suspect == 6), "{:?}", now.detections);
 }
+
+#[test]
+fn a_tail_re_attached_from_afar_is_not_named_while_it_closes_its_gap() {
+    // A float on motor 3 of vehicle 8 on the −x leg (382 s): 8 sinks and flies back under 9,
+    // which follows it away; 7 names 8, and 9 re-attaches to 7 16 m behind it, still braking.
+    // 7's watch on its new tail named 9 1.5 s later (seed 305) before the re-attached follower
+    // was judged by whether it closes its gap.
+    let text =
+        scenario_text("bench/float_onset.ron").replace("duration_s: 1150.0", "duration_s: 440.0").replace(
+            "(vehicle: 6, motor: 3, kind: Float, onset_s: 242.0)",
+            "(vehicle: 8, motor: 3, kind: Float, onset_s: 382.0)",
+        );
+    let s = run(&text, 305);
+    let named: Vec<(&str, u32, u32)> =
+        s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect)).collect();
+    assert_eq!(named, [("PROXIMITY", 7, 8)], "seed 305: {:?}", s.detections);
+    assert!(s.collisions.is_empty(), "{:?}", s.collisions);
+}
