@@ -90,14 +90,16 @@ pub fn airship_cores(w: &AirshipWorld, seed: u64) -> (PlantCore, Vec<OnboardCore
             .iter()
             .map(|v| references.get(&v.formation).map_or(1.0, |r| r.cruise_speed_mps()))
             .collect();
-        let rt = std::sync::Arc::new(DetectionRuntime::new(
+        let mut rt = DetectionRuntime::new(
             spec.clone(),
             &w.plant,
             w.sample.as_ns(),
             w.network_period_samples,
             cruise,
             monitors.clone(),
-        ));
+        );
+        rt.separation_m = w.gains.separation_m;
+        let rt = std::sync::Arc::new(rt);
         let view = FormationView {
             leader_of: w
                 .vehicles

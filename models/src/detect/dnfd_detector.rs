@@ -17,6 +17,9 @@ pub struct DnfdDetector {
     confirm: Confirmation,
     last_f: bool,
     next_window_ns: u64,
+    /// The suspect and the last time this monitor measured it closer than the separation
+    /// distance, ns.
+    close: Option<(u32, u64)>,
 }
 
 impl DnfdDetector {
@@ -29,6 +32,7 @@ impl DnfdDetector {
             confirm: Confirmation::default(),
             last_f: false,
             next_window_ns: window_ns,
+            close: None,
         }
     }
 
@@ -70,6 +74,13 @@ impl FaultDetector for DnfdDetector {
     /// On j, at the own subsampling instants.
     fn watch_followed(&mut self, s: &Sample<'_>, ev: &mut Evidence, j: FollowEdge) -> Option<Claim> {
         let rt = s.rt;
+        // A monitor that came inside the suspect's separation distance may itself have moved
+        // it: j keeps clear of it (docs/model.md "Separation"), and a departure from j's slot
+        // within t_dc after that is no evidence against j (a locked 2 pressing 1.6 m behind its
+        // leader for 30 s made 1 sidestep at a corner, and 2 named 1).
+        if s.rel_m(j.vehicle).is_some_and(|r| libm::hypot(r[0], r[1]) < rt.separation_m) {
+            self.close = Some((j.vehicle, s.now_ns));
+        }
         if !s.gates.subsample || !rt.dnfd_monitors.get(s.me as usize).copied().unwrap_or(false) {
             return None;
         }
@@ -102,7 +113,10 @@ impl FaultDetector for DnfdDetector {
         // gaps up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
         let k_constant =
             ev.k.log.constant_over(now_ns, s.slots.t_dc_ns(s.view), 10 * rt.tn_ns, self.settings.k_confirm);
+        let t_dc = s.slots.t_dc_ns(s.view);
+        let pressed = self.close.is_some_and(|(v, t)| v == j.vehicle && now_ns.saturating_sub(t) <= t_dc);
         let f = decision_function(e.changed, k_constant)
+            && !pressed
             && s.slots.leaves_slot(s.view, j.vehicle, s.measurement, now_ns, s.plan);
         ev.telemetry.f = f;
         let st = ev.pairs.entry(j.vehicle).or_default();

@@ -29,6 +29,8 @@ pub struct DetectionRuntime {
     pub cruise_mps: Vec<f64>,
     /// Vehicles allowed to run DNFD (by index).
     pub dnfd_monitors: Vec<bool>,
+    /// The formation's separation distance (`control.separation_m`), m: 0 until the world sets it.
+    pub separation_m: f64,
 }
 
 impl DetectionRuntime {
@@ -82,6 +84,7 @@ impl DetectionRuntime {
             tn_ns,
             cruise_mps,
             dnfd_monitors,
+            separation_m: 0.0,
         }
     }
 }

@@ -262,3 +262,19 @@ fn a_tail_re_attached_from_afar_is_not_named_while_it_closes_its_gap() {
     assert_eq!(named, [("PROXIMITY", 7, 8)], "seed 305: {:?}", s.detections);
     assert!(s.collisions.is_empty(), "{:?}", s.collisions);
 }
+
+#[test]
+fn a_monitor_that_pressed_its_leader_cannot_accuse_it_of_the_sidestep() {
+    // docs/detection.md, "Whom to believe": a lock-in-place of motor 2 on vehicle 2 (seed
+    // 312) sinks 2 by 0.7 m and presses it 1.5-1.8 m behind its leader 1 for 30 s; at the
+    // corner 1 keeps clear of it and leaves its plan by 3 m, and 2's DNFD named 1 at 294.9 s,
+    // 33 s before 3 named 2 (now 3 names 2 by DNFD at 296.4 s). A monitor that was inside the suspect's separation distance within
+    // t_dc may have moved it, and does not accuse it.
+    let kinds = scenario_text("bench/fault_kinds.ron").replace("duration_s: 1150.0", "duration_s: 340.0");
+    let text = with_faults(&kinds, "(vehicle: 2, motor: 2, kind: LockInPlace, onset_s: 240.0)");
+    let s = run(&text, 312);
+    let named: Vec<(&str, u32, u32)> =
+        s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect)).collect();
+    assert!(named.iter().all(|d| d.2 == 2), "seed 312: {:?}", s.detections);
+    assert!(named.iter().any(|d| d.1 == 3 && d.2 == 2), "3 names 2: {:?}", s.detections);
+}
