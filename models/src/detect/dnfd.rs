@@ -54,21 +54,10 @@ impl DecisionLog {
     /// own false alarms are not a change of k that could explain the monitor's (`persist` = 1:
     /// the paper's rule).
     pub fn constant_over(&self, t_ns: u64, t_dc_ns: u64, gap_ns: u64, persist: u32) -> Option<bool> {
-        let from = t_ns.checked_sub(t_dc_ns)?;
-        let effective = self.persistent(persist);
-        let mut inside = effective.iter().filter(|d| d.t_ns >= from && d.t_ns <= t_ns);
-        let first = inside.next()?;
-        if first.t_ns - from > gap_ns {
-            return None;
+        if persist <= 1 {
+            return constant_in(self.log.iter(), t_ns, t_dc_ns, gap_ns);
         }
-        let mut last = first;
-        for d in inside {
-            if d.changed != first.changed || d.t_ns - last.t_ns > gap_ns {
-                return None;
-            }
-            last = d;
-        }
-        (t_ns - last.t_ns <= gap_ns).then_some(first.changed)
+        constant_in(self.persistent(persist).iter(), t_ns, t_dc_ns, gap_ns)
     }
 
     /// The log with every run of "changed" shorter than `persist` decisions read as unchanged.
@@ -85,6 +74,29 @@ impl DecisionLog {
         }
         out
     }
+}
+
+/// [`DecisionLog::constant_over`] on the decisions `log`, oldest first.
+fn constant_in<'a>(
+    log: impl Iterator<Item = &'a Decision>,
+    t_ns: u64,
+    t_dc_ns: u64,
+    gap_ns: u64,
+) -> Option<bool> {
+    let from = t_ns.checked_sub(t_dc_ns)?;
+    let mut inside = log.filter(|d| d.t_ns >= from && d.t_ns <= t_ns);
+    let first = inside.next()?;
+    if first.t_ns - from > gap_ns {
+        return None;
+    }
+    let mut last = first;
+    for d in inside {
+        if d.changed != first.changed || d.t_ns - last.t_ns > gap_ns {
+            return None;
+        }
+        last = d;
+    }
+    (t_ns - last.t_ns <= gap_ns).then_some(first.changed)
 }
 
 /// Eq. (15): F from i's decision now and k's decisions over the window.

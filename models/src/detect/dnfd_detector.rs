@@ -7,6 +7,7 @@ use super::config::DnfdSettings;
 use super::dnfd::{Confirmation, decision_function};
 use crate::event::Detector;
 use crate::formation::FollowEdge;
+use crate::geom::length;
 
 /// DNFD of one vehicle on the vehicle it follows.
 #[derive(Clone, Debug)]
@@ -78,7 +79,7 @@ impl FaultDetector for DnfdDetector {
         // it: j keeps clear of it (docs/model.md "Separation"), and a departure from j's slot
         // within t_dc after that is no evidence against j (a locked 2 pressing 1.6 m behind its
         // leader for 30 s made 1 sidestep at a corner, and 2 named 1).
-        if s.rel_m(j.vehicle).is_some_and(|r| libm::hypot(r[0], r[1]) < rt.separation_m) {
+        if s.rel_m(j.vehicle).is_some_and(|r| length(r) < rt.separation_m) {
             self.close = Some((j.vehicle, s.now_ns));
         }
         if !s.gates.subsample || !rt.dnfd_monitors.get(s.me as usize).copied().unwrap_or(false) {
@@ -111,9 +112,8 @@ impl FaultDetector for DnfdDetector {
         }
         // Missing decisions (lost packets, too few samples) are missing information, not change:
         // gaps up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
-        let k_constant =
-            ev.k.log.constant_over(now_ns, s.slots.t_dc_ns(s.view), 10 * rt.tn_ns, self.settings.k_confirm);
         let t_dc = s.slots.t_dc_ns(s.view);
+        let k_constant = ev.k.log.constant_over(now_ns, t_dc, 10 * rt.tn_ns, self.settings.k_confirm);
         let pressed = self.close.is_some_and(|(v, t)| v == j.vehicle && now_ns.saturating_sub(t) <= t_dc);
         let f = decision_function(e.changed, k_constant)
             && !pressed
