@@ -5,7 +5,6 @@
 use std::collections::{BTreeMap, VecDeque};
 
 use super::api::{Claim, Evidence, FaultDetector, Sample};
-use super::config::DnfdSettings;
 use crate::event::Detector;
 use crate::formation::FollowEdge;
 use crate::geom::length;
@@ -110,12 +109,7 @@ impl FaultDetector for Proximity {
             // 16: a new edge must not accuse a vehicle still closing its gap; a tail re-attached
             // 16 m behind its new leader, still braking from the faulty vehicle it had followed
             // away, was named 1.5 s later).
-            let settle_m = range_m
-                + s.rt
-                    .spec
-                    .dnfd
-                    .as_ref()
-                    .map_or_else(|| DnfdSettings::default().slot_error_m, |d| d.slot_error_m);
+            let settle_m = range_m + s.rt.dnfd_settings.slot_error_m;
             let closing = self.follower_closing.entry(f).or_insert(!first);
             if rel.is_some_and(|r| length(r) <= settle_m) {
                 *closing = false;
@@ -155,11 +149,7 @@ impl FaultDetector for Proximity {
                 // cannot keep up with a k that leaves is not the one who left).
                 let leaving = self.leaving(j.vehicle, errors, s.now_ns, far_m);
                 let t_dc = s.slots.t_dc_ns(s.view);
-                let k_confirm =
-                    s.rt.spec
-                        .dnfd
-                        .as_ref()
-                        .map_or_else(|| DnfdSettings::default().k_confirm, |d| d.k_confirm);
+                let k_confirm = s.rt.dnfd_settings.k_confirm;
                 self.j_leaving = accused
                     && leaving
                     && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns, k_confirm) == Some(false);

@@ -3,7 +3,7 @@
 //! speeds and who monitors.
 
 use super::change::ChangeTestParams;
-use super::config::{DetectionSpec, ThresholdLaw};
+use super::config::{DetectionSpec, DnfdSettings, ThresholdLaw};
 use super::dafd::DafdParams;
 use super::threshold::ThresholdTable;
 use crate::airship::params::PlantParams;
@@ -31,6 +31,9 @@ pub struct DetectionRuntime {
     pub dnfd_monitors: Vec<bool>,
     /// The formation's separation distance (`control.separation_m`), m: 0 until the world sets it.
     pub separation_m: f64,
+    /// `spec.dnfd`, or its defaults when the scenario has none (the settings the slot gate and
+    /// PROXIMITY's rules read either way).
+    pub dnfd_settings: DnfdSettings,
 }
 
 impl DetectionRuntime {
@@ -85,6 +88,7 @@ impl DetectionRuntime {
             cruise_mps,
             dnfd_monitors,
             separation_m: 0.0,
+            dnfd_settings: n,
         }
     }
 }

@@ -64,7 +64,7 @@ impl Slots {
 
     /// t_dc of the decision function (docs/detection.md, "The decision function"), ns.
     pub fn t_dc_ns(&self, view: &FormationView) -> u64 {
-        let n = self.rt.spec.dnfd.clone().unwrap_or_default();
+        let n = &self.rt.dnfd_settings;
         if let Some(t) = n.t_dc_s {
             return (t * 1e9) as u64;
         }
@@ -96,7 +96,7 @@ impl Slots {
 
     /// Whether errors (suspect, monitor) from [`Self::slot_errors`] accuse the suspect.
     pub fn accuses(&self, (e_s, e_me): (f64, f64)) -> bool {
-        let n = self.rt.spec.dnfd.clone().unwrap_or_default();
+        let n = &self.rt.dnfd_settings;
         e_s >= n.slot_error_m && e_s >= e_me + n.slot_margin_m
     }
 
