@@ -127,6 +127,11 @@ pub struct DnfdSettings {
     /// explain the monitor's). Default 1, the paper's rule: 3 lifts DNFD's share of case B's
     /// float but names healthy vehicles in case A (measured, docs/detection.md).
     pub k_confirm: u32,
+    /// The false-alarm probability at which each of k's decisions inside eq. (15)'s window is
+    /// read when F claims that k did not change over all of t_dc; None (default): `p_f`, the
+    /// paper's rule. The claim covers every decision of the window, so one test's p_F makes it
+    /// fail, under no change of k, about t_dc / T_test times as often (docs/detection.md).
+    pub k_window_p_f: Option<f64>,
     /// DNFD is off below this own speed, m/s. Default 0.2.
     pub speed_min_mps: f64,
     /// F (and a PROXIMITY range alarm) stays 0 unless the monitor measures j at least this
@@ -157,6 +162,7 @@ impl Default for DnfdSettings {
             t_dc_margin_s: 10.0,
             confirm: 5,
             k_confirm: 1,
+            k_window_p_f: None,
             speed_min_mps: 0.2,
             slot_error_m: 1.5,
             slot_margin_m: 0.5,

@@ -25,6 +25,20 @@ pub struct Decision {
     pub t_ns: u64,
     /// H'_0 (changed).
     pub changed: bool,
+    /// H'_0 at the window's false-alarm probability too (`dnfd.k_window_p_f`): the evidence of
+    /// a change that a claim "k did not change over all of t_dc" must not ignore. Equal to
+    /// `changed` under the paper's rule.
+    pub strong: bool,
+}
+
+/// Which of k's readings a window is judged on: "changed" at one test's p_F, or the strong
+/// reading at the window's (`Decision::strong`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Reading {
+    /// Each decision at the test's p_F (the paper's).
+    Test,
+    /// Each decision at the window's p_F.
+    Window,
 }
 
 /// Time-stamped decisions of k's test, covering the last t_dc.
@@ -53,16 +67,29 @@ impl DecisionLog {
     /// a run that began before the window counts whole) reads as "unchanged": the change test's
     /// own false alarms are not a change of k that could explain the monitor's (`persist` = 1:
     /// the paper's rule).
-    pub fn constant_over(&self, t_ns: u64, t_dc_ns: u64, gap_ns: u64, persist: u32) -> Option<bool> {
+    /// `reading` says which of each decision's readings counts.
+    pub fn constant_over(
+        &self,
+        t_ns: u64,
+        t_dc_ns: u64,
+        gap_ns: u64,
+        persist: u32,
+        reading: Reading,
+    ) -> Option<bool> {
+        let read = move |d: Decision| match reading {
+            Reading::Test => d,
+            Reading::Window => Decision { changed: d.strong, ..d },
+        };
         if persist <= 1 {
-            return constant_in(self.log.iter(), t_ns, t_dc_ns, gap_ns);
+            return constant_in(self.log.iter().copied().map(read), t_ns, t_dc_ns, gap_ns);
         }
-        constant_in(self.persistent(persist).iter(), t_ns, t_dc_ns, gap_ns)
+        constant_in(self.persistent(persist, read).into_iter(), t_ns, t_dc_ns, gap_ns)
     }
 
-    /// The log with every run of "changed" shorter than `persist` decisions read as unchanged.
-    fn persistent(&self, persist: u32) -> Vec<Decision> {
-        let mut out: Vec<Decision> = self.log.iter().copied().collect();
+    /// The log, read by `read`, with every run of "changed" shorter than `persist` decisions
+    /// read as unchanged.
+    fn persistent(&self, persist: u32, read: impl Fn(Decision) -> Decision) -> Vec<Decision> {
+        let mut out: Vec<Decision> = self.log.iter().copied().map(read).collect();
         let mut start = 0;
         while start < out.len() {
             let value = out[start].changed;
@@ -77,12 +104,7 @@ impl DecisionLog {
 }
 
 /// [`DecisionLog::constant_over`] on the decisions `log`, oldest first.
-fn constant_in<'a>(
-    log: impl Iterator<Item = &'a Decision>,
-    t_ns: u64,
-    t_dc_ns: u64,
-    gap_ns: u64,
-) -> Option<bool> {
+fn constant_in(log: impl Iterator<Item = Decision>, t_ns: u64, t_dc_ns: u64, gap_ns: u64) -> Option<bool> {
     let from = t_ns.checked_sub(t_dc_ns)?;
     let mut inside = log.filter(|d| d.t_ns >= from && d.t_ns <= t_ns);
     let first = inside.next()?;
@@ -149,21 +171,21 @@ mod tests {
     fn k_must_be_constant_and_present_over_the_whole_window() {
         let mut log = DecisionLog::default();
         for t in 0..=20u64 {
-            log.push(Decision { t_ns: t * S / 2, changed: false }, 30 * S);
+            log.push(Decision { t_ns: t * S / 2, changed: false, strong: false }, 30 * S);
         }
-        assert_eq!(log.constant_over(10 * S, 10 * S, S, 1), Some(false));
+        assert_eq!(log.constant_over(10 * S, 10 * S, S, 1, Reading::Test), Some(false));
         // Window reaching before the first decision.
-        assert_eq!(log.constant_over(10 * S, 11 * S, S, 1), None);
+        assert_eq!(log.constant_over(10 * S, 11 * S, S, 1, Reading::Test), None);
         // A gap of 2 s.
         let mut gap = DecisionLog::default();
         for t in [0, 1, 2, 3, 5, 6, 7, 8, 9, 10] {
-            gap.push(Decision { t_ns: t * S, changed: false }, 30 * S);
+            gap.push(Decision { t_ns: t * S, changed: false, strong: false }, 30 * S);
         }
-        assert_eq!(gap.constant_over(10 * S, 9 * S, S, 1), None);
-        assert_eq!(gap.constant_over(10 * S, 5 * S, S, 1), Some(false));
+        assert_eq!(gap.constant_over(10 * S, 9 * S, S, 1, Reading::Test), None);
+        assert_eq!(gap.constant_over(10 * S, 5 * S, S, 1, Reading::Test), Some(false));
         // Mixed decisions.
-        log.push(Decision { t_ns: 11 * S, changed: true }, 30 * S);
-        assert_eq!(log.constant_over(11 * S, 5 * S, S, 1), None);
+        log.push(Decision { t_ns: 11 * S, changed: true, strong: true }, 30 * S);
+        assert_eq!(log.constant_over(11 * S, 5 * S, S, 1, Reading::Test), None);
     }
 
     #[test]
@@ -172,20 +194,53 @@ mod tests {
         // paper's rule (persist 1) the window is mixed, with persist 3 it is unchanged.
         let mut log = DecisionLog::default();
         for t in 0..=40u64 {
-            log.push(Decision { t_ns: t * S / 2, changed: t == 10 }, 30 * S);
+            log.push(Decision { t_ns: t * S / 2, changed: t == 10, strong: t == 10 }, 30 * S);
         }
-        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1), None);
-        assert_eq!(log.constant_over(20 * S, 18 * S, S, 3), Some(false));
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Test), None);
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 3, Reading::Test), Some(false));
         // Three consecutive "changed" (1.5 s) is a change of k: the window is mixed.
         let mut real = DecisionLog::default();
         for t in 0..=40u64 {
-            real.push(Decision { t_ns: t * S / 2, changed: (10..13).contains(&t) }, 30 * S);
+            real.push(
+                Decision { t_ns: t * S / 2, changed: (10..13).contains(&t), strong: (10..13).contains(&t) },
+                30 * S,
+            );
         }
-        assert_eq!(real.constant_over(20 * S, 18 * S, S, 3), None);
+        assert_eq!(real.constant_over(20 * S, 18 * S, S, 3, Reading::Test), None);
         // A run that began before the window counts whole: its last decision inside is still
         // part of a change of k.
-        assert_eq!(real.constant_over(20 * S, 14 * S, S, 3), None);
-        assert_eq!(real.constant_over(20 * S, 13 * S, S, 3), Some(false));
+        assert_eq!(real.constant_over(20 * S, 14 * S, S, 3, Reading::Test), None);
+        assert_eq!(real.constant_over(20 * S, 13 * S, S, 3, Reading::Test), Some(false));
+    }
+
+    #[test]
+    fn the_claim_that_k_did_not_change_reads_k_at_the_windows_threshold() {
+        // k's decisions every 0.5 s over 20 s; at 5 s one decision said "changed" at the test's
+        // p_F but not at the window's (weak), and one at 8 s at both (strong).
+        let weak = |strong_at: Option<u64>| {
+            let mut log = DecisionLog::default();
+            for t in 0..=40u64 {
+                let changed = t == 10 || Some(t) == strong_at;
+                log.push(Decision { t_ns: t * S / 2, changed, strong: Some(t) == strong_at }, 30 * S);
+            }
+            log
+        };
+        let log = weak(None);
+        assert_eq!(
+            log.constant_over(20 * S, 18 * S, S, 1, Reading::Test),
+            None,
+            "the paper's reading: mixed"
+        );
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Window), Some(false), "no strong change");
+        let log = weak(Some(16));
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Window), None, "a strong change vetoes");
+        // "k changed over all of the window" needs every decision changed at the test's p_F.
+        let mut all = DecisionLog::default();
+        for t in 0..=40u64 {
+            all.push(Decision { t_ns: t * S / 2, changed: true, strong: t % 2 == 0 }, 30 * S);
+        }
+        assert_eq!(all.constant_over(20 * S, 18 * S, S, 1, Reading::Test), Some(true));
+        assert_eq!(all.constant_over(20 * S, 18 * S, S, 1, Reading::Window), None);
     }
 
     #[test]

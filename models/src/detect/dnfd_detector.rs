@@ -4,7 +4,7 @@
 use super::api::{Claim, Evidence, FaultDetector, Sample};
 use super::change::HeadingSequence;
 use super::config::DnfdSettings;
-use super::dnfd::{Confirmation, decision_function};
+use super::dnfd::{Confirmation, Reading, decision_function};
 use crate::event::Detector;
 use crate::formation::FollowEdge;
 use crate::geom::length;
@@ -113,7 +113,11 @@ impl FaultDetector for DnfdDetector {
         // Missing decisions (lost packets, too few samples) are missing information, not change:
         // gaps up to 10 T_n inside the window are tolerated; longer ones (outages) void it.
         let t_dc = s.slots.t_dc_ns(s.view);
-        let k_constant = ev.k.log.constant_over(now_ns, t_dc, 10 * rt.tn_ns, self.settings.k_confirm);
+        // "k did not change over all of t_dc" is read on the window's threshold, "k changed over
+        // all of it" on the test's (the two claims of eq. (15)).
+        let reading = if e.changed { Reading::Window } else { Reading::Test };
+        let k_constant =
+            ev.k.log.constant_over(now_ns, t_dc, 10 * rt.tn_ns, self.settings.k_confirm, reading);
         let pressed = self.close.is_some_and(|(v, t)| v == j.vehicle && now_ns.saturating_sub(t) <= t_dc);
         let f = decision_function(e.changed, k_constant)
             && !pressed

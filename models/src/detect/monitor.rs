@@ -103,7 +103,8 @@ impl Detectors {
         ev.telemetry.k_test = eval;
         if let Some(e) = eval {
             let keep_ns = self.slots.t_dc_ns(&self.view) + spec.window_ns;
-            ev.k.log.push(super::dnfd::Decision { t_ns: p.sent_ns, changed: e.changed }, keep_ns);
+            let strong = e.k < self.rt.k_window_table.ns(e.n, e.m);
+            ev.k.log.push(super::dnfd::Decision { t_ns: p.sent_ns, changed: e.changed, strong }, keep_ns);
         }
     }
 

@@ -5,6 +5,7 @@
 use std::collections::{BTreeMap, VecDeque};
 
 use super::api::{Claim, Evidence, FaultDetector, Sample};
+use super::dnfd::Reading;
 use crate::event::Detector;
 use crate::formation::FollowEdge;
 use crate::geom::length;
@@ -152,7 +153,8 @@ impl FaultDetector for Proximity {
                 let k_confirm = s.rt.dnfd_settings.k_confirm;
                 self.j_leaving = accused
                     && leaving
-                    && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns, k_confirm) == Some(false);
+                    && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns, k_confirm, Reading::Window)
+                        == Some(false);
             }
             self.j_accused_in_range = out_of_range && accused;
         } else {

@@ -19,6 +19,9 @@ pub struct DetectionRuntime {
     pub own_test: ChangeTestParams,
     /// The test on k's sequence (at T_n).
     pub k_test: ChangeTestParams,
+    /// The threshold at which k's decisions are read inside eq. (15)'s window when F claims
+    /// that k did not change (`dnfd.k_window_p_f`; `k_test`'s table by default).
+    pub k_window_table: ThresholdTable,
     /// The paper's test (full rate, binomial n_s, ν floor 0.5°), for comparison only.
     pub paper_test: ChangeTestParams,
     /// T_s, ns.
@@ -60,13 +63,14 @@ impl DetectionRuntime {
         let n = spec.dnfd.clone().unwrap_or_default();
         let tn_ns = period_ns * u64::from(p);
         let (test_ns, window_ns) = (u64::from(n.n1) * period_ns, u64::from(n.n2) * period_ns);
-        let table = |spacing_ns: u64| {
+        let table_at = |spacing_ns: u64, p_f: f64| {
             let (nn, mm) = ((test_ns / spacing_ns) as u32, ((window_ns - test_ns) / spacing_ns) as u32);
             match n.threshold {
-                ThresholdLaw::BetaBinomial => ThresholdTable::beta_binomial(nn, mm, n.alpha, n.p_f),
-                ThresholdLaw::Binomial => ThresholdTable::binomial(nn, mm, n.alpha, n.p_f),
+                ThresholdLaw::BetaBinomial => ThresholdTable::beta_binomial(nn, mm, n.alpha, p_f),
+                ThresholdLaw::Binomial => ThresholdTable::binomial(nn, mm, n.alpha, p_f),
             }
         };
+        let table = |spacing_ns: u64| table_at(spacing_ns, n.p_f);
         let spec_at = |spacing_ns: u64, floor_deg: f64, table: ThresholdTable| ChangeTestParams {
             test_ns,
             window_ns,
@@ -81,6 +85,7 @@ impl DetectionRuntime {
             dafd,
             own_test: spec_at(own_spacing, n.nu_floor_deg, table(own_spacing)),
             k_test: spec_at(tn_ns, n.nu_floor_deg, table(tn_ns)),
+            k_window_table: table_at(tn_ns, n.k_window_p_f.unwrap_or(n.p_f)),
             paper_test: spec_at(period_ns, 0.5, paper_table),
             spec,
             period_ns,

@@ -93,7 +93,8 @@ pub(crate) fn detection(
         if n.n2 > 100_000 {
             c.fail(format!("{p}.n2"), format!("at most 100000 samples, got {}", n.n2));
         }
-        for (f, v) in [("alpha", n.alpha), ("p_f", n.p_f)] {
+        let window_p_f = n.k_window_p_f.unwrap_or(n.p_f);
+        for (f, v) in [("alpha", n.alpha), ("p_f", n.p_f), ("k_window_p_f", window_p_f)] {
             if !(v > 0.0 && v < 1.0) {
                 c.fail(format!("{p}.{f}"), format!("must lie strictly between 0 and 1, got {v}"));
             }
