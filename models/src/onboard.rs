@@ -128,11 +128,7 @@ impl OnboardCore {
         };
         OnboardCore {
             trackers: vec![AlphaBeta::new(tracker_gains, period_s); followed],
-            separation: Separation::new(
-                tracker_gains,
-                period_s,
-                params.hover_thrust_n() * libm::sin(gains.tilt_rad_max) / params.mass_kg,
-            ),
+            separation: Separation::for_plant(tracker_gains, period_s, &params, &gains),
             threats: Vec::new(),
             threat_margin_m: 0.0,
             known_threats: Vec::new(),

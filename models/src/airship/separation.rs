@@ -8,8 +8,10 @@
 //! the vehicle ahead of that leader at 0.6–0.8 m/s, while that vehicle may be braking itself. The
 //! keep distance therefore grows by this vehicle's stopping distance less the other's, at the
 //! deceleration `a` the tilt limit gives: the safe longitudinal distance of Shalev-Shwartz,
-//! Shammah & Shashua's responsibility-sensitive safety (2017), without its response time (the
-//! fixed `d_s` was sized for the attitude loop's lag). The other's velocity is this vehicle's
+//! Shammah & Shashua's responsibility-sensitive safety (2017), with its response time: until its
+//! tilt has turned (the attitude loop's delay time, [`attitude_delay_s`]) a vehicle keeps closing
+//! at its share of the closing speed (issue 16, seventh pass; before, the fixed `d_s` alone stood
+//! for the attitude loop's lag). The other's velocity is this vehicle's
 //! own (eq. (9)) plus the relative velocity of an α–β tracker per sensed vehicle (its own
 //! proximity measurements, not anyone's packets), with the gains of the followed-vehicle
 //! trackers.
@@ -17,6 +19,7 @@
 #[cfg(test)]
 use crate::airship::control::with_separation;
 use crate::airship::control::{AlphaBeta, yield_to};
+use crate::airship::params::{ControlGains, PlantParams};
 use crate::geom::Vec2;
 
 /// The trackers of every sensed vehicle and the braking acceleration.
@@ -25,6 +28,9 @@ pub struct Separation {
     gains: (f64, f64),
     period_s: f64,
     brake_mps2: f64,
+    /// The response time ρ of responsibility-sensitive safety, s: how long the vehicle keeps
+    /// closing before its tilt has turned ([`attitude_delay_s`]); 0 without it.
+    response_s: f64,
     /// One tracker per sensed vehicle, by vehicle index (kept sorted).
     tracks: Vec<(u32, AlphaBeta)>,
 }
@@ -33,7 +39,27 @@ impl Separation {
     /// Trackers with gains `gains` at `period_s`; `brake_mps2` the deceleration the follower can
     /// give (hover thrust × sin of the tilt limit over the mass); 0 gives the fixed `d_s`.
     pub fn new(gains: (f64, f64), period_s: f64, brake_mps2: f64) -> Separation {
-        Separation { gains, period_s, brake_mps2, tracks: Vec::new() }
+        Separation { gains, period_s, brake_mps2, response_s: 0.0, tracks: Vec::new() }
+    }
+
+    /// A vehicle's separation: the braking deceleration its tilt limit gives on its plant, `(M g
+    /// − F_B) sin γ_max / M`, and the response time of its attitude loop ([`attitude_delay_s`],
+    /// the larger of the pitch and roll inertias).
+    pub fn for_plant(gains: (f64, f64), period_s: f64, p: &PlantParams, g: &ControlGains) -> Separation {
+        let brake_mps2 = p.hover_thrust_n() * libm::sin(g.tilt_rad_max) / p.mass_kg;
+        let inertia = p.inertia_pitch_kgm2.max(p.inertia_roll_kgm2);
+        Separation::new(gains, period_s, brake_mps2).with_response(attitude_delay_s(
+            g.attitude_kp_nm_per_rad,
+            g.attitude_kd_nms_per_rad,
+            inertia,
+        ))
+    }
+
+    /// The same, with the response time `response_s` (issue 16, seventh pass): a vehicle
+    /// closing at `v_c` keeps clear from `v_c · response_s` farther.
+    pub fn with_response(mut self, response_s: f64) -> Separation {
+        self.response_s = response_s;
+        self
     }
 
     /// Eq. (2)'s error `e` and the plan's trim kept clear of every sensed vehicle `(index,
@@ -84,7 +110,14 @@ impl Separation {
                 let u = p / d;
                 let v_own = own_velocity_mps.dot(&u).max(0.0);
                 let v_other = (own_velocity_mps + w).dot(&u).max(0.0);
-                (v_own * v_own - v_other * v_other).max(0.0) / (2.0 * self.brake_mps2)
+                // The response time: until its tilt has turned, the vehicle keeps closing at its
+                // own share of the rate the two close now (their tracked relative velocity along
+                // the line, at most its own speed towards the other), the term
+                // responsibility-sensitive safety adds before braking starts. A vehicle closed
+                // on from behind has no share: it is not pushed on into the one ahead.
+                let closing = (-w.dot(&u)).max(0.0).min(v_own);
+                closing * self.response_s
+                    + (v_own * v_own - v_other * v_other).max(0.0) / (2.0 * self.brake_mps2)
             } else {
                 0.0
             };
@@ -119,6 +152,21 @@ impl Separation {
         self.tracks = kept;
         (e + squeeze.net + squeeze.sidestep(own_velocity_mps), trim)
     }
+}
+
+/// The delay time of the closed attitude loop, s: the time its step response takes to reach
+/// half its final value, `(1 + 0.7 ζ) / ω_n` for a second-order loop (Ogata, *Modern Control
+/// Engineering*, the delay time of an underdamped step response), with `ω_n = √(K_pa / J)` and
+/// `ζ = K_da / (2 √(K_pa J))` from the attitude PD law of docs/model-reference.md §1.3 and the
+/// larger of the pitch and roll inertias. A tilt at its limit towards a vehicle has turned
+/// through zero about that long after the command reversed: 0.51 s with the defaults.
+pub fn attitude_delay_s(kp_nm_per_rad: f64, kd_nms_per_rad: f64, inertia_kgm2: f64) -> f64 {
+    if kp_nm_per_rad <= 0.0 || inertia_kgm2 <= 0.0 {
+        return 0.0;
+    }
+    let wn = libm::sqrt(kp_nm_per_rad / inertia_kgm2);
+    let zeta = kd_nms_per_rad / (2.0 * libm::sqrt(kp_nm_per_rad * inertia_kgm2));
+    (1.0 + 0.7 * zeta.min(1.0)) / wn
 }
 
 /// The pushes of the vehicles too close, summed to see whether they cancel: a vehicle pushed
@@ -311,6 +359,40 @@ mod tests {
         // Beside (45° or flatter), or in its layer: the plane rule exactly.
         assert_eq!(push(1.6, 1.45), push(1.6, 0.0));
         assert_eq!(push(1.6, 0.0), Vec2::new(-(2.25 - 1.6), 0.0));
+    }
+
+    #[test]
+    fn the_attitude_delay_is_the_second_order_delay_time_of_the_default_loop() {
+        // K_pa = 2 N·m/rad, K_da = 0.8 N·m·s/rad, J = 0.28 kg·m²: ω_n = 2.673 rad/s, ζ = 0.5345.
+        let t = attitude_delay_s(2.0, 0.8, 0.28);
+        assert!(
+            (t - (1.0 + 0.7 * 0.8 / (2.0 * (2.0f64 * 0.28).sqrt())) / (2.0f64 / 0.28).sqrt()).abs() < 1e-12
+        );
+        assert!((t - 0.514).abs() < 1e-3, "{t}");
+        assert_eq!(attitude_delay_s(0.0, 0.8, 0.28), 0.0);
+    }
+
+    #[test]
+    fn a_vehicle_closing_keeps_clear_from_its_response_distance_farther_and_a_steady_one_does_not() {
+        // A vehicle at rest 2.5 m ahead, this one coming at `own` m/s with `closing` m/s of
+        // relative speed (the other moving off at own − closing): with a response time of
+        // 0.5 s the keep distance grows by 0.5 × min(closing, own) besides the braking margin.
+        let run = |response_s: f64, own: f64, closing: f64| {
+            let mut s = Separation::new((0.246, 0.0347), 0.1, 10.0).with_response(response_s);
+            let mut e = Vec2::zeros();
+            for k in 0..60 {
+                let d = 2.5 + closing * 0.1 * f64::from(60 - k);
+                let sensed = std::iter::once((3, Vec2::new(d, 0.0), 0.0));
+                e = s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::new(own, 0.0), sensed, 2.25).0;
+            }
+            e
+        };
+        // A braking deceleration of 10 m/s² makes the braking margin negligible (≤ 0.03 m).
+        assert_eq!(run(0.0, 0.7, 0.7), Vec2::zeros(), "without a response time, nothing at 2.5 m");
+        let pushed = run(0.5, 0.7, 0.7);
+        assert!(pushed[0] < -0.02, "closing at 0.7 m/s: pushed back at 2.5 m (the tracker lags): {pushed:?}");
+        assert_eq!(run(0.5, 0.8, 0.0), Vec2::zeros(), "a vehicle holding its distance changes nothing");
+        assert_eq!(run(0.5, 0.0, 0.7), Vec2::zeros(), "closed on by the other, this one has no share");
     }
 
     #[test]
