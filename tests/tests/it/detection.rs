@@ -160,7 +160,7 @@ fn case_b_without_faults_names_nobody_on_seeds_1_to_5() {
                 m.vehicle,
                 on.dnfd_monitored_s
             );
-            assert!(on.dafd_max_residual_m < 0.2900, "below the calibrated threshold");
+            assert!(on.dafd_max_residual_m < 0.2902, "below the calibrated threshold");
         }
     }
 }
@@ -193,13 +193,13 @@ fn bad_detection_settings_name_the_field_and_the_vehicle() {
         errors_of(&base.replacen(from, to, 1))
     };
     let m =
-        with("dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900), dnfd: (monitors: [1, 4, 12]),");
+        with("dafd: (threshold_m: 0.2902),", "dafd: (threshold_m: 0.2902), dnfd: (monitors: [1, 4, 12]),");
     assert!(m.contains("world.Airships.detection.dnfd.monitors[0]: vehicle 1 leads formation 1 and has no leader to monitor"), "{m}");
     assert!(m.contains("world.Airships.detection.dnfd.monitors[2]: no vehicle 12 in the scenario"), "{m}");
     let m = with("        network: (", "        network: (enabled: false,");
     assert!(m.contains("vehicle 2 has indegree 1 in G_DNFD"), "{m}");
     let m = with(
-        "dafd: (threshold_m: 0.2900),",
+        "dafd: (threshold_m: 0.2902),",
         "dafd: (threshold_m: -1.0, poles: (0.0, 1.0)), dnfd: (n1: 50, n2: 40, alpha: 1.0),",
     );
     for needle in [
@@ -210,7 +210,7 @@ fn bad_detection_settings_name_the_field_and_the_vehicle() {
     ] {
         assert!(m.contains(needle), "{needle} not in {m}");
     }
-    let m = with("dafd: (threshold_m: 0.2900),", "dafd: (threshold_m: 0.2900, tau: 1.0),");
+    let m = with("dafd: (threshold_m: 0.2902),", "dafd: (threshold_m: 0.2902, tau: 1.0),");
     assert!(m.contains("tau"), "{m}");
 }
 
@@ -228,18 +228,18 @@ fn case_b_is_reproducible_bit_for_bit() {
 #[test]
 fn a_dafd_threshold_at_the_largest_residual_changes_nothing_in_the_run() {
     let text = scenario_text("case_b_nofault.ron").replace("duration_s: 1150.0", "duration_s: 120.0");
-    assert!(text.contains("dafd: (threshold_m: 0.2900)"));
-    let free = run(&text.replace("dafd: (threshold_m: 0.2900)", "dafd: ()"), 3);
+    assert!(text.contains("dafd: (threshold_m: 0.2902)"));
+    let free = run(&text.replace("dafd: (threshold_m: 0.2902)", "dafd: ()"), 3);
     assert!(free.detections.iter().all(|d| d.detector != "DAFD"));
     let largest =
         free.detectors.iter().flat_map(|m| &m.suspects).map(|s| s.dafd_max_residual_m).fold(0.0, f64::max);
     assert!(largest > 0.05, "DAFD evaluated: {largest}");
     let at =
-        run(&text.replace("dafd: (threshold_m: 0.2900)", &format!("dafd: (threshold_m: {largest:?})")), 3);
+        run(&text.replace("dafd: (threshold_m: 0.2902)", &format!("dafd: (threshold_m: {largest:?})")), 3);
     assert_eq!(at.fingerprint, free.fingerprint);
     // Just below it, DAFD may alarm: the shortcut stops there.
     let below = run(
-        &text.replace("dafd: (threshold_m: 0.2900)", &format!("dafd: (threshold_m: {:?})", largest * 0.5)),
+        &text.replace("dafd: (threshold_m: 0.2902)", &format!("dafd: (threshold_m: {:?})", largest * 0.5)),
         3,
     );
     assert!(below.detections.iter().any(|d| d.detector == "DAFD"), "half the largest J_r alarms");
