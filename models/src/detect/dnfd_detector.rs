@@ -52,7 +52,9 @@ impl FaultDetector for DnfdDetector {
     fn observe(&mut self, s: &Sample<'_>, ev: &mut Evidence) {
         let rt = s.rt;
         self.paper_seq.push(s.now_ns, s.course_rad, rt.paper_test.window_ns);
-        if s.gates.subsample {
+        // Below DNFD's speed the course is noise (a hovering or stopped vehicle): no sample, so
+        // a stop and a move-off are missing information, not a change of heading.
+        if s.gates.subsample && self.moving(s) {
             let behind = s.slots.offset_m(s.me)[0];
             let psi = s.slots.relative_heading(behind, s.now_ns, s.course_rad, s.plan);
             self.own_seq.push(s.now_ns, psi, rt.own_test.window_ns);

@@ -87,11 +87,18 @@ impl Detectors {
         if p.from != k || self.view.excluded[k as usize] {
             return;
         }
+        // A course at rest is no heading (atan2 of noise, or of a reference that stopped): no
+        // sample, as the own sequence takes none below the speed DNFD needs.
+        let v = match (node0, p.payload.reference) {
+            (true, Some((_, v))) => v,
+            (true, None) => return,
+            (false, _) => p.payload.velocity_mps,
+        };
+        if libm::hypot(v[0], v[1]) < self.rt.dnfd_settings.speed_min_mps {
+            return;
+        }
         let psi = if node0 {
-            match p.payload.reference {
-                Some((_, v)) => self.slots.relative_heading(0.0, p.sent_ns, libm::atan2(v[1], v[0]), plan),
-                None => return,
-            }
+            self.slots.relative_heading(0.0, p.sent_ns, libm::atan2(v[1], v[0]), plan)
         } else {
             let behind = self.slots.offset_m(k)[0];
             self.slots.relative_heading(behind, p.sent_ns, p.payload.course_rad, plan)
