@@ -128,12 +128,9 @@ pub struct DnfdSettings {
     /// float but names healthy vehicles in case A (measured, docs/detection.md).
     pub k_confirm: u32,
     /// The false-alarm probability at which each of k's decisions inside eq. (15)'s window is
-    /// read when F claims that k did not change over all of t_dc; None: `p_f`, the paper's rule.
-    /// The claim covers every decision of the window, so one test's p_F makes it fail, under no
-    /// change of k, up to t_dc / T_n times as often. Default 2·10⁻⁵: the Bonferroni correction
-    /// p_F / M over the M = t_dc / T_n = 50 decisions of case B's t_dc (n_s = 2 of k's 10
-    /// samples instead of 4, and the same n_s for any t_dc from 8 to 75 s); chosen on
-    /// calibration seeds (docs/detection.md).
+    /// read when F claims that k did not change over all of t_dc; None (default): `p_f`, the
+    /// paper's rule. The claim covers every decision of the window, so one test's p_F makes it
+    /// fail, under no change of k, about t_dc / T_test times as often (docs/detection.md).
     pub k_window_p_f: Option<f64>,
     /// DNFD is off below this own speed, m/s. Default 0.2.
     pub speed_min_mps: f64,
@@ -165,7 +162,7 @@ impl Default for DnfdSettings {
             t_dc_margin_s: 10.0,
             confirm: 5,
             k_confirm: 1,
-            k_window_p_f: Some(2e-5),
+            k_window_p_f: None,
             speed_min_mps: 0.2,
             slot_error_m: 1.5,
             slot_margin_m: 0.5,

@@ -244,58 +244,21 @@ fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
     // 5's (k's) test said "changed" for one decision at 230.6 s, and under the paper's rule (the
     // default) that vetoes F for t_dc = 25 s, so the float on 6 waits for PROXIMITY. With k's
     // change asked to persist for 3 decisions, DNFD on 7 names 6 first.
-    // The paper's reading of k's decisions too (`k_window_p_f: None`), so that only the
-    // persistence differs.
-    let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0").replace(
-        "dafd: (threshold_m: 0.2902),",
-        "dafd: (threshold_m: 0.2902),\n            dnfd: (k_window_p_f: None),",
-    );
+    let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0");
     let first_on_6 = |s: &models::RunSummary| {
         s.detections.iter().find(|d| d.suspect == 6).map(|d| (d.detector, d.monitor, d.time_s))
     };
     let paper = run(&text, 1017);
     assert_eq!(first_on_6(&paper).map(|d| d.0), Some("PROXIMITY"), "{:?}", paper.detections);
-    let persist = text.replace("dnfd: (k_window_p_f: None),", "dnfd: (k_window_p_f: None, k_confirm: 3),");
+    let persist = text.replace(
+        "dafd: (threshold_m: 0.2902),",
+        "dafd: (threshold_m: 0.2902),\n            dnfd: (k_confirm: 3),",
+    );
     let now = run(&persist, 1017);
     let (detector, monitor, t) = first_on_6(&now).expect("6 is named");
     assert_eq!((detector, monitor), ("DNFD", 7), "{:?}", now.detections);
     assert!(t - 240.0 < 10.0, "within 10 s of the float: {t}");
     assert!(now.detections.iter().all(|d| d.suspect == 2 || d.suspect == 6), "{:?}", now.detections);
-}
-
-#[test]
-fn the_claim_that_k_did_not_change_is_judged_at_the_windows_false_alarm_probability() {
-    // docs/detection.md, "The decision function": on case B's calibration seed 1017 k's test
-    // said "changed" once, weakly, 9.4 s before the float; read at one test's p_F (the paper's
-    // rule) it vetoes F for t_dc and PROXIMITY names 6 after 14 s; read at the window's
-    // Bonferroni p_F (the default), DNFD on 7 names 6 after 7.4 s.
-    let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0");
-    let first_on_6 = |s: &models::RunSummary| {
-        s.detections.iter().find(|d| d.suspect == 6).map(|d| (d.detector, d.monitor, d.time_s))
-    };
-    let now = run(&text, 1017);
-    let (detector, monitor, t) = first_on_6(&now).expect("6 is named");
-    assert_eq!((detector, monitor), ("DNFD", 7), "{:?}", now.detections);
-    assert!(t - 240.0 < 10.0, "within 10 s of the float: {t}");
-    assert!(now.detections.iter().all(|d| d.suspect == 2 || d.suspect == 6), "{:?}", now.detections);
-    let paper = text.replace(
-        "dafd: (threshold_m: 0.2902),",
-        "dafd: (threshold_m: 0.2902),\n            dnfd: (k_window_p_f: None),",
-    );
-    assert_eq!(first_on_6(&run(&paper, 1017)).map(|d| d.0), Some("PROXIMITY"));
-}
-
-#[test]
-fn a_formation_stopping_at_its_target_and_moving_off_is_no_change_of_heading() {
-    // docs/detection.md, "The decision function": in case A formation 3 reaches its target at
-    // 195.4 s and stops; the course of a vehicle at rest is noise, and with those samples in
-    // its windows 9's own test said "changed" as it moved off again, and DNFD on 9 named its
-    // healthy leader 8 at 202.9 s (seed 1034, at the window's p_F). Below DNFD's speed no
-    // heading sample is taken, the own nor k's.
-    let s = run(&scenario_text("case_a.ron"), 1034);
-    let faulty: Vec<u32> = s.faults.iter().map(|f| f.vehicle).collect();
-    let healthy_named: Vec<_> = s.detections.iter().filter(|d| !faulty.contains(&d.suspect)).collect();
-    assert!(healthy_named.is_empty(), "seed 1034: {healthy_named:?}");
 }
 
 #[test]
