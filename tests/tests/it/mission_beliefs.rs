@@ -205,14 +205,17 @@ fn a_false_alarm_reaches_the_decision_and_the_summary_says_it_was_one() {
     );
 }
 
-/// Case A with a float of motor 2 of vehicle 5 (F2's middle) at 40 s, which DNFD on 6 flags
-/// (measured), under the mission setting `on_faulty`.
+/// Case A with a float of motor 2 of vehicle 5 (F2's middle) at 46 s, which DNFD on 6 flags at
+/// 54.9 s (measured), under the mission setting `on_faulty`. (The float was at 40 s, flagged by
+/// DNFD at 47.9 s, until DNFD's sequences stopped taking headings at rest: k's decisions over
+/// t_dc reached back into the hover before the start; a fault at 40 s now waits for PROXIMITY,
+/// which the mission takes as a loss. docs/detection.md, "The decision function".)
 fn case_a_with_a_fault(on_faulty: &str) -> String {
     let text = std::fs::read_to_string(scenario_path("case_a.ron")).unwrap();
     let faulty = text
         .replace(
             "        metrics_from_s: 60.0,",
-            "        metrics_from_s: 60.0,\n        faults: [(vehicle: 5, motor: 2, kind: Float, onset_s: 40.0)],",
+            "        metrics_from_s: 60.0,\n        faults: [(vehicle: 5, motor: 2, kind: Float, onset_s: 46.0)],",
         )
         .replace("            losses: Scripted([", &format!("            on_faulty: {on_faulty},\n            losses: Scripted(["));
     assert_eq!(faulty.matches("on_faulty").count(), 1, "case_a.ron moved: update this test");

@@ -262,6 +262,25 @@ fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
 }
 
 #[test]
+fn a_formation_stopping_at_its_target_and_moving_off_is_no_change_of_heading() {
+    // docs/detection.md, "The decision function": in case A formation 3 reaches its target at
+    // 195.4 s and stops; the course of a vehicle at rest is noise, and with those samples in
+    // its windows 9's own test said "changed" as it moved off again, and DNFD on 9 named its
+    // healthy leader 8 at 202.9 s (seed 1034, with k's decisions read at 2·10⁻⁴, where a weak
+    // "changed" of k no longer vetoes). Below DNFD's speed no heading sample is taken, the own
+    // nor k's.
+    let text = scenario_text("case_a.ron").replace(
+        "dafd: (threshold_m: 0.2370),",
+        "dafd: (threshold_m: 0.2370),\n            dnfd: (k_window_p_f: Some(0.0002)),",
+    );
+    assert!(text.contains("k_window_p_f"), "case A's DAFD line");
+    let s = run(&text, 1034);
+    let faulty: Vec<u32> = s.faults.iter().map(|f| f.vehicle).collect();
+    let healthy_named: Vec<_> = s.detections.iter().filter(|d| !faulty.contains(&d.suspect)).collect();
+    assert!(healthy_named.is_empty(), "seed 1034: {healthy_named:?}");
+}
+
+#[test]
 fn a_tail_re_attached_from_afar_is_not_named_while_it_closes_its_gap() {
     // A float on motor 3 of vehicle 8 on the −x leg (382 s): 8 sinks and flies back under 9,
     // which follows it away; 7 names 8, and 9 re-attaches to 7 16 m behind it, still braking.
