@@ -11,8 +11,9 @@
 //! ```
 //!
 //! "H'_1(k) over all of [t − t_dc, t]" reads each of k's decisions at the window's false-alarm
-//! probability (`dnfd.k_window_p_f`, the Bonferroni p_F / M over its M decisions;
-//! [`Reading::Window`]), "H'_0(k) over all of it" at the test's ([`Reading::Test`]).
+//! probability (`dnfd.k_window_p_f`; [`Reading::Window`]), "H'_0(k) over all of it" at the
+//! test's ([`Reading::Test`]). By default the two are the same, the test's p_F (the paper's rule);
+//! the Bonferroni p_F / M over the window's M decisions was measured and not kept.
 //!
 //! j is declared faulty (H_1, eq. (8)) after F = 1 on `confirm` consecutive evaluations.
 //! Additions to the paper (docs/detection.md): F is 0 unless the monitor measures j out of its
