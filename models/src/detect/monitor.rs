@@ -13,7 +13,7 @@ use super::runtime::DetectionRuntime;
 use super::slots::Slots;
 use super::view::{FormationView, Reattach};
 use crate::event::{Alarm, Measurement, Packet};
-use crate::geom::Vec2;
+use crate::geom::{Vec2, length};
 use crate::reference::Reference;
 
 /// The detection state of one vehicle.
@@ -94,7 +94,7 @@ impl Detectors {
             (true, None) => return,
             (false, _) => p.payload.velocity_mps,
         };
-        if libm::hypot(v[0], v[1]) < self.rt.dnfd_settings.speed_min_mps {
+        if length(v) < self.rt.dnfd_settings.speed_min_mps {
             return;
         }
         let psi = if node0 {
