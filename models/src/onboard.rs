@@ -438,7 +438,7 @@ impl OnboardCore {
                 self.slot_error_m = length(r.pos_m - pos);
                 let (e, trim) =
                     self.separation.apply(r.pos_m - pos, trim, v, near.iter().copied(), g.separation_m);
-                leader_tilt(g, pos + e, r.vel_mps, pos, v, trim)
+                leader_tilt(g, pos + e, r.vel_mps, pos, v, trim, self.separation.away())
             }
             Role::Follower(follows) => {
                 self.terms.clear();
@@ -463,7 +463,7 @@ impl OnboardCore {
                     let e = formation_error(&self.terms, heading);
                     self.slot_error_m = libm::hypot(e[0], e[1]);
                     let (e, trim) = self.separation.apply(e, trim, v, near.iter().copied(), g.separation_m);
-                    self.follower.tilt(g, e, trim)
+                    self.follower.tilt(g, e, trim, self.separation.away())
                 }
             }
         };

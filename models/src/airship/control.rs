@@ -39,8 +39,40 @@ fn clamp_tilt(u: Vec2, max: f64) -> Vec2 {
     u.map(|v| v.clamp(-max, max))
 }
 
+/// Clamps the tilt command `u` to the box ±max giving way first (issue 16, eighth pass;
+/// docs/model.md "Separation"): with `away` (a unit vector away from the vehicles a follower
+/// keeps clear of, [`Separation::away`](crate::airship::separation::Separation::away)), the
+/// part of `u` along `away` is clamped first, to the longest tilt the box allows in that
+/// direction, and the rest of `u` keeps only what room the box has left. Clamping each axis on
+/// its own turns a command that is not along an axis: a push away from a vehicle met diagonally
+/// lost most of its braking to the slot's sideways pull (seed 313 of the lock-in-place of
+/// motor 2 on vehicle 2: braking at the tilt limit fell to a sixth of it and two healthy
+/// vehicles touched). The acceleration is spent in order of priority (Reynolds 1987,
+/// prioritised acceleration allocation). Without `away`, or when `u` does not point away from
+/// the vehicles, each axis is clamped.
+pub fn clamp_giving_way(u: Vec2, max: f64, away: Option<Vec2>) -> Vec2 {
+    let Some(a) = away else { return clamp_tilt(u, max) };
+    let along = u.dot(&a);
+    if along <= 0.0 {
+        return clamp_tilt(u, max);
+    }
+    let reach = max / libm::fabs(a[0]).max(libm::fabs(a[1])).max(1e-12);
+    let p = a * along.min(reach);
+    let rest = u - a * along;
+    // The largest share λ ∈ [0, 1] of the rest that stays in the box from p.
+    let mut share: f64 = 1.0;
+    for i in 0..2 {
+        if rest[i] > 1e-15 {
+            share = share.min((max - p[i]) / rest[i]);
+        } else if rest[i] < -1e-15 {
+            share = share.min((-max - p[i]) / rest[i]);
+        }
+    }
+    clamp_tilt(p + rest * share.max(0.0), max)
+}
+
 /// The leader's outer loop: tilt commands toward the reference, plus the reference's trim
-/// `trim_rad` ([`plan_trim`]).
+/// `trim_rad` ([`plan_trim`]), clamped giving way along `away` ([`clamp_giving_way`]).
 pub fn leader_tilt(
     g: &ControlGains,
     ref_pos_m: Vec2,
@@ -48,13 +80,14 @@ pub fn leader_tilt(
     pos_meas_m: Vec2,
     vel_est_mps: Vec2,
     trim_rad: Vec2,
+    away: Option<Vec2>,
 ) -> Vec2 {
     let ff = if g.leader_velocity_feedforward { 1.0 } else { 0.0 };
     let u = Vec2::from_fn(|i, _| {
         trim_rad[i] + g.leader_kp_rad_per_m * (ref_pos_m[i] - pos_meas_m[i])
             - g.leader_kd_rads_per_m * (vel_est_mps[i] - ff * ref_vel_mps[i])
     });
-    clamp_tilt(u, g.tilt_rad_max)
+    clamp_giving_way(u, g.tilt_rad_max, away)
 }
 
 /// One sensed neighbour's term of eq. (2): its measured relative position and the prescribed
@@ -235,8 +268,8 @@ impl FollowerLaw {
     }
 
     /// Tilt commands from the formation error of this sample, plus the plan's trim `trim_rad`
-    /// (zero without [`plan_trim`]).
-    pub fn tilt(&mut self, g: &ControlGains, error_m: Vec2, trim_rad: Vec2) -> Vec2 {
+    /// (zero without [`plan_trim`]), clamped giving way along `away` ([`clamp_giving_way`]).
+    pub fn tilt(&mut self, g: &ControlGains, error_m: Vec2, trim_rad: Vec2, away: Option<Vec2>) -> Vec2 {
         let w = self.lowpass.unwrap_or(error_m);
         let u = Vec2::from_fn(|i, _| {
             trim_rad[i]
@@ -245,7 +278,7 @@ impl FollowerLaw {
         });
         let a = self.decay;
         self.lowpass = Some(Vec2::from_fn(|i, _| a * w[i] + (1.0 - a) * error_m[i]));
-        clamp_tilt(u, g.tilt_rad_max)
+        clamp_giving_way(u, g.tilt_rad_max, away)
     }
 }
 
@@ -400,16 +433,41 @@ mod tests {
         };
         let mut h = FollowerLaw::new(&g, 0.1);
         // A constant error gives exactly k_p e (no derivative kick at the first sample).
-        assert!((h.tilt(&g, Vec2::new(1.0, 0.0), Vec2::zeros())[0] - 0.15).abs() < 1e-12);
-        assert!((h.tilt(&g, Vec2::new(1.0, 0.0), Vec2::zeros())[0] - 0.15).abs() < 1e-12);
+        assert!((h.tilt(&g, Vec2::new(1.0, 0.0), Vec2::zeros(), None)[0] - 0.15).abs() < 1e-12);
+        assert!((h.tilt(&g, Vec2::new(1.0, 0.0), Vec2::zeros(), None)[0] - 0.15).abs() < 1e-12);
         // A step adds k_d/τ on its first sample, then decays geometrically by e^{−T/τ}.
-        let u1 = h.tilt(&g, Vec2::new(1.05, 0.0), Vec2::zeros())[0];
-        let u2 = h.tilt(&g, Vec2::new(1.05, 0.0), Vec2::zeros())[0];
+        let u1 = h.tilt(&g, Vec2::new(1.05, 0.0), Vec2::zeros(), None)[0];
+        let u2 = h.tilt(&g, Vec2::new(1.05, 0.0), Vec2::zeros(), None)[0];
         let a = libm::exp(-0.1 / 0.2);
         assert!((u1 - (0.15 * 1.05 + 0.3 * 0.05 / 0.2)).abs() < 1e-12, "{u1}");
         assert!((u2 - (0.15 * 1.05 + 0.3 * 0.05 * a / 0.2)).abs() < 1e-12, "{u2}");
         // and the command is clamped to the tilt bound
-        assert_eq!(h.tilt(&g, Vec2::new(9.0, -9.0), Vec2::zeros()), Vec2::new(0.25, -0.25));
+        assert_eq!(h.tilt(&g, Vec2::new(9.0, -9.0), Vec2::zeros(), None), Vec2::new(0.25, -0.25));
+    }
+
+    #[test]
+    fn giving_way_keeps_the_push_away_whole_and_the_rest_in_what_room_is_left() {
+        let max = 0.25;
+        let away = Vec2::new(-1.0, -1.0) / libm::sqrt(2.0);
+        // A command braking diagonally at 0.4 rad with 0.5 rad of sideways pull: clamping each
+        // axis gives (0.071, -0.25) (the sideways pull's x and the brake's y), braking 0.13 rad
+        // along `away`; giving way brakes at the box's corner, 0.354 rad, with no room left.
+        let beside = Vec2::new(1.0, -1.0) / libm::sqrt(2.0);
+        let u = away * 0.4 + beside * 0.5;
+        let boxed = clamp_tilt(u, max);
+        let given = clamp_giving_way(u, max, Some(away));
+        assert!(boxed.dot(&away) < 0.14, "{boxed:?}");
+        assert!((given - Vec2::new(-0.25, -0.25)).norm() < 1e-12, "{given:?}");
+        // Inside the box nothing changes; without `away`, or pointing towards the vehicle, it is
+        // the box clamp.
+        for small in [Vec2::new(0.1, -0.05), Vec2::new(-0.1, -0.05)] {
+            assert!((clamp_giving_way(small, max, Some(away)) - small).norm() < 1e-15, "{small:?}");
+        }
+        assert_eq!(clamp_giving_way(u, max, None), boxed);
+        assert_eq!(clamp_giving_way(-away * 0.5, max, Some(away)), clamp_tilt(-away * 0.5, max));
+        // Along an axis, the rest fills the room left on the other one.
+        let given = clamp_giving_way(Vec2::new(-0.6, 0.4), max, Some(Vec2::new(-1.0, 0.0)));
+        assert_eq!(given, Vec2::new(-0.25, 0.25));
     }
 
     #[test]

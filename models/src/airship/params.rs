@@ -140,6 +140,12 @@ pub struct ControlGains {
     /// reference's) ([DEPARTURE], docs/model.md "The plan's trim"). Default true; false is the
     /// paper's eq. (2) and leader law alone.
     pub plan_trim: bool,
+    /// Whether a follower keeping clear of a vehicle clamps its tilt giving the push away room
+    /// first ([`clamp_giving_way`](crate::airship::control::clamp_giving_way); docs/model.md
+    /// "Separation", eighth pass). Default false: it halved the runs in which a faulty vehicle
+    /// touches a healthy one and raised those naming a healthy vehicle 3 to 7 times (measured in
+    /// docs/detection-benchmark.md, "Eighth pass").
+    pub separation_gives_way: bool,
 }
 
 impl Default for ControlGains {
@@ -170,6 +176,7 @@ impl Default for ControlGains {
             slot_heading_from_plan: true,
             reattach_speed_mps: 0.4,
             plan_trim: true,
+            separation_gives_way: false,
         }
     }
 }

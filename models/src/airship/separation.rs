@@ -33,13 +33,25 @@ pub struct Separation {
     response_s: f64,
     /// One tracker per sensed vehicle, by vehicle index (kept sorted).
     tracks: Vec<(u32, AlphaBeta)>,
+    /// The direction of the net push of the last [`apply`](Separation::apply), if any.
+    away: Option<Vec2>,
+    /// Whether [`away`](Separation::away) gives it (`control.separation_gives_way`).
+    gives_way: bool,
 }
 
 impl Separation {
     /// Trackers with gains `gains` at `period_s`; `brake_mps2` the deceleration the follower can
     /// give (hover thrust × sin of the tilt limit over the mass); 0 gives the fixed `d_s`.
     pub fn new(gains: (f64, f64), period_s: f64, brake_mps2: f64) -> Separation {
-        Separation { gains, period_s, brake_mps2, response_s: 0.0, tracks: Vec::new() }
+        Separation {
+            gains,
+            period_s,
+            brake_mps2,
+            response_s: 0.0,
+            tracks: Vec::new(),
+            away: None,
+            gives_way: false,
+        }
     }
 
     /// A vehicle's separation: the braking deceleration its tilt limit gives on its plant, `(M g
@@ -48,11 +60,13 @@ impl Separation {
     pub fn for_plant(gains: (f64, f64), period_s: f64, p: &PlantParams, g: &ControlGains) -> Separation {
         let brake_mps2 = p.hover_thrust_n() * libm::sin(g.tilt_rad_max) / p.mass_kg;
         let inertia = p.inertia_pitch_kgm2.max(p.inertia_roll_kgm2);
-        Separation::new(gains, period_s, brake_mps2).with_response(attitude_delay_s(
+        let mut s = Separation::new(gains, period_s, brake_mps2).with_response(attitude_delay_s(
             g.attitude_kp_nm_per_rad,
             g.attitude_kd_nms_per_rad,
             inertia,
-        ))
+        ));
+        s.gives_way = g.separation_gives_way;
+        s
     }
 
     /// The same, with the response time `response_s` (issue 16, seventh pass): a vehicle
@@ -60,6 +74,14 @@ impl Separation {
     pub fn with_response(mut self, response_s: f64) -> Separation {
         self.response_s = response_s;
         self
+    }
+
+    /// The direction of the last [`apply`](Separation::apply)'s net push away from the vehicles
+    /// too close (unit), for the tilt clamp to give it priority
+    /// ([`clamp_giving_way`](crate::airship::control::clamp_giving_way)); None when there was
+    /// none, when the pushes mostly cancel, or without `control.separation_gives_way`.
+    pub fn away(&self) -> Option<Vec2> {
+        self.away.filter(|_| self.gives_way)
     }
 
     /// Eq. (2)'s error `e` and the plan's trim kept clear of every sensed vehicle `(index,
@@ -80,6 +102,7 @@ impl Separation {
         sensed: impl Iterator<Item = (u32, Vec2, f64)>,
         separation_m: f64,
     ) -> (Vec2, Vec2) {
+        self.away = None;
         if separation_m <= 0.0 {
             return (e, trim_rad);
         }
@@ -150,6 +173,10 @@ impl Separation {
         }
         kept.sort_by_key(|(v, _)| *v);
         self.tracks = kept;
+        // Only a push that is more than half left after the pushes cancel has a direction to
+        // give way along; a squeezed vehicle steps aside (`sidestep`) instead.
+        let net = libm::hypot(squeeze.net[0], squeeze.net[1]);
+        self.away = (net > 1e-9 && 2.0 * net >= squeeze.total).then(|| squeeze.net / net);
         (e + squeeze.net + squeeze.sidestep(own_velocity_mps), trim)
     }
 }

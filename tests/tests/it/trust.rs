@@ -239,6 +239,32 @@ fn a_vehicle_closing_fast_keeps_clear_before_its_tilt_has_turned() {
 }
 
 #[test]
+fn a_vehicle_met_diagonally_gives_way_at_the_limit_when_asked_to() {
+    // docs/model.md "Separation", eighth pass: a lock-in-place of motor 2 on vehicle 2 drags 3
+    // and 4 15 m past a corner; after 2 is named, 4 turns back to follow 3 and 5 closes on it at
+    // 1.2 m/s. 5's push away from 4 was diagonal, and clamping each tilt axis on its own gave
+    // most of the braking to the slot's pull across the line: 4 and 5 touch at 313.56 s (seed
+    // 313). With `control.separation_gives_way` the clamp gives the push away its room first
+    // (not the default: docs/detection-benchmark.md, "Eighth pass").
+    let text = scenario_text("bench/fault_kinds.ron")
+        .replace("duration_s: 1150.0", "duration_s: 330.0")
+        .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 2, motor: 2, kind: LockInPlace");
+    let healthy_pairs = |s: &models::RunSummary| s.collisions.iter().filter(|x| x.faulty.is_empty()).count();
+    let boxed = run(&text, 313);
+    assert!(healthy_pairs(&boxed) > 0, "the default clamp: {:?}", boxed.collisions);
+    let gives_way = run(
+        &text.replacen(
+            "        faults: [",
+            "        control: (separation_gives_way: true),\n        faults: [",
+            1,
+        ),
+        313,
+    );
+    assert_eq!(healthy_pairs(&gives_way), 0, "giving way, seed 313: {:?}", gives_way.collisions);
+    assert!(gives_way.detections.iter().any(|d| d.suspect == 2), "2 is named: {:?}", gives_way.detections);
+}
+
+#[test]
 fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
     // docs/detection.md, "k's change must persist": on case B's calibration seed 1017 vehicle
     // 5's (k's) test said "changed" for one decision at 230.6 s, and under the paper's rule (the
