@@ -423,8 +423,12 @@ impl OnboardCore {
         let speed = if self.heading_held { 0.0 } else { speed };
         let heading = self.heading.update(speed, course, g.heading_speed_mps_min);
         let pos = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
-        // Every vehicle sensed, but those this one knows to be expelled (they left the layer).
-        let excluded = self.detectors.as_ref().map(|d| &d.view.excluded);
+        // Every vehicle sensed, but those this one knows to be expelled (they left the layer),
+        // unless it is expelled itself: the expelled share the layer below and keep clear of
+        // each other (issue 16, eighth pass; two of them flew into each other there).
+        let me = self.vehicle as usize;
+        let excluded = (self.detectors.as_ref().map(|d| &d.view.excluded))
+            .filter(|x| !x.get(me).copied().unwrap_or(false));
         let near: Vec<(u32, Vec2, f64)> = (m.neighbours.iter().chain(&m.nearby))
             .filter(|n| !excluded.is_some_and(|x| x.get(n.vehicle as usize).copied().unwrap_or(false)))
             .map(|n| (n.vehicle, n.rel_m, n.dz_m))

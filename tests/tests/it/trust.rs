@@ -265,6 +265,22 @@ fn a_vehicle_met_diagonally_gives_way_at_the_limit_when_asked_to() {
 }
 
 #[test]
+fn expelled_vehicles_keep_clear_of_each_other_in_the_layer_below() {
+    // docs/model.md "Separation", eighth pass: every vehicle ignored the vehicles it knew to be
+    // expelled (they left its layer), the expelled ones too, so two expelled vehicles in the
+    // layer below did not see each other. At 1.2 m/s (`speed.ron`, outside the envelope `check`
+    // warns about) with the float on 6 at 74 s, the healthy 9 and 7 are named at 175.7 and
+    // 238.8 s (seed 8) and, ignoring each other, touched in the layer below at 384.52 s.
+    let text = scenario_text("bench/speed.ron")
+        .replace("duration_s: 800.0", "duration_s: 390.0")
+        .replace("kind: Float, onset_s: 168.0", "kind: Float, onset_s: 74.0");
+    let s = run(&text, 8);
+    let named: Vec<u32> = s.detections.iter().map(|d| d.suspect).collect();
+    assert!(named.contains(&7) && named.contains(&9), "7 and 9 expelled: {:?}", s.detections);
+    assert!(s.collisions.is_empty(), "seed 8, float at 74 s, 1.2 m/s: {:?}", s.collisions);
+}
+
+#[test]
 fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
     // docs/detection.md, "k's change must persist": on case B's calibration seed 1017 vehicle
     // 5's (k's) test said "changed" for one decision at 230.6 s, and under the paper's rule (the
