@@ -29,6 +29,8 @@ pub struct Proximity {
     /// follower after the first sample and has not yet come within `slot_error_m` of its range.
     /// A tail closing its gap is judged by the leaving rule, not named at once.
     follower_closing: BTreeMap<u32, bool>,
+    /// When each follower became this vehicle's follower, ns (0 for those of the first sample).
+    follower_since: BTreeMap<u32, u64>,
     /// The followers of the first sample have been recorded.
     watching: bool,
 }
@@ -88,6 +90,7 @@ impl FaultDetector for Proximity {
         self.follower_missing.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
         self.follower_history.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
         self.follower_closing.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
+        self.follower_since.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
         let mut found = None;
         let first = !self.watching;
         self.watching = true;
@@ -115,11 +118,20 @@ impl FaultDetector for Proximity {
             if rel.is_some_and(|r| length(r) <= settle_m) {
                 *closing = false;
             }
+            let since = *self.follower_since.entry(f).or_insert(if first { 0 } else { s.now_ns });
             let history = self.follower_history.entry(f).or_default();
+            // Whether it closes is asked only once it could have taken up a new speed (issue 16,
+            // eighth pass): a follower re-attached while moving off, or to a new leader flying
+            // fast, did not close 1 m in the first 5 s and was named 4.3 s after re-attaching
+            // (seed 399 of a lock-in-place of motor 4 on 2: 6 by 4, after 5).
+            let settling = *closing && s.now_ns < since + s.rt.speed_settle_ns;
+            if settling {
+                history.clear();
+            }
             let out = if tail && !*closing {
                 errors.is_some()
             } else {
-                leaving(history, f, errors.map(|e| e.0), s.now_ns, far_m)
+                !settling && leaving(history, f, errors.map(|e| e.0), s.now_ns, far_m)
             };
             let far = s.gates.self_ok && out;
             let count = self.follower_missing.entry(f).or_default();

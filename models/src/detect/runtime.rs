@@ -37,6 +37,10 @@ pub struct DetectionRuntime {
     /// `spec.dnfd`, or its defaults when the scenario has none (the settings the slot gate and
     /// PROXIMITY's rules read either way).
     pub dnfd_settings: DnfdSettings,
+    /// How long a follower needs to take up a new speed, ns: two time constants M/C_x of
+    /// eq. (1)'s velocity on the nominal plant (86 % of a step; 8 s nominal). A follower
+    /// re-attached from afar is not judged by whether it closes before then (`proximity.rs`).
+    pub speed_settle_ns: u64,
 }
 
 impl DetectionRuntime {
@@ -94,6 +98,7 @@ impl DetectionRuntime {
             dnfd_monitors,
             separation_m: 0.0,
             dnfd_settings: n,
+            speed_settle_ns: (2.0 * params.mass_kg / params.drag_ns_per_m[0] * 1e9) as u64,
         }
     }
 }

@@ -341,6 +341,25 @@ fn a_tail_re_attached_from_afar_is_not_named_while_it_closes_its_gap() {
 }
 
 #[test]
+fn a_follower_re_attached_from_afar_has_time_to_take_up_speed_before_it_is_judged() {
+    // docs/detection.md, "Losses seen by the proximity sensors", eighth pass: a lock-in-place of
+    // motor 4 on vehicle 2 (held-out seed 399); 1 names 2, 4 names 5 (the string accordions
+    // behind the re-attachment), and 6 re-attaches to 4 26.6 m away, still moving off at its tilt
+    // limit while 4 flies at 1.5 m/s. The leaving rule asked 6 to close 1 m in its first 5 s and
+    // 4 named it 4.3 s after re-attaching: two healthy vehicles expelled in one run.
+    let text = scenario_text("bench/fault_kinds.ron")
+        .replace("duration_s: 1150.0", "duration_s: 370.0")
+        .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 2, motor: 4, kind: LockInPlace");
+    let s = run(&text, 399);
+    let named: Vec<(&str, u32, u32)> =
+        s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect)).collect();
+    assert!(named.contains(&("PROXIMITY", 1, 2)), "2 is named: {:?}", s.detections);
+    let healthy = named.iter().filter(|n| n.2 != 2).count();
+    assert!(healthy <= 1, "no cascade, seed 399: {:?}", s.detections);
+    assert!(!named.iter().any(|n| n.2 == 6), "6 is not named: {:?}", s.detections);
+}
+
+#[test]
 fn a_monitor_that_pressed_its_leader_cannot_accuse_it_of_the_sidestep() {
     // docs/detection.md, "Whom to believe": a lock-in-place of motor 2 on vehicle 2 (seed
     // 312) sinks 2 by 0.7 m and presses it 1.5-1.8 m behind its leader 1 for 30 s; at the
