@@ -21,18 +21,25 @@ pub struct Proximity {
     j_accused_in_range: bool,
     /// Consecutive samples j has been missing or far.
     missing: u32,
-    /// Consecutive samples each follower of this vehicle has been missing or far out of its slot.
-    follower_missing: BTreeMap<u32, u32>,
-    /// (time, slot error) of each follower over the last 5 s ([`leaving`]).
-    follower_history: BTreeMap<u32, VecDeque<(u32, u64, f64)>>,
-    /// Each follower, and whether it is closing a re-attachment gap: it became this vehicle's
-    /// follower after the first sample and has not yet come within `slot_error_m` of its range.
-    /// A tail closing its gap is judged by the leaving rule, not named at once.
-    follower_closing: BTreeMap<u32, bool>,
-    /// When each follower became this vehicle's follower, ns (0 for those of the first sample).
-    follower_since: BTreeMap<u32, u64>,
+    /// What this vehicle keeps on each of its followers ([`FollowerWatch`]).
+    followers: BTreeMap<u32, FollowerWatch>,
     /// The followers of the first sample have been recorded.
     watching: bool,
+}
+
+/// What a vehicle keeps on one of its followers.
+#[derive(Clone, Debug, Default)]
+struct FollowerWatch {
+    /// Consecutive samples it has been missing or far out of its slot.
+    missing: u32,
+    /// (time, slot error) over the last 5 s ([`leaving`]).
+    history: VecDeque<(u32, u64, f64)>,
+    /// It is closing a re-attachment gap: it became this vehicle's follower after the first
+    /// sample and has not yet come within `slot_error_m` of its range. A tail closing its gap is
+    /// judged by the leaving rule, not named at once.
+    closing: bool,
+    /// When it became this vehicle's follower, ns (0 for those of the first sample).
+    since_ns: u64,
 }
 
 impl Proximity {
@@ -87,10 +94,7 @@ impl FaultDetector for Proximity {
             .filter(|&f| follows(f, s.me))
             .filter_map(|f| view.j(f).map(|e| (f, e.range_m, !(0..n).any(|g| follows(g, f)))))
             .collect();
-        self.follower_missing.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
-        self.follower_history.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
-        self.follower_closing.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
-        self.follower_since.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
+        self.followers.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
         let mut found = None;
         let first = !self.watching;
         self.watching = true;
@@ -114,27 +118,29 @@ impl FaultDetector for Proximity {
             // 16 m behind its new leader, still braking from the faulty vehicle it had followed
             // away, was named 1.5 s later).
             let settle_m = range_m + s.rt.dnfd_settings.slot_error_m;
-            let closing = self.follower_closing.entry(f).or_insert(!first);
+            let watch = self.followers.entry(f).or_insert_with(|| FollowerWatch {
+                closing: !first,
+                since_ns: if first { 0 } else { s.now_ns },
+                ..FollowerWatch::default()
+            });
             if rel.is_some_and(|r| length(r) <= settle_m) {
-                *closing = false;
+                watch.closing = false;
             }
-            let since = *self.follower_since.entry(f).or_insert(if first { 0 } else { s.now_ns });
-            let history = self.follower_history.entry(f).or_default();
             // Whether it closes is asked only once it could have taken up a new speed (issue 16,
             // eighth pass): a follower re-attached while moving off, or to a new leader flying
             // fast, did not close 1 m in the first 5 s and was named 4.3 s after re-attaching
             // (seed 399 of a lock-in-place of motor 4 on 2: 6 by 4, after 5).
-            let settling = *closing && s.now_ns < since + s.rt.speed_settle_ns;
+            let settling = watch.closing && s.now_ns < watch.since_ns + s.rt.speed_settle_ns;
             if settling {
-                history.clear();
+                watch.history.clear();
             }
-            let out = if tail && !*closing {
+            let out = if tail && !watch.closing {
                 errors.is_some()
             } else {
-                !settling && leaving(history, f, errors.map(|e| e.0), s.now_ns, far_m)
+                !settling && leaving(&mut watch.history, f, errors.map(|e| e.0), s.now_ns, far_m)
             };
             let far = s.gates.self_ok && out;
-            let count = self.follower_missing.entry(f).or_default();
+            let count = &mut watch.missing;
             *count = if rel.is_none() || (far && !s.gates.held) { *count + 1 } else { 0 };
             // An alarm already raised on f is on its way (a network period): one is enough.
             if s.gates.started && found.is_none() && !s.pending(f) && *count >= prox.missing_samples {
@@ -183,7 +189,9 @@ impl FaultDetector for Proximity {
 
     fn hold(&mut self) {
         self.missing = 0;
-        self.follower_missing.clear();
+        for watch in self.followers.values_mut() {
+            watch.missing = 0;
+        }
     }
 
     fn clone_box(&self) -> Box<dyn FaultDetector> {
