@@ -78,7 +78,7 @@ impl FaultDetector for Proximity {
     }
 
     /// On this vehicle's followers: the first one missing, or far out of its slot while this
-    /// vehicle keeps its own (and, unless it is a tail, leaving it), for
+    /// vehicle keeps its own (within `dnfd.slot_error_m`; and, unless it is a tail, leaving it), for
     /// `proximity.missing_samples` samples. A follower that others
     /// follow is watched by them too (the check on j, DAFD and DNFD), but a faulty vehicle that
     /// leaves drags them with it: they are out of their own slots, so the trust rules keep them
@@ -106,10 +106,18 @@ impl FaultDetector for Proximity {
             // vehicle ahead of it was expelled, is on its way back, not leaving (without this,
             // the dragged tail of a lock-in-place on 5 was named vehicle after vehicle). A tail
             // has no other watcher: it is named without that wait, as before.
+            //
+            // And this vehicle must keep its own slot, within `slot_error_m` (issue 16, ninth
+            // pass): Definition 1 with the roles turned, f left while the vehicle it follows did
+            // not. A watcher that has itself left its slot drags its follower behind it, and the
+            // follower's error against it grows with its own: on held-out seed 397 the locked 5,
+            // 8 m out of its slot and flying off at 1 m/s, named its healthy follower 6, 12 m
+            // behind it, by the 0.5 m margin of rule 2 alone.
+            let slot_error_m = s.rt.dnfd_settings.slot_error_m;
             let errors = rel
                 .filter(|r| length(*r) > far_m)
                 .and_then(|_| s.slots.slot_errors(view, f, s.measurement, s.now_ns, s.plan))
-                .filter(|e| s.slots.accuses(*e));
+                .filter(|e| s.slots.accuses(*e) && e.1 < slot_error_m);
             // A follower that became this vehicle's follower after the first sample was
             // re-attached: until it has come within `slot_error_m` of its range it is closing
             // a re-attachment gap (the settling of docs/detection.md's re-attachment figures),

@@ -240,17 +240,22 @@ fn a_vehicle_closing_fast_keeps_clear_before_its_tilt_has_turned() {
 
 #[test]
 fn a_vehicle_met_diagonally_gives_way_at_the_limit_when_asked_to() {
-    // docs/model.md "Separation", eighth pass: a lock-in-place of motor 2 on vehicle 2 drags 3
-    // and 4 15 m past a corner; after 2 is named, 4 turns back to follow 3 and 5 closes on it at
-    // 1.2 m/s. 5's push away from 4 was diagonal, and clamping each tilt axis on its own gave
-    // most of the braking to the slot's pull across the line: 4 and 5 touch at 313.56 s (seed
-    // 313). With `control.separation_gives_way` the clamp gives the push away its room first
-    // (not the default: docs/detection-benchmark.md, "Eighth pass").
+    // docs/model.md "Separation", eighth pass: with the tilt clamped axis by axis, a push away
+    // that is diagonal loses most of its braking to the slot's pull across the line. Found on
+    // seed 313 of a lock-in-place of motor 2 on 2 (4 and 5 touched at 313.56 s); since the
+    // watcher must keep its own slot (docs/detection.md, ninth pass) 1 no longer names 2 there
+    // while 2 presses it, and the default no longer collides on that seed. The run kept for the
+    // option is fresh seed 419 of a lock-in-place of motor 2 on 8: by default 9 re-attaches to 7
+    // and meets 4 at the corner (316.83 s); with `control.separation_gives_way` the clamp gives
+    // the push away its room first and no healthy pair touches. The whole run changes with it
+    // (9 names 8 by DNFD at 288.9 s instead of 7 at 313.6 s), so this shows the option's effect
+    // on one run; the mechanism is the unit test of `clamp_giving_way`, and the rates are in
+    // docs/detection-benchmark.md, "Eighth pass" (not the default).
     let text = scenario_text("bench/fault_kinds.ron")
         .replace("duration_s: 1150.0", "duration_s: 330.0")
-        .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 2, motor: 2, kind: LockInPlace");
+        .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 8, motor: 2, kind: LockInPlace");
     let healthy_pairs = |s: &models::RunSummary| s.collisions.iter().filter(|x| x.faulty.is_empty()).count();
-    let boxed = run(&text, 313);
+    let boxed = run(&text, 419);
     assert!(healthy_pairs(&boxed) > 0, "the default clamp: {:?}", boxed.collisions);
     let gives_way = run(
         &text.replacen(
@@ -258,10 +263,10 @@ fn a_vehicle_met_diagonally_gives_way_at_the_limit_when_asked_to() {
             "        control: (separation_gives_way: true),\n        faults: [",
             1,
         ),
-        313,
+        419,
     );
-    assert_eq!(healthy_pairs(&gives_way), 0, "giving way, seed 313: {:?}", gives_way.collisions);
-    assert!(gives_way.detections.iter().any(|d| d.suspect == 2), "2 is named: {:?}", gives_way.detections);
+    assert_eq!(healthy_pairs(&gives_way), 0, "giving way, seed 419: {:?}", gives_way.collisions);
+    assert!(gives_way.detections.iter().any(|d| d.suspect == 8), "8 is named: {:?}", gives_way.detections);
 }
 
 #[test]
@@ -357,6 +362,25 @@ fn a_follower_re_attached_from_afar_has_time_to_take_up_speed_before_it_is_judge
     let healthy = named.iter().filter(|n| n.2 != 2).count();
     assert!(healthy <= 1, "no cascade, seed 399: {:?}", s.detections);
     assert!(!named.iter().any(|n| n.2 == 6), "6 is not named: {:?}", s.detections);
+}
+
+#[test]
+fn a_watcher_that_has_left_its_own_slot_does_not_name_the_follower_it_drags() {
+    // docs/detection.md, "Losses seen by the proximity sensors", ninth pass: a lock-in-place of
+    // motor 2 on vehicle 5 (held-out seed 397). The locked 5 flies off at about 1 m/s, 6–9 m out
+    // of its own slot; its follower 6, healthy, falls 12 m behind it, and 5 named 6 at 316.7 s
+    // by rule 2's 0.5 m margin alone, 4.1 s before 5 was named itself (and then 4 named 3).
+    // Definition 1 with the roles turned: a follower is accused of leaving only while the
+    // vehicle it follows keeps its own slot.
+    let text = scenario_text("bench/fault_kinds.ron")
+        .replace("duration_s: 1150.0", "duration_s: 340.0")
+        .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 5, motor: 2, kind: LockInPlace");
+    let s = run(&text, 397);
+    let named: Vec<(&str, u32, u32)> =
+        s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect)).collect();
+    assert!(named.iter().any(|n| n.2 == 5), "5 is named: {:?}", s.detections);
+    assert!(named.iter().all(|n| n.2 == 5), "nobody else, seed 397: {:?}", s.detections);
+    assert!(s.collisions.is_empty(), "{:?}", s.collisions);
 }
 
 #[test]
