@@ -25,6 +25,8 @@ pub struct Proximity {
     followers: BTreeMap<u32, FollowerWatch>,
     /// The followers of the first sample have been recorded.
     watching: bool,
+    /// When this vehicle was last measured out of its own slot (by `dnfd.slot_error_m` or more), ns.
+    own_out_ns: Option<u64>,
 }
 
 /// What a vehicle keeps on one of its followers.
@@ -78,7 +80,8 @@ impl FaultDetector for Proximity {
     }
 
     /// On this vehicle's followers: the first one missing, or far out of its slot while this
-    /// vehicle keeps its own (within `dnfd.slot_error_m`; and, unless it is a tail, leaving it), for
+    /// vehicle keeps its own (within `dnfd.slot_error_m`, for the last 2 M/C_x; and, unless it is
+    /// a tail, leaving it), for
     /// `proximity.missing_samples` samples. A follower that others
     /// follow is watched by them too (the check on j, DAFD and DNFD), but a faulty vehicle that
     /// leaves drags them with it: they are out of their own slots, so the trust rules keep them
@@ -95,6 +98,14 @@ impl FaultDetector for Proximity {
             .filter_map(|f| view.j(f).map(|e| (f, e.range_m, !(0..n).any(|g| follows(g, f)))))
             .collect();
         self.followers.retain(|f, _| followers.iter().any(|(g, ..)| g == f));
+        // This vehicle's own slot error, at the subsampling instants (and below, whenever a
+        // follower is out of range).
+        if s.gates.subsample && !followers.is_empty() {
+            let own = s.slots.slot_errors(view, s.me, s.measurement, s.now_ns, s.plan);
+            if own.is_some_and(|e| e.1 >= s.rt.dnfd_settings.slot_error_m) {
+                self.own_out_ns = Some(s.now_ns);
+            }
+        }
         let mut found = None;
         let first = !self.watching;
         self.watching = true;
@@ -116,8 +127,17 @@ impl FaultDetector for Proximity {
             let slot_error_m = s.rt.dnfd_settings.slot_error_m;
             let errors = rel
                 .filter(|r| length(*r) > far_m)
-                .and_then(|_| s.slots.slot_errors(view, f, s.measurement, s.now_ns, s.plan))
-                .filter(|e| s.slots.accuses(*e) && e.1 < slot_error_m);
+                .and_then(|_| s.slots.slot_errors(view, f, s.measurement, s.now_ns, s.plan));
+            if errors.is_some_and(|e| e.1 >= slot_error_m) {
+                self.own_out_ns = Some(s.now_ns);
+            }
+            // For the follower's time to answer: it takes up its watcher's motion only after the
+            // watcher's velocity time constants, so the watcher must have kept its slot for the
+            // settling time 2 M/C_x (ninth pass: on a vehicle no sweep had used, a lock-in-place
+            // of motor 2 on 3, seed 433, 8 came back within 1.5 m of its slot after a corner
+            // and named its tail 9, still 9.5 m behind, at once).
+            let kept_own = self.own_out_ns.is_none_or(|t| s.now_ns >= t + s.rt.speed_settle_ns);
+            let errors = errors.filter(|e| s.slots.accuses(*e) && e.1 < slot_error_m && kept_own);
             // A follower that became this vehicle's follower after the first sample was
             // re-attached: until it has come within `slot_error_m` of its range it is closing
             // a re-attachment gap (the settling of docs/detection.md's re-attachment figures),

@@ -39,7 +39,8 @@ pub struct DetectionRuntime {
     pub dnfd_settings: DnfdSettings,
     /// How long a follower needs to take up a new speed, ns: two time constants M/C_x of
     /// eq. (1)'s velocity on the nominal plant (86 % of a step; 8 s nominal). A follower
-    /// re-attached from afar is not judged by whether it closes before then (`proximity.rs`).
+    /// re-attached from afar is not judged by whether it closes before then, and a vehicle
+    /// accuses a follower only once it has kept its own slot that long (`proximity.rs`).
     pub speed_settle_ns: u64,
 }
 

@@ -384,6 +384,27 @@ fn a_watcher_that_has_left_its_own_slot_does_not_name_the_follower_it_drags() {
 }
 
 #[test]
+fn a_watcher_just_back_in_its_slot_gives_its_follower_time_to_follow() {
+    // docs/detection.md, "Losses seen by the proximity sensors", ninth pass: a lock-in-place of
+    // motor 2 on vehicle 3 (seed 433, tried as a new user would on a vehicle no sweep had
+    // used): the locked 3 rams 2 at 271.41 s, both are lost, and 4 re-attaches to 1 9 m behind
+    // it. At the next corner the rear of the string stretches: 8 is 4–5 m out of its slot, its
+    // tail 9 more; at 338.1 s 8 had come back within 1.5 m of its slot and named 9, still 9.5 m
+    // behind it, at once. The follower answers its watcher's motion only after the watcher's
+    // own velocity time constants, so the watcher must have kept its slot for 2 M/C_x (8 s).
+    let text = scenario_text("bench/fault_kinds.ron")
+        .replace("duration_s: 1150.0", "duration_s: 350.0")
+        .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 3, motor: 2, kind: LockInPlace");
+    let s = run(&text, 433);
+    let lost_at = |v: u32| s.vehicles.iter().find(|x| x.id == v).and_then(|x| x.lost_at_s);
+    assert!(s.detections.iter().any(|d| d.suspect == 3), "3 is named: {:?}", s.detections);
+    let healthy: Vec<_> = (s.detections.iter())
+        .filter(|d| d.suspect != 3 && lost_at(d.suspect).is_none_or(|t| d.time_s < t))
+        .collect();
+    assert!(healthy.is_empty(), "seed 433: {healthy:?}");
+}
+
+#[test]
 fn a_monitor_that_pressed_its_leader_cannot_accuse_it_of_the_sidestep() {
     // docs/detection.md, "Whom to believe": a lock-in-place of motor 2 on vehicle 2 (seed
     // 312) sinks 2 by 0.7 m and presses it 1.5-1.8 m behind its leader 1 for 30 s; at the
