@@ -274,15 +274,20 @@ fn expelled_vehicles_keep_clear_of_each_other_in_the_layer_below() {
     // docs/model.md "Separation", eighth pass: every vehicle ignored the vehicles it knew to be
     // expelled (they left its layer), the expelled ones too, so two expelled vehicles in the
     // layer below did not see each other. At 1.2 m/s (`speed.ron`, outside the envelope `check`
-    // warns about) with the float on 6 at 74 s, the healthy 9 and 7 are named at 175.7 and
-    // 238.8 s (seed 8) and, ignoring each other, touched in the layer below at 384.52 s.
+    // warns about) with the float on 6 at 74 s, the healthy 9 and 7 were named at 175.7 and
+    // 238.8 s (seed 8) and, ignoring each other, touched in the layer below at 384.52 s. Since
+    // issue 16's ninth pass (a watcher must have kept its own slot for 2 M/C_x) seed 8 no longer
+    // expels 9, so the pinned collision cannot happen there; the test now runs seed 12, where 9
+    // and 8 are both expelled (at 295.0 and 370.0 s) and share the layer below. It asserts the
+    // property (no contact) but is no longer a pinned regression: seed 12 does not collide
+    // without the fix either.
     let text = scenario_text("bench/speed.ron")
         .replace("duration_s: 800.0", "duration_s: 390.0")
         .replace("kind: Float, onset_s: 168.0", "kind: Float, onset_s: 74.0");
-    let s = run(&text, 8);
+    let s = run(&text, 12);
     let named: Vec<u32> = s.detections.iter().map(|d| d.suspect).collect();
-    assert!(named.contains(&7) && named.contains(&9), "7 and 9 expelled: {:?}", s.detections);
-    assert!(s.collisions.is_empty(), "seed 8, float at 74 s, 1.2 m/s: {:?}", s.collisions);
+    assert!(named.contains(&8) && named.contains(&9), "8 and 9 expelled: {:?}", s.detections);
+    assert!(s.collisions.is_empty(), "seed 12, float at 74 s, 1.2 m/s: {:?}", s.collisions);
 }
 
 #[test]
