@@ -136,8 +136,9 @@ impl FaultDetector for Proximity {
             // settling time 2 M/C_x (ninth pass: on a vehicle no sweep had used, a lock-in-place
             // of motor 2 on 3, seed 433, 8 came back within 1.5 m of its slot after a corner
             // and named its tail 9, still 9.5 m behind, at once).
+            // (A watcher out of its slot now has `own_out_ns` now, so this also asks rule 1 above.)
             let kept_own = self.own_out_ns.is_none_or(|t| s.now_ns >= t + s.rt.speed_settle_ns);
-            let errors = errors.filter(|e| s.slots.accuses(*e) && e.1 < slot_error_m && kept_own);
+            let errors = errors.filter(|e| s.slots.accuses(*e) && kept_own);
             // A follower that became this vehicle's follower after the first sample was
             // re-attached: until it has come within `slot_error_m` of its range it is closing
             // a re-attachment gap (the settling of docs/detection.md's re-attachment figures),
