@@ -391,27 +391,39 @@ impl OnboardCore {
         &self.estimator
     }
 
-    /// The speed and course that rotate a follower's slots at `now_s`, and the trim (docs/model.md):
-    /// its own eq. (9) estimate, held (speed 0) while the reference at its slot (`slot_behind_m /
-    /// V` earlier) is at rest, or the plan's course there (`slot_heading_from_plan`).
-    fn formation_course(&self, now_s: f64) -> (f64, f64, Vec2) {
-        let own = (self.estimator.speed_mps(), self.estimator.course_rad(), Vec2::zeros());
+    /// The speed and course that rotate a follower's slots at `now_s`, the trim, and the
+    /// follower's velocity damping (docs/model.md): its own eq. (9) estimate, held (speed 0)
+    /// while the reference at its slot (`slot_behind_m / V` earlier) is at rest, or the plan's
+    /// course there (`slot_heading_from_plan`); the damping `−k_v (v̂ − v*)` of its eq. (9)
+    /// velocity against the plan's at its slot (zero for a leader, whose law has its own).
+    fn formation_course(&self, now_s: f64) -> (f64, f64, Vec2, Vec2) {
+        let own = (self.estimator.speed_mps(), self.estimator.course_rad(), Vec2::zeros(), Vec2::zeros());
         if let Role::Leader(r) = &self.role {
             let d = self.reference_delay_s;
-            return (own.0, own.1, plan_trim(&self.params, &self.gains, r, now_s, d, self.period_s));
+            let trim = plan_trim(&self.params, &self.gains, r, now_s, d, self.period_s);
+            return (own.0, own.1, trim, Vec2::zeros());
         }
         let (Role::Follower(_), Some(r)) = (&self.role, &self.backup_reference) else { return own };
         let speed = r.cruise_speed_mps();
         let delay_s = if speed > 0.0 { self.slot_behind_m / speed } else { 0.0 };
         let trim = plan_trim(&self.params, &self.gains, r, now_s, delay_s, self.period_s);
         let v = r.sample(now_s - delay_s).vel_mps;
+        let kv = self.gains.follower_velocity_damping_rad_per_mps;
+        // The plan's velocity at the slot as the trim has it: an open reference's end stops every
+        // slot at once (`sample_behind`), as the leader stops.
+        let damping = if kv > 0.0 {
+            let planned = r.sample_behind(now_s, delay_s).vel_mps;
+            -kv * (self.estimator.velocity_mps() - planned)
+        } else {
+            Vec2::zeros()
+        };
         let planned = libm::hypot(v[0], v[1]);
         if self.gains.slot_heading_from_plan {
-            (planned, libm::atan2(v[1], v[0]), trim)
+            (planned, libm::atan2(v[1], v[0]), trim, damping)
         } else if planned < self.gains.heading_speed_mps_min {
-            (0.0, own.1, trim)
+            (0.0, own.1, trim, damping)
         } else {
-            (own.0, own.1, trim)
+            (own.0, own.1, trim, damping)
         }
     }
 
@@ -419,7 +431,7 @@ impl OnboardCore {
     pub fn control(&mut self, now_s: f64) -> Option<[f64; 4]> {
         let m = self.last.take()?;
         let g = &self.gains;
-        let (speed, course, trim) = self.formation_course(now_s);
+        let (speed, course, trim, damping) = self.formation_course(now_s);
         let speed = if self.heading_held { 0.0 } else { speed };
         let heading = self.heading.update(speed, course, g.heading_speed_mps_min);
         let pos = Vec2::new(m.own.pos_m[0], m.own.pos_m[1]);
@@ -467,6 +479,11 @@ impl OnboardCore {
                     let e = formation_error(&self.terms, heading);
                     self.slot_error_m = libm::hypot(e[0], e[1]);
                     let (e, trim) = self.separation.apply(e, trim, v, near.iter().copied(), g.separation_m);
+                    // The damping holds the follower to the plan's velocity; a vehicle keeping clear
+                    // of another must leave it, so it is not damped while it does (issue 16, tenth
+                    // pass: damped, the healthy vehicle pressed by a locked follower was held back
+                    // into its way, and faulty vehicles touched healthy ones half as often again).
+                    let trim = if self.separation.pushing() { trim } else { trim + damping };
                     self.follower.tilt(g, e, trim, self.separation.away())
                 }
             }

@@ -146,6 +146,13 @@ pub struct ControlGains {
     /// touches a healthy one and raised those naming a healthy vehicle 3 to 7 times (measured in
     /// docs/detection-benchmark.md, "Eighth pass").
     pub separation_gives_way: bool,
+    /// A follower's damping of its own velocity against the plan's at its slot, k_v, rad per
+    /// m/s: its tilt gains `−k_v (v̂ − v*)`, v̂ its eq. (9) velocity estimate and v* the formation
+    /// reference's velocity at its slot, as the leader law damps `v̂ − ẋ*`, except while it
+    /// keeps clear of a vehicle ([DEPARTURE], docs/model.md "Velocity damping against the
+    /// plan"). From about 0.3 on, the lateral string gain of predecessor following is at most 1
+    /// at every frequency (`tools/checks/string_gain.py`). Default 0, the paper's eq. (2).
+    pub follower_velocity_damping_rad_per_mps: f64,
 }
 
 impl Default for ControlGains {
@@ -177,6 +184,7 @@ impl Default for ControlGains {
             reattach_speed_mps: 0.4,
             plan_trim: true,
             separation_gives_way: false,
+            follower_velocity_damping_rad_per_mps: 0.0,
         }
     }
 }

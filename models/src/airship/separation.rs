@@ -37,6 +37,8 @@ pub struct Separation {
     away: Option<Vec2>,
     /// Whether [`away`](Separation::away) gives it (`control.separation_gives_way`).
     gives_way: bool,
+    /// Whether the last [`apply`](Separation::apply) kept clear of any vehicle.
+    pushing: bool,
 }
 
 impl Separation {
@@ -51,6 +53,7 @@ impl Separation {
             tracks: Vec::new(),
             away: None,
             gives_way: false,
+            pushing: false,
         }
     }
 
@@ -84,6 +87,12 @@ impl Separation {
         self.away.filter(|_| self.gives_way)
     }
 
+    /// Whether the last [`apply`](Separation::apply) kept clear of any vehicle (one was within
+    /// its keep distance).
+    pub fn pushing(&self) -> bool {
+        self.pushing
+    }
+
     /// Eq. (2)'s error `e` and the plan's trim kept clear of every sensed vehicle `(index,
     /// relative position)`: each one counts as `d_s + (v² − w²) / (2 a)` away from being too
     /// close (0 if negative), v this vehicle's speed towards it (`own_velocity_mps`, the eq. (9)
@@ -103,6 +112,7 @@ impl Separation {
         separation_m: f64,
     ) -> (Vec2, Vec2) {
         self.away = None;
+        self.pushing = false;
         if separation_m <= 0.0 {
             return (e, trim_rad);
         }
@@ -177,6 +187,7 @@ impl Separation {
         // give way along; a squeezed vehicle steps aside (`sidestep`) instead.
         let net = libm::hypot(squeeze.net[0], squeeze.net[1]);
         self.away = (net > 1e-9 && 2.0 * net >= squeeze.total).then(|| squeeze.net / net);
+        self.pushing = squeeze.total > 0.0;
         (e + squeeze.net + squeeze.sidestep(own_velocity_mps), trim)
     }
 }
@@ -338,6 +349,25 @@ mod tests {
                 .0;
         }
         assert_eq!(e_passing, e, "a vehicle that will pass at 3 m is no conflict");
+    }
+
+    #[test]
+    fn it_says_whether_it_kept_clear_of_anybody() {
+        // The velocity damping of a follower is off while it keeps clear of a vehicle
+        // (onboard.rs): `pushing` says so, for the last `apply` only.
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
+        let far = [(3, Vec2::new(0.0, 3.0), 0.0)];
+        s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), far.into_iter(), 2.25);
+        assert!(!s.pushing(), "3 m away is beyond d_s = 2.25 m");
+        // A fresh track starts at its first measurement (the tracker would smooth a jump).
+        let mut s = Separation::new((0.246, 0.0347), 0.1, 0.0);
+        let near = [(3, Vec2::new(0.0, 2.0), 0.0)];
+        s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), near.into_iter(), 2.25);
+        assert!(s.pushing(), "2 m away is within it");
+        s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), std::iter::empty(), 2.25);
+        assert!(!s.pushing(), "nobody sensed");
+        s.apply(Vec2::zeros(), Vec2::zeros(), Vec2::zeros(), near.into_iter(), 0.0);
+        assert!(!s.pushing(), "separation off");
     }
 
     #[test]
