@@ -22,7 +22,7 @@ use engine::{Context, Model, ModelId, SimTime};
 
 use crate::airship::control::{
     AlphaBeta, FlightControl, FollowerLaw, FormationTerm, HeadingHold, Ramp, alpha_beta_gains,
-    formation_error, leader_tilt, plan_trim, ramp_slot,
+    formation_error, leader_tilt, plan_trim, ramp_slot, velocity_damping,
 };
 use crate::airship::heading::HeadingEstimator;
 use crate::airship::params::{ControlGains, PlantParams, SensorNoise};
@@ -391,11 +391,9 @@ impl OnboardCore {
         &self.estimator
     }
 
-    /// The speed and course that rotate a follower's slots at `now_s`, the trim, and the
-    /// follower's velocity damping (docs/model.md): its own eq. (9) estimate, held (speed 0)
-    /// while the reference at its slot (`slot_behind_m / V` earlier) is at rest, or the plan's
-    /// course there (`slot_heading_from_plan`); the damping `−k_v (v̂ − v*)` of its eq. (9)
-    /// velocity against the plan's at its slot (zero for a leader, whose law has its own).
+    /// The speed and course that rotate a follower's slots at `now_s`, the trim and the velocity
+    /// damping (docs/model.md): its own eq. (9) estimate, held (speed 0) while the reference at
+    /// its slot (`slot_behind_m / V` earlier) is at rest, or the plan's course there.
     fn formation_course(&self, now_s: f64) -> (f64, f64, Vec2, Vec2) {
         let own = (self.estimator.speed_mps(), self.estimator.course_rad(), Vec2::zeros(), Vec2::zeros());
         if let Role::Leader(r) = &self.role {
@@ -408,15 +406,7 @@ impl OnboardCore {
         let delay_s = if speed > 0.0 { self.slot_behind_m / speed } else { 0.0 };
         let trim = plan_trim(&self.params, &self.gains, r, now_s, delay_s, self.period_s);
         let v = r.sample(now_s - delay_s).vel_mps;
-        let kv = self.gains.follower_velocity_damping_rad_per_mps;
-        // The plan's velocity at the slot as the trim has it: an open reference's end stops every
-        // slot at once (`sample_behind`), as the leader stops.
-        let damping = if kv > 0.0 {
-            let planned = r.sample_behind(now_s, delay_s).vel_mps;
-            -kv * (self.estimator.velocity_mps() - planned)
-        } else {
-            Vec2::zeros()
-        };
+        let damping = velocity_damping(&self.gains, r, now_s, delay_s, self.estimator.velocity_mps());
         let planned = libm::hypot(v[0], v[1]);
         if self.gains.slot_heading_from_plan {
             (planned, libm::atan2(v[1], v[0]), trim, damping)
@@ -479,10 +469,7 @@ impl OnboardCore {
                     let e = formation_error(&self.terms, heading);
                     self.slot_error_m = libm::hypot(e[0], e[1]);
                     let (e, trim) = self.separation.apply(e, trim, v, near.iter().copied(), g.separation_m);
-                    // The damping holds the follower to the plan's velocity; a vehicle keeping clear
-                    // of another must leave it, so it is not damped while it does (issue 16, tenth
-                    // pass: damped, the healthy vehicle pressed by a locked follower was held back
-                    // into its way, and faulty vehicles touched healthy ones half as often again).
+                    // Not damped towards the plan while it keeps clear (docs/model.md).
                     let trim = if self.separation.pushing() { trim } else { trim + damping };
                     self.follower.tilt(g, e, trim, self.separation.away())
                 }

@@ -249,6 +249,28 @@ pub fn plan_trim(
     clamp_tilt(u, g.tilt_rad_max)
 }
 
+/// A follower's velocity damping against the plan ([DEPARTURE], docs/model.md "Velocity damping
+/// against the plan"): `−k_v (v̂ − v*)`, v̂ its eq. (9) velocity estimate `vel_est_mps` and v* the
+/// velocity of reference `r` at its slot, `delay_s` behind it at `now_s`, as [`plan_trim`] has it
+/// (an open reference's end stops every slot at once). It is the leader law's damping of `v̂ −
+/// ẋ*` given to the followers: with it the lateral string gain of predecessor following stays
+/// below 1 (`tools/checks/string_gain.py`). The caller leaves it out while the follower keeps
+/// clear of a vehicle: leaving the plan's velocity is then the point (damped, a healthy vehicle
+/// pressed by a locked follower was held back into its way). Zero when k_v is 0.
+pub fn velocity_damping(
+    g: &ControlGains,
+    r: &Reference,
+    now_s: f64,
+    delay_s: f64,
+    vel_est_mps: Vec2,
+) -> Vec2 {
+    let kv = g.follower_velocity_damping_rad_per_mps;
+    if kv <= 0.0 {
+        return Vec2::zeros();
+    }
+    -kv * (vel_est_mps - r.sample_behind(now_s, delay_s).vel_mps)
+}
+
 /// The follower's SPR operator h(s) = k_p + k_d s/(τ s + 1), per axis.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FollowerLaw {
