@@ -150,8 +150,10 @@ pub struct ControlGains {
     /// m/s: its tilt gains `−k_v (v̂ − v*)`, v̂ its eq. (9) velocity estimate and v* the formation
     /// reference's velocity at its slot, as the leader law damps `v̂ − ẋ*`, except while it
     /// keeps clear of a vehicle ([DEPARTURE], docs/model.md "Velocity damping against the
-    /// plan"). From about 0.3 on, the lateral string gain of predecessor following is at most 1
-    /// at every frequency (`tools/checks/string_gain.py`). Default 0, the paper's eq. (2).
+    /// plan"). Default 0.8, chosen on calibration seeds (the smallest of 0.5, 0.8, 1.2 that
+    /// named no more healthy vehicles than 0 did); from about 0.3 on, the lateral string gain
+    /// of predecessor following is at most 1 at every frequency (`tools/checks/string_gain.py`).
+    /// 0 is the paper's eq. (2).
     pub follower_velocity_damping_rad_per_mps: f64,
 }
 
@@ -184,7 +186,7 @@ impl Default for ControlGains {
             reattach_speed_mps: 0.4,
             plan_trim: true,
             separation_gives_way: false,
-            follower_velocity_damping_rad_per_mps: 0.0,
+            follower_velocity_damping_rad_per_mps: 0.8,
         }
     }
 }

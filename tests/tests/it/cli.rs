@@ -337,7 +337,7 @@ fn bare_run_is_case_b_and_reports_its_detections() {
     assert_eq!(code, 0, "{err}");
     assert!(out.starts_with("scenario case_b  seed 1"), "{out}");
     assert!(
-        out.contains("detection: DAFD on vehicle 3 flags vehicle 2 at 241.80 s, 1.80 s after its fault"),
+        out.contains("detection: DAFD on vehicle 3 flags vehicle 2 at 241.70 s, 1.70 s after its fault"),
         "{out}"
     );
     assert!(out.contains("detection: DNFD on vehicle 7 flags vehicle 6"), "{out}");
@@ -392,20 +392,24 @@ fn a_campaign_aggregates_detections_per_pair() {
     assert_eq!(code, 0, "{err}");
     let doc: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
     let d = &doc["aggregate"]["detection"];
-    let pair = d["true_detections"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .find(|r| r["detector"] == "PROXIMITY" && r["monitor"] == 3 && r["suspect"] == 2)
-        .unwrap_or_else(|| panic!("{d}"));
+    let pair = |detector: &str| {
+        d["true_detections"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|r| r["detector"] == detector && r["monitor"] == 3 && r["suspect"] == 2)
+            .map_or(0, |r| r["runs_detected"].as_u64().unwrap())
+    };
     // The 3.5 N hard-over at 120 s (on the +x leg) drives 2 into its leader 1 at 2.6-2.7 m/s
-    // about 1.7 s later, before DAFD's three samples, on each of seeds 1-3: both are lost and 3
-    // names 2 by PROXIMITY (a lost vehicle). (The separation's braking margin kept 2 off 1 on
-    // seed 2 until it applied to every closing vehicle; on a collision course only, it does not.)
-    assert_eq!(pair["runs_detected"], 3, "{d}");
-    assert!(pair["delay_s_max"].as_f64().unwrap() <= 5.0);
-    assert_eq!(pair["detected"]["of"], 3);
-    let [lo, hi] = [0, 1].map(|i| pair["detected"]["ci95"][i].as_f64().unwrap());
+    // about 1.7 s later, on each of seeds 1-3. DAFD (threshold 0.2261 m since issue 16's tenth
+    // pass) names it just before, in 2 of the 3 runs; in the third both are lost and 3 names 2 by
+    // PROXIMITY (a lost vehicle). Each run names 2 once, so the pairs add up to the vehicle's.
+    assert_eq!((pair("DAFD"), pair("PROXIMITY")), (2, 1), "{d}");
+    let v2 = d["faults"]["by_vehicle"].as_array().unwrap().iter().find(|r| r["vehicle"] == 2).unwrap();
+    assert_eq!(v2["detected"]["count"], 3, "{d}");
+    assert!(v2["delay_s_max"].as_f64().unwrap() <= 5.0);
+    assert_eq!(v2["detected"]["of"], 3);
+    let [lo, hi] = [0, 1].map(|i| v2["detected"]["ci95"][i].as_f64().unwrap());
     assert!(lo > 0.292 && lo < 0.293 && hi == 1.0, "3 of 3: [0.2924, 1]: {lo} {hi}");
     assert_eq!(d["runs_with_false_detection"], 0, "{d}");
     assert_eq!(d["runs_naming_healthy"]["count"], 0, "{d}");

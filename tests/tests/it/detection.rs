@@ -14,6 +14,30 @@ pub(crate) fn scenario_text(name: &str) -> String {
     std::fs::read_to_string(format!("{}/../scenarios/{name}", env!("CARGO_MANIFEST_DIR"))).unwrap()
 }
 
+/// `text` flown as before issue 16's tenth pass: the paper's eq. (2) alone (no velocity damping
+/// of the followers), k's window read at the paper's p_F, and DAFD at the thresholds calibrated
+/// for that (0.2902 m for case B's family, 0.2370 m for case A's). Tests whose run was found
+/// before the damping and no longer reaches the situation they pin run this (bit for bit the
+/// runs of that time: docs/detection-benchmark.md, "Tenth pass").
+pub(crate) fn under_eq2_alone(text: &str) -> String {
+    let k = "dnfd: (k_window_p_f: None)";
+    let t = text
+        .replace("dafd: (threshold_m: 0.2261),", &format!("dafd: (threshold_m: 0.2902), {k},"))
+        .replace("dafd: (threshold_m: 0.2247),", &format!("dafd: (threshold_m: 0.2370), {k},"));
+    assert!(t.contains(k), "a scenario with a calibrated DAFD threshold");
+    let t = if t.contains("        control: (") {
+        t.replacen("        control: (", "        control: (follower_velocity_damping_rad_per_mps: 0.0, ", 1)
+    } else {
+        t.replacen(
+            "        network: (",
+            "        control: (follower_velocity_damping_rad_per_mps: 0.0),\n        network: (",
+            1,
+        )
+    };
+    assert!(t.contains("follower_velocity_damping_rad_per_mps: 0.0"), "a world with a network");
+    t
+}
+
 pub(crate) fn run(text: &str, seed: u64) -> RunSummary {
     let scenario = Scenario::parse(text, "test.ron").unwrap();
     let mut built = Built::new(&scenario, seed).unwrap();
@@ -160,15 +184,17 @@ fn case_b_without_faults_names_nobody_on_seeds_1_to_5() {
                 m.vehicle,
                 on.dnfd_monitored_s
             );
-            assert!(on.dafd_max_residual_m < 0.2902, "below the calibrated threshold");
+            assert!(on.dafd_max_residual_m < 0.2261, "below the calibrated threshold");
         }
     }
 }
 
 #[test]
 fn a_lost_leader_hands_over_to_the_next_vehicle() {
-    // Body damage (total, sudden) on the leader of case_b_nofault: 2 sees it vanish (PROXIMITY),
-    // leads along the reference, and 3 keeps following 2.
+    // Body damage (total, sudden) on the leader of case_b_nofault: 2 sees it fall (DAFD, since
+    // its threshold was re-calibrated with the followers' velocity damping of issue 16's tenth
+    // pass; PROXIMITY, a vehicle that vanished, before), leads along the reference, and 3 keeps
+    // following 2.
     let text = scenario_text("case_b_nofault.ron").replacen(
         "        network: (",
         "        faults: [(vehicle: 1, kind: BuoyancyLossSudden(fraction: 1.0), onset_s: 150.0)],\n        network: (",
@@ -176,7 +202,8 @@ fn a_lost_leader_hands_over_to_the_next_vehicle() {
     );
     let s = run(&text.replace("duration_s: 1150.0", "duration_s: 400.0"), 1);
     let d = &s.detections[0];
-    assert_eq!((d.detector, d.monitor, d.suspect), ("PROXIMITY", 2, 1), "{:?}", s.detections);
+    assert_eq!((d.monitor, d.suspect), (2, 1), "{:?}", s.detections);
+    assert_eq!(s.detections.len(), 1, "nobody else: {:?}", s.detections);
     assert!(d.time_s > 150.0 && d.time_s < 170.0, "{}", d.time_s);
     assert_eq!(s.reconfigurations[0].vehicle, 2);
     assert_eq!(s.reconfigurations[0].to, None, "2 leads");
@@ -193,13 +220,13 @@ fn bad_detection_settings_name_the_field_and_the_vehicle() {
         errors_of(&base.replacen(from, to, 1))
     };
     let m =
-        with("dafd: (threshold_m: 0.2902),", "dafd: (threshold_m: 0.2902), dnfd: (monitors: [1, 4, 12]),");
+        with("dafd: (threshold_m: 0.2261),", "dafd: (threshold_m: 0.2261), dnfd: (monitors: [1, 4, 12]),");
     assert!(m.contains("world.Airships.detection.dnfd.monitors[0]: vehicle 1 leads formation 1 and has no leader to monitor"), "{m}");
     assert!(m.contains("world.Airships.detection.dnfd.monitors[2]: no vehicle 12 in the scenario"), "{m}");
     let m = with("        network: (", "        network: (enabled: false,");
     assert!(m.contains("vehicle 2 has indegree 1 in G_DNFD"), "{m}");
     let m = with(
-        "dafd: (threshold_m: 0.2902),",
+        "dafd: (threshold_m: 0.2261),",
         "dafd: (threshold_m: -1.0, poles: (0.0, 1.0)), dnfd: (n1: 50, n2: 40, alpha: 1.0),",
     );
     for needle in [
@@ -210,7 +237,7 @@ fn bad_detection_settings_name_the_field_and_the_vehicle() {
     ] {
         assert!(m.contains(needle), "{needle} not in {m}");
     }
-    let m = with("dafd: (threshold_m: 0.2902),", "dafd: (threshold_m: 0.2902, tau: 1.0),");
+    let m = with("dafd: (threshold_m: 0.2261),", "dafd: (threshold_m: 0.2261, tau: 1.0),");
     assert!(m.contains("tau"), "{m}");
 }
 
@@ -228,18 +255,18 @@ fn case_b_is_reproducible_bit_for_bit() {
 #[test]
 fn a_dafd_threshold_at_the_largest_residual_changes_nothing_in_the_run() {
     let text = scenario_text("case_b_nofault.ron").replace("duration_s: 1150.0", "duration_s: 120.0");
-    assert!(text.contains("dafd: (threshold_m: 0.2902)"));
-    let free = run(&text.replace("dafd: (threshold_m: 0.2902)", "dafd: ()"), 3);
+    assert!(text.contains("dafd: (threshold_m: 0.2261)"));
+    let free = run(&text.replace("dafd: (threshold_m: 0.2261)", "dafd: ()"), 3);
     assert!(free.detections.iter().all(|d| d.detector != "DAFD"));
     let largest =
         free.detectors.iter().flat_map(|m| &m.suspects).map(|s| s.dafd_max_residual_m).fold(0.0, f64::max);
     assert!(largest > 0.05, "DAFD evaluated: {largest}");
     let at =
-        run(&text.replace("dafd: (threshold_m: 0.2902)", &format!("dafd: (threshold_m: {largest:?})")), 3);
+        run(&text.replace("dafd: (threshold_m: 0.2261)", &format!("dafd: (threshold_m: {largest:?})")), 3);
     assert_eq!(at.fingerprint, free.fingerprint);
     // Just below it, DAFD may alarm: the shortcut stops there.
     let below = run(
-        &text.replace("dafd: (threshold_m: 0.2902)", &format!("dafd: (threshold_m: {:?})", largest * 0.5)),
+        &text.replace("dafd: (threshold_m: 0.2261)", &format!("dafd: (threshold_m: {:?})", largest * 0.5)),
         3,
     );
     assert!(below.detections.iter().any(|d| d.detector == "DAFD"), "half the largest J_r alarms");

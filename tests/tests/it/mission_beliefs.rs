@@ -120,7 +120,10 @@ fn in_every_shipped_mission_scenario_decisions_count_only_what_alarms_told() {
         scenarios += 1;
         // Case A Markov (measured): seed 7 has a collision loss the mission learns of, seed 16 two
         // losses (a chain's middle and tail in one engagement) that nobody can see, seed 73 a false
-        // DAFD alarm from a falling monitor.
+        // DAFD alarm from a falling monitor. Measured under eq. (2) alone, and flown so: with the
+        // followers' velocity damping (issue 16, tenth pass) these seeds no longer hold the unseen
+        // losses and the false report the check needs.
+        let text = crate::detection::under_eq2_alone(&text);
         let seeds: Vec<u64> = match m.losses {
             models::mission::world::Losses::Scripted(_) => vec![scenario.seed],
             models::mission::world::Losses::Markov => vec![1, 4, 7, 16, 73],
@@ -275,7 +278,7 @@ fn check_warns_of_a_mission_that_cannot_learn_of_its_losses_or_faults() {
     assert!(codes(&blind).contains(&"mission_without_detection"), "{:?}", codes(&blind));
     let proximity_only = text
         .replace(
-            "            dafd: (threshold_m: 0.2370),\n",
+            "            dafd: (threshold_m: 0.2247),\n",
             "            dafd: None,\n            dnfd: None,\n",
         )
         .replace(
@@ -298,7 +301,11 @@ fn check_warns_of_a_mission_that_cannot_learn_of_its_losses_or_faults() {
 /// the order it is given does not matter (docs/mission.md).
 #[test]
 fn a_healthy_vehicle_sent_home_reaches_the_base() {
-    let text = std::fs::read_to_string(scenario_path("case_a_markov.ron")).unwrap();
+    // Measured under eq. (2) alone, and flown so (with the followers' velocity damping of issue
+    // 16's tenth pass, seed 73 has no false alarm to send a healthy vehicle home).
+    let text = crate::detection::under_eq2_alone(
+        &std::fs::read_to_string(scenario_path("case_a_markov.ron")).unwrap(),
+    );
     let sent = text.replace(
         "            losses: Markov,",
         "            on_faulty: SendHome,\n            losses: Markov,",

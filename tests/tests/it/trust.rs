@@ -5,7 +5,7 @@
 //! Each test runs the shipped scenarios with one change, on a few evaluation seeds; the rates
 //! over 20–100 seeds are in docs/detection-benchmark.md.
 
-use crate::detection::{run, scenario_text};
+use crate::detection::{run, scenario_text, under_eq2_alone};
 
 /// `text` with its `faults: [...]` list replaced.
 fn with_faults(text: &str, faults: &str) -> String {
@@ -25,9 +25,10 @@ fn a_floating_tail_is_named_by_the_vehicle_it_follows_and_by_nobody_else() {
     );
     for seed in 1..=3 {
         let s = run(&text, seed);
-        let names: Vec<(&str, u32, u32)> =
-            s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect)).collect();
-        assert_eq!(names, [("PROXIMITY", 8, 9)], "seed {seed}");
+        // PROXIMITY, or DAFD on the tail since its threshold fell with the followers' velocity
+        // damping (issue 16, tenth pass: DAFD on 8 names 9 on seed 1).
+        let names: Vec<(u32, u32)> = s.detections.iter().map(|d| (d.monitor, d.suspect)).collect();
+        assert_eq!(names, [(8, 9)], "seed {seed}: {:?}", s.detections);
         let delay = s.detections[0].time_s - 240.0;
         assert!(delay > 0.0 && delay < 30.0, "seed {seed}: {delay} s");
     }
@@ -72,8 +73,8 @@ fn on_a_loop_of_slow_turns_the_plan_relative_test_sees_far_fewer_changes() {
     // windows changed against 12.5 %.
     let relative = scenario_text("bench/ph_loop.ron").replace("duration_s: 900.0", "duration_s: 500.0");
     let raw = relative.replace(
-        "dafd: (threshold_m: 0.2902),",
-        "dafd: (threshold_m: 0.2902),\n            dnfd: (plan_relative: false),",
+        "dafd: (threshold_m: 0.2261),",
+        "dafd: (threshold_m: 0.2261),\n            dnfd: (plan_relative: false),",
     );
     assert_ne!(raw, relative);
     let changed = |text: &str| -> (u64, u64) {
@@ -250,19 +251,21 @@ fn a_vehicle_met_diagonally_gives_way_at_the_limit_when_asked_to() {
     // the push away its room first and no healthy pair touches. The whole run changes with it
     // (9 names 8 by DNFD at 288.9 s instead of 7 at 313.6 s), so this shows the option's effect
     // on one run; the mechanism is the unit test of `clamp_giving_way`, and the rates are in
-    // docs/detection-benchmark.md, "Eighth pass" (not the default).
+    // docs/detection-benchmark.md, "Eighth pass" (not the default). Found under eq. (2) alone;
+    // with the followers' velocity damping (the tenth pass) the default no longer collides on
+    // seed 419, so both runs are flown as then (`under_eq2_alone`).
     let text = scenario_text("bench/fault_kinds.ron")
         .replace("duration_s: 1150.0", "duration_s: 330.0")
         .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 8, motor: 2, kind: LockInPlace");
     let healthy_pairs = |s: &models::RunSummary| s.collisions.iter().filter(|x| x.faulty.is_empty()).count();
-    let boxed = run(&text, 419);
+    let boxed = run(&under_eq2_alone(&text), 419);
     assert!(healthy_pairs(&boxed) > 0, "the default clamp: {:?}", boxed.collisions);
     let gives_way = run(
-        &text.replacen(
+        &under_eq2_alone(&text.replacen(
             "        faults: [",
             "        control: (separation_gives_way: true),\n        faults: [",
             1,
-        ),
+        )),
         419,
     );
     assert_eq!(healthy_pairs(&gives_way), 0, "giving way, seed 419: {:?}", gives_way.collisions);
@@ -280,8 +283,9 @@ fn expelled_vehicles_keep_clear_of_each_other_in_the_layer_below() {
     // expels 9, so the pinned collision cannot happen there; the test now runs seed 12, where 9
     // and 8 are both expelled (at 295.0 and 370.0 s) and share the layer below. It asserts the
     // property (no contact) but is no longer a pinned regression: seed 12 does not collide
-    // without the fix either.
-    let text = scenario_text("bench/speed.ron")
+    // without the fix either. Flown under eq. (2) alone, as then: with the followers' velocity
+    // damping (the tenth pass) seed 12 expels neither.
+    let text = under_eq2_alone(&scenario_text("bench/speed.ron"))
         .replace("duration_s: 800.0", "duration_s: 390.0")
         .replace("kind: Float, onset_s: 168.0", "kind: Float, onset_s: 74.0");
     let s = run(&text, 12);
@@ -295,17 +299,17 @@ fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
     // docs/detection.md, "k's change must persist": on case B's calibration seed 1017 vehicle
     // 5's (k's) test said "changed" for one decision at 230.6 s, and under the paper's rule (the
     // default) that vetoes F for t_dc = 25 s, so the float on 6 waits for PROXIMITY. With k's
-    // change asked to persist for 3 decisions, DNFD on 7 names 6 first.
-    let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0");
+    // change asked to persist for 3 decisions, DNFD on 7 names 6 first. Under eq. (2) alone and
+    // the paper's reading of k, as then: with the followers' velocity damping and k's window at
+    // p_F / 50 (the tenth pass) DNFD names 6 first on this seed by default.
+    let text =
+        under_eq2_alone(&scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0"));
     let first_on_6 = |s: &models::RunSummary| {
         s.detections.iter().find(|d| d.suspect == 6).map(|d| (d.detector, d.monitor, d.time_s))
     };
     let paper = run(&text, 1017);
     assert_eq!(first_on_6(&paper).map(|d| d.0), Some("PROXIMITY"), "{:?}", paper.detections);
-    let persist = text.replace(
-        "dafd: (threshold_m: 0.2902),",
-        "dafd: (threshold_m: 0.2902),\n            dnfd: (k_confirm: 3),",
-    );
+    let persist = text.replace("dnfd: (k_window_p_f: None)", "dnfd: (k_window_p_f: None, k_confirm: 3)");
     let now = run(&persist, 1017);
     let (detector, monitor, t) = first_on_6(&now).expect("6 is named");
     assert_eq!((detector, monitor), ("DNFD", 7), "{:?}", now.detections);
@@ -322,8 +326,8 @@ fn a_formation_stopping_at_its_target_and_moving_off_is_no_change_of_heading() {
     // "changed" of k no longer vetoes). Below DNFD's speed no heading sample is taken, the own
     // nor k's.
     let text = scenario_text("case_a.ron").replace(
-        "dafd: (threshold_m: 0.2370),",
-        "dafd: (threshold_m: 0.2370),\n            dnfd: (k_window_p_f: Some(0.0002)),",
+        "dafd: (threshold_m: 0.2247),",
+        "dafd: (threshold_m: 0.2247),\n            dnfd: (k_window_p_f: Some(0.0002)),",
     );
     assert!(text.contains("k_window_p_f"), "case A's DAFD line");
     let s = run(&text, 1034);
@@ -337,9 +341,12 @@ fn a_tail_re_attached_from_afar_is_not_named_while_it_closes_its_gap() {
     // A float on motor 3 of vehicle 8 on the −x leg (382 s): 8 sinks and flies back under 9,
     // which follows it away; 7 names 8, and 9 re-attaches to 7 16 m behind it, still braking.
     // 7's watch on its new tail named 9 1.5 s later (seed 305) before the re-attached follower
-    // was judged by whether it closes its gap.
-    let text =
-        scenario_text("bench/float_onset.ron").replace("duration_s: 1150.0", "duration_s: 440.0").replace(
+    // was judged by whether it closes its gap. Found under eq. (2) alone; with the followers'
+    // velocity damping (the tenth pass) 9 names 8 itself on this seed, so the run is flown as it
+    // was then.
+    let text = under_eq2_alone(&scenario_text("bench/float_onset.ron"))
+        .replace("duration_s: 1150.0", "duration_s: 440.0")
+        .replace(
             "(vehicle: 6, motor: 3, kind: Float, onset_s: 242.0)",
             "(vehicle: 8, motor: 3, kind: Float, onset_s: 382.0)",
         );
@@ -376,8 +383,9 @@ fn a_watcher_that_has_left_its_own_slot_does_not_name_the_follower_it_drags() {
     // of its own slot; its follower 6, healthy, falls 12 m behind it, and 5 named 6 at 316.7 s
     // by rule 2's 0.5 m margin alone, 4.1 s before 5 was named itself (and then 4 named 3).
     // Definition 1 with the roles turned: a follower is accused of leaving only while the
-    // vehicle it follows keeps its own slot.
-    let text = scenario_text("bench/fault_kinds.ron")
+    // vehicle it follows keeps its own slot. Found under eq. (2) alone, and flown so: with the
+    // followers' velocity damping (the tenth pass) the locked 5 rams 4 on this seed.
+    let text = under_eq2_alone(&scenario_text("bench/fault_kinds.ron"))
         .replace("duration_s: 1150.0", "duration_s: 340.0")
         .replace("(vehicle: 5, motor: 1, kind: LockInPlace", "(vehicle: 5, motor: 2, kind: LockInPlace");
     let s = run(&text, 397);
@@ -424,4 +432,35 @@ fn a_monitor_that_pressed_its_leader_cannot_accuse_it_of_the_sidestep() {
         s.detections.iter().map(|d| (d.detector, d.monitor, d.suspect)).collect();
     assert!(named.iter().all(|d| d.2 == 2), "seed 312: {:?}", s.detections);
     assert!(named.iter().any(|d| d.2 == 2), "2 is named: {:?}", s.detections);
+}
+
+#[test]
+fn with_the_followers_damped_against_the_plan_dnfd_names_case_b_float_where_k_vetoed_it() {
+    // docs/model.md "Velocity damping against the plan" (issue 16, tenth pass): under eq. (2)
+    // alone the hard-over on 2 sends a lateral swing down the string that grows from link to
+    // link, so 5's course (k of the monitor 7) really changes, Definition 1 blames nobody, and
+    // PROXIMITY names the floating 6 later, once it has left. Seeds 3, 5 and 6 were such runs
+    // (PROXIMITY on 7 at 254.1, 251.9 and 252.8 s). With the followers' velocity damping (and
+    // k's window read at p_F / 50, chosen with it) DNFD on 7 names 6 first.
+    let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0");
+    let first_on_6 = |s: &models::RunSummary| {
+        s.detections.iter().find(|d| d.suspect == 6).map(|d| (d.detector, d.monitor))
+    };
+    let paper = under_eq2_alone(&text);
+    for seed in [3, 5, 6] {
+        let damped = run(&text, seed);
+        assert_eq!(first_on_6(&damped), Some(("DNFD", 7)), "seed {seed}: {:?}", damped.detections);
+        assert!(
+            damped.detections.iter().all(|d| d.suspect == 2 || d.suspect == 6),
+            "seed {seed}: {:?}",
+            damped.detections
+        );
+        let undamped = run(&paper, seed);
+        assert_eq!(
+            first_on_6(&undamped),
+            Some(("PROXIMITY", 7)),
+            "seed {seed}, eq. (2) alone: {:?}",
+            undamped.detections
+        );
+    }
 }
