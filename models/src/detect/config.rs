@@ -128,12 +128,11 @@ pub struct DnfdSettings {
     /// float but names healthy vehicles in case A (measured, docs/detection.md).
     pub k_confirm: u32,
     /// The false-alarm probability at which each of k's decisions inside eq. (15)'s window is
-    /// read when F claims that k did not change over all of t_dc; None: `p_f`, the paper's
-    /// rule. The claim covers every decision of the window, so one test's p_F makes it fail,
-    /// under no change of k, about t_dc / T_n times as often: the default 2·10⁻⁵ is the
-    /// Bonferroni reading p_F / 50 (25 s of decisions at 0.5 s; the same n_s for any t_dc from
-    /// 8 to 75 s), kept since the followers' velocity damping stopped the string amplifying
-    /// k's changes (docs/detection.md).
+    /// read when F claims that k did not change over all of t_dc; None (default): `p_f`, the
+    /// paper's rule. The claim covers every decision of the window, so one test's p_F makes it
+    /// fail, under no change of k, about t_dc / T_n times as often (docs/detection.md). Made
+    /// the default with the followers' velocity damping and reverted again (issue 16, tenth
+    /// pass): under 30–50 % packet loss the float on 6 made 8 name its healthy leader 7.
     pub k_window_p_f: Option<f64>,
     /// DNFD is off below this own speed, m/s. Default 0.2.
     pub speed_min_mps: f64,
@@ -165,7 +164,7 @@ impl Default for DnfdSettings {
             t_dc_margin_s: 10.0,
             confirm: 5,
             k_confirm: 1,
-            k_window_p_f: Some(2e-5),
+            k_window_p_f: None,
             speed_min_mps: 0.2,
             slot_error_m: 1.5,
             slot_margin_m: 0.5,

@@ -299,9 +299,8 @@ fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
     // docs/detection.md, "k's change must persist": on case B's calibration seed 1017 vehicle
     // 5's (k's) test said "changed" for one decision at 230.6 s, and under the paper's rule (the
     // default) that vetoes F for t_dc = 25 s, so the float on 6 waits for PROXIMITY. With k's
-    // change asked to persist for 3 decisions, DNFD on 7 names 6 first. Under eq. (2) alone and
-    // the paper's reading of k, as then: with the followers' velocity damping and k's window at
-    // p_F / 50 (the tenth pass) DNFD names 6 first on this seed by default.
+    // change asked to persist for 3 decisions, DNFD on 7 names 6 first. Under eq. (2) alone, as
+    // then: the followers' velocity damping (the tenth pass) changes the run.
     let text =
         under_eq2_alone(&scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0"));
     let first_on_6 = |s: &models::RunSummary| {
@@ -440,8 +439,8 @@ fn with_the_followers_damped_against_the_plan_dnfd_names_case_b_float_where_k_ve
     // alone the hard-over on 2 sends a lateral swing down the string that grows from link to
     // link, so 5's course (k of the monitor 7) really changes, Definition 1 blames nobody, and
     // PROXIMITY names the floating 6 later, once it has left. Seeds 3, 5 and 6 were such runs
-    // (PROXIMITY on 7 at 254.1, 251.9 and 252.8 s). With the followers' velocity damping (and
-    // k's window read at p_F / 50, chosen with it) DNFD on 7 names 6 first.
+    // (PROXIMITY on 7 at 254.1, 251.9 and 252.8 s). With the followers' velocity damping DNFD
+    // on 7 names 6 first.
     let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0");
     let first_on_6 = |s: &models::RunSummary| {
         s.detections.iter().find(|d| d.suspect == 6).map(|d| (d.detector, d.monitor))
