@@ -65,6 +65,9 @@ pub struct ChangeEval {
     pub ns: u32,
     /// ν, rad.
     pub nu_rad: f64,
+    /// How far the test window's mean heading is from the reference window's, rad (≥ 0): the
+    /// size of the change the test sees.
+    pub shift_rad: f64,
     /// H'_0: the heading changed.
     pub changed: bool,
 }
@@ -119,7 +122,14 @@ impl HeadingSequence {
                 m += 1;
             }
         }
-        let n = self.samples.iter().filter(|(t, _)| *t > test_from && *t <= t_ns).count() as u32;
+        let (mut ts, mut tc, mut n) = (0.0, 0.0, 0u32);
+        for &(t, psi) in &self.samples {
+            if t > test_from && t <= t_ns {
+                ts += libm::sin(psi);
+                tc += libm::cos(psi);
+                n += 1;
+            }
+        }
         if 2 * m < spec.m_nominal() || 2 * n < spec.n_nominal() || m == 0 || n == 0 {
             return None;
         }
@@ -143,7 +153,8 @@ impl HeadingSequence {
             .filter(|(t, psi)| *t > test_from && *t <= t_ns && wrap(psi - mean).abs() <= nu)
             .count() as u32;
         let ns = spec.table.ns(n, m);
-        Some(ChangeEval { n, m, k, ns, nu_rad: nu, changed: k < ns })
+        let shift_rad = wrap(libm::atan2(ts, tc) - mean).abs();
+        Some(ChangeEval { n, m, k, ns, nu_rad: nu, shift_rad, changed: k < ns })
     }
 }
 
@@ -192,6 +203,14 @@ mod tests {
             }
         }
         assert_eq!(steady, 0, "false alarms on a constant heading");
+        // The size of the change: the step, 2.1 rad (3.1 → 1.0), once the test window holds only
+        // the new heading and the reference window only the old.
+        let mut q2 = HeadingSequence::new();
+        for k in 0..31u64 {
+            q2.push(k * 500_000_000, if k > 20 { 1.0 } else { 3.1 }, s.window_ns);
+        }
+        let e = q2.evaluate(30 * 500_000_000, &s).expect("a full window");
+        assert!((e.shift_rad - 2.1).abs() < 1e-9, "shift {}", e.shift_rad);
         // "Changed" once more than n − n_s of the 10 test samples are new.
         let ns = s.table.ns(10, 20);
         assert_eq!(first, Some(100 + 10 - ns as u64), "n_s = {ns}");

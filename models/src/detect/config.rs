@@ -134,6 +134,14 @@ pub struct DnfdSettings {
     /// the default with the followers' velocity damping and reverted again (issue 16, tenth
     /// pass): under 30–50 % packet loss the float on 6 made 8 name its healthy leader 7.
     pub k_window_p_f: Option<f64>,
+    /// In eq. (15)'s first case a "changed" of k counts only if k's heading moved by at least
+    /// this fraction of the monitor's own change (the shifts of the two tests' windows): k's
+    /// change must be large enough to explain i's; a change of k made while k says it is out
+    /// of its own slot counts whatever its size (k's word may only withhold an accusation). 0:
+    /// the paper's rule (any change of k explains). Default 0.25, chosen on calibration seeds 1001–1040 (docs/detection.md):
+    /// with the followers' velocity damping the linearised string gain is at most 1 per link,
+    /// so a quarter leaves a factor 4 for transients and the two windows' misalignment.
+    pub k_explains_ratio: f64,
     /// DNFD is off below this own speed, m/s. Default 0.2.
     pub speed_min_mps: f64,
     /// F (and a PROXIMITY range alarm) stays 0 unless the monitor measures j at least this
@@ -165,6 +173,7 @@ impl Default for DnfdSettings {
             confirm: 5,
             k_confirm: 1,
             k_window_p_f: None,
+            k_explains_ratio: 0.25,
             speed_min_mps: 0.2,
             slot_error_m: 1.5,
             slot_margin_m: 0.5,

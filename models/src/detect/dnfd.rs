@@ -34,6 +34,12 @@ pub struct Decision {
     /// a change that a claim "k did not change over all of t_dc" must not ignore. Equal to
     /// `changed` under the paper's rule.
     pub strong: bool,
+    /// The size of the change k's test saw, rad ([`ChangeEval::shift_rad`](super::change::ChangeEval)).
+    pub shift_rad: f64,
+    /// k said, in the packet of this decision, that it was out of its own slot (by
+    /// `dnfd.slot_error_m` or more, its eq. (2) error): then every change of k counts whatever
+    /// its size, since k's word can only withhold an accusation, never make one.
+    pub k_out: bool,
 }
 
 /// Which of k's readings a window is judged on: "changed" at one test's p_F, or the strong
@@ -73,6 +79,11 @@ impl DecisionLog {
     /// own false alarms are not a change of k that could explain the monitor's (`persist` = 1:
     /// the paper's rule).
     /// `reading` says which of each decision's readings counts.
+    ///
+    /// A "changed" of k smaller than `explains_rad` (the size of k's change, `shift_rad`) reads
+    /// as "unchanged", unless k said it was out of its slot (`k_out`) (`dnfd.k_explains_ratio`;
+    /// 0: the paper's rule).
+    #[allow(clippy::too_many_arguments)] // the window, its gaps and the three readings of k
     pub fn constant_over(
         &self,
         t_ns: u64,
@@ -80,10 +91,14 @@ impl DecisionLog {
         gap_ns: u64,
         persist: u32,
         reading: Reading,
+        explains_rad: f64,
     ) -> Option<bool> {
-        let read = move |d: Decision| match reading {
-            Reading::Test => d,
-            Reading::Window => Decision { changed: d.strong, ..d },
+        let read = move |d: Decision| {
+            let d = match reading {
+                Reading::Test => d,
+                Reading::Window => Decision { changed: d.strong, ..d },
+            };
+            Decision { changed: d.changed && (d.k_out || d.shift_rad >= explains_rad), ..d }
         };
         if persist <= 1 {
             return constant_in(self.log.iter().copied().map(read), t_ns, t_dc_ns, gap_ns);
@@ -176,21 +191,30 @@ mod tests {
     fn k_must_be_constant_and_present_over_the_whole_window() {
         let mut log = DecisionLog::default();
         for t in 0..=20u64 {
-            log.push(Decision { t_ns: t * S / 2, changed: false, strong: false }, 30 * S);
+            log.push(
+                Decision { t_ns: t * S / 2, changed: false, strong: false, shift_rad: 0.0, k_out: false },
+                30 * S,
+            );
         }
-        assert_eq!(log.constant_over(10 * S, 10 * S, S, 1, Reading::Test), Some(false));
+        assert_eq!(log.constant_over(10 * S, 10 * S, S, 1, Reading::Test, 0.0), Some(false));
         // Window reaching before the first decision.
-        assert_eq!(log.constant_over(10 * S, 11 * S, S, 1, Reading::Test), None);
+        assert_eq!(log.constant_over(10 * S, 11 * S, S, 1, Reading::Test, 0.0), None);
         // A gap of 2 s.
         let mut gap = DecisionLog::default();
         for t in [0, 1, 2, 3, 5, 6, 7, 8, 9, 10] {
-            gap.push(Decision { t_ns: t * S, changed: false, strong: false }, 30 * S);
+            gap.push(
+                Decision { t_ns: t * S, changed: false, strong: false, shift_rad: 0.0, k_out: false },
+                30 * S,
+            );
         }
-        assert_eq!(gap.constant_over(10 * S, 9 * S, S, 1, Reading::Test), None);
-        assert_eq!(gap.constant_over(10 * S, 5 * S, S, 1, Reading::Test), Some(false));
+        assert_eq!(gap.constant_over(10 * S, 9 * S, S, 1, Reading::Test, 0.0), None);
+        assert_eq!(gap.constant_over(10 * S, 5 * S, S, 1, Reading::Test, 0.0), Some(false));
         // Mixed decisions.
-        log.push(Decision { t_ns: 11 * S, changed: true, strong: true }, 30 * S);
-        assert_eq!(log.constant_over(11 * S, 5 * S, S, 1, Reading::Test), None);
+        log.push(
+            Decision { t_ns: 11 * S, changed: true, strong: true, shift_rad: 0.0, k_out: false },
+            30 * S,
+        );
+        assert_eq!(log.constant_over(11 * S, 5 * S, S, 1, Reading::Test, 0.0), None);
     }
 
     #[test]
@@ -199,23 +223,32 @@ mod tests {
         // paper's rule (persist 1) the window is mixed, with persist 3 it is unchanged.
         let mut log = DecisionLog::default();
         for t in 0..=40u64 {
-            log.push(Decision { t_ns: t * S / 2, changed: t == 10, strong: t == 10 }, 30 * S);
+            log.push(
+                Decision { t_ns: t * S / 2, changed: t == 10, strong: t == 10, shift_rad: 0.0, k_out: false },
+                30 * S,
+            );
         }
-        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Test), None);
-        assert_eq!(log.constant_over(20 * S, 18 * S, S, 3, Reading::Test), Some(false));
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.0), None);
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 3, Reading::Test, 0.0), Some(false));
         // Three consecutive "changed" (1.5 s) is a change of k: the window is mixed.
         let mut real = DecisionLog::default();
         for t in 0..=40u64 {
             real.push(
-                Decision { t_ns: t * S / 2, changed: (10..13).contains(&t), strong: (10..13).contains(&t) },
+                Decision {
+                    t_ns: t * S / 2,
+                    changed: (10..13).contains(&t),
+                    strong: (10..13).contains(&t),
+                    shift_rad: 0.0,
+                    k_out: false,
+                },
                 30 * S,
             );
         }
-        assert_eq!(real.constant_over(20 * S, 18 * S, S, 3, Reading::Test), None);
+        assert_eq!(real.constant_over(20 * S, 18 * S, S, 3, Reading::Test, 0.0), None);
         // A run that began before the window counts whole: its last decision inside is still
         // part of a change of k.
-        assert_eq!(real.constant_over(20 * S, 14 * S, S, 3, Reading::Test), None);
-        assert_eq!(real.constant_over(20 * S, 13 * S, S, 3, Reading::Test), Some(false));
+        assert_eq!(real.constant_over(20 * S, 14 * S, S, 3, Reading::Test, 0.0), None);
+        assert_eq!(real.constant_over(20 * S, 13 * S, S, 3, Reading::Test, 0.0), Some(false));
     }
 
     #[test]
@@ -226,26 +259,87 @@ mod tests {
             let mut log = DecisionLog::default();
             for t in 0..=40u64 {
                 let changed = t == 10 || Some(t) == strong_at;
-                log.push(Decision { t_ns: t * S / 2, changed, strong: Some(t) == strong_at }, 30 * S);
+                log.push(
+                    Decision {
+                        t_ns: t * S / 2,
+                        changed,
+                        strong: Some(t) == strong_at,
+                        shift_rad: 0.0,
+                        k_out: false,
+                    },
+                    30 * S,
+                );
             }
             log
         };
         let log = weak(None);
         assert_eq!(
-            log.constant_over(20 * S, 18 * S, S, 1, Reading::Test),
+            log.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.0),
             None,
             "the paper's reading: mixed"
         );
-        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Window), Some(false), "no strong change");
+        assert_eq!(
+            log.constant_over(20 * S, 18 * S, S, 1, Reading::Window, 0.0),
+            Some(false),
+            "no strong change"
+        );
         let log = weak(Some(16));
-        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Window), None, "a strong change vetoes");
+        assert_eq!(
+            log.constant_over(20 * S, 18 * S, S, 1, Reading::Window, 0.0),
+            None,
+            "a strong change vetoes"
+        );
         // "k changed over all of the window" needs every decision changed at the test's p_F.
         let mut all = DecisionLog::default();
         for t in 0..=40u64 {
-            all.push(Decision { t_ns: t * S / 2, changed: true, strong: t % 2 == 0 }, 30 * S);
+            all.push(
+                Decision { t_ns: t * S / 2, changed: true, strong: t % 2 == 0, shift_rad: 0.0, k_out: false },
+                30 * S,
+            );
         }
-        assert_eq!(all.constant_over(20 * S, 18 * S, S, 1, Reading::Test), Some(true));
-        assert_eq!(all.constant_over(20 * S, 18 * S, S, 1, Reading::Window), None);
+        assert_eq!(all.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.0), Some(true));
+        assert_eq!(all.constant_over(20 * S, 18 * S, S, 1, Reading::Window, 0.0), None);
+    }
+
+    #[test]
+    fn a_change_of_k_smaller_than_the_part_asked_of_it_is_no_change_of_k() {
+        // k's test said "changed" at 5 s, with its heading 3° off; the monitor's own moved 20°.
+        let mut log = DecisionLog::default();
+        for t in 0..=40u64 {
+            let changed = t == 10;
+            let shift_rad = if changed { 3f64.to_radians() } else { 0.5f64.to_radians() };
+            log.push(Decision { t_ns: t * S / 2, changed, strong: changed, shift_rad, k_out: false }, 30 * S);
+        }
+        let own = 20f64.to_radians();
+        assert_eq!(
+            log.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.0),
+            None,
+            "the paper's rule: a veto"
+        );
+        // Asked for a tenth of the monitor's move (2°), k's 3° explains it: still a veto.
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.1 * own), None);
+        // Asked for a quarter (5°), k's 3° explains nothing: k did not change.
+        assert_eq!(log.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.25 * own), Some(false));
+        // Unless k said it was out of its slot: then its change counts whatever its size.
+        let mut out = DecisionLog::default();
+        for t in 0..=40u64 {
+            let changed = t == 10;
+            let shift_rad = if changed { 3f64.to_radians() } else { 0.5f64.to_radians() };
+            out.push(
+                Decision { t_ns: t * S / 2, changed, strong: changed, shift_rad, k_out: changed },
+                30 * S,
+            );
+        }
+        assert_eq!(out.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.25 * own), None);
+        // A change of k over all of the window is still one, however small, when nothing is asked.
+        let mut all = DecisionLog::default();
+        for t in 0..=40u64 {
+            all.push(
+                Decision { t_ns: t * S / 2, changed: true, strong: true, shift_rad: 0.01, k_out: false },
+                30 * S,
+            );
+        }
+        assert_eq!(all.constant_over(20 * S, 18 * S, S, 1, Reading::Test, 0.0), Some(true));
     }
 
     #[test]

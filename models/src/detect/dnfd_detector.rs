@@ -118,8 +118,21 @@ impl FaultDetector for DnfdDetector {
         // "k did not change over all of t_dc" is read on the window's threshold, "k changed over
         // all of it" on the test's (the two claims of eq. (15)).
         let reading = if e.changed { Reading::Window } else { Reading::Test };
-        let k_constant =
-            ev.k.log.constant_over(now_ns, t_dc, 10 * rt.tn_ns, self.settings.k_confirm, reading);
+        // A change of k too small to explain the monitor's is no explanation (`dnfd.k_explains_ratio`):
+        // with the followers' velocity damping a swing does not grow from link to link, so a
+        // change at i much larger than any of k's in the window was not passed down from k;
+        // but a change k made while it said it was out of its slot counts whatever its size,
+        // for a faulty k's own estimate of its course may be wrong (a locked motor's is).
+        // k's word may only withhold an accusation.
+        let explains_rad = if e.changed { self.settings.k_explains_ratio * e.shift_rad } else { 0.0 };
+        let k_constant = ev.k.log.constant_over(
+            now_ns,
+            t_dc,
+            10 * rt.tn_ns,
+            self.settings.k_confirm,
+            reading,
+            explains_rad,
+        );
         let pressed = self.close.is_some_and(|(v, t)| v == j.vehicle && now_ns.saturating_sub(t) <= t_dc);
         let f = decision_function(e.changed, k_constant)
             && !pressed

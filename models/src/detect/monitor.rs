@@ -111,7 +111,11 @@ impl Detectors {
         if let Some(e) = eval {
             let keep_ns = self.slots.t_dc_ns(&self.view) + spec.window_ns;
             let strong = e.k < self.rt.k_window_table.ns(e.n, e.m);
-            ev.k.log.push(super::dnfd::Decision { t_ns: p.sent_ns, changed: e.changed, strong }, keep_ns);
+            // k's word that it is out of its slot: a change of k then counts whatever its size.
+            let k_out = p.payload.slot_error_m >= self.rt.dnfd_settings.slot_error_m;
+            let shift_rad = e.shift_rad;
+            let d = super::dnfd::Decision { t_ns: p.sent_ns, changed: e.changed, strong, shift_rad, k_out };
+            ev.k.log.push(d, keep_ns);
         }
     }
 

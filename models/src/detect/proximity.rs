@@ -200,8 +200,14 @@ impl FaultDetector for Proximity {
                 let k_confirm = s.rt.dnfd_settings.k_confirm;
                 self.j_leaving = accused
                     && leaving
-                    && ev.k.log.constant_over(s.now_ns, t_dc, 10 * s.rt.tn_ns, k_confirm, Reading::Window)
-                        == Some(false);
+                    && ev.k.log.constant_over(
+                        s.now_ns,
+                        t_dc,
+                        10 * s.rt.tn_ns,
+                        k_confirm,
+                        Reading::Window,
+                        0.0,
+                    ) == Some(false);
             }
             self.j_accused_in_range = out_of_range && accused;
         } else {

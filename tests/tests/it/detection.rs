@@ -15,12 +15,13 @@ pub(crate) fn scenario_text(name: &str) -> String {
 }
 
 /// `text` flown as before issue 16's tenth pass: the paper's eq. (2) alone (no velocity damping
-/// of the followers), k's window read at the paper's p_F, and DAFD at the thresholds calibrated
+/// of the followers), k's window read at the paper's p_F with every change of k a veto (no
+/// `k_explains_ratio`, the eleventh pass), and DAFD at the thresholds calibrated
 /// for that (0.2902 m for case B's family, 0.2370 m for case A's). Tests whose run was found
 /// before the damping and no longer reaches the situation they pin run this (bit for bit the
 /// runs of that time: docs/detection-benchmark.md, "Tenth pass").
 pub(crate) fn under_eq2_alone(text: &str) -> String {
-    let k = "dnfd: (k_window_p_f: None)";
+    let k = "dnfd: (k_window_p_f: None, k_explains_ratio: 0.0)";
     let t = text
         .replace("dafd: (threshold_m: 0.2261),", &format!("dafd: (threshold_m: 0.2902), {k},"))
         .replace("dafd: (threshold_m: 0.2247),", &format!("dafd: (threshold_m: 0.2370), {k},"));

@@ -308,7 +308,10 @@ fn with_k_asked_to_persist_a_one_decision_flicker_of_k_does_not_veto_dnfd() {
     };
     let paper = run(&text, 1017);
     assert_eq!(first_on_6(&paper).map(|d| d.0), Some("PROXIMITY"), "{:?}", paper.detections);
-    let persist = text.replace("dnfd: (k_window_p_f: None)", "dnfd: (k_window_p_f: None, k_confirm: 3)");
+    let persist = text.replace(
+        "dnfd: (k_window_p_f: None, k_explains_ratio: 0.0)",
+        "dnfd: (k_window_p_f: None, k_explains_ratio: 0.0, k_confirm: 3)",
+    );
     let now = run(&persist, 1017);
     let (detector, monitor, t) = first_on_6(&now).expect("6 is named");
     assert_eq!((detector, monitor), ("DNFD", 7), "{:?}", now.detections);
@@ -460,6 +463,45 @@ fn with_the_followers_damped_against_the_plan_dnfd_names_case_b_float_where_k_ve
             Some(("PROXIMITY", 7)),
             "seed {seed}, eq. (2) alone: {:?}",
             undamped.detections
+        );
+    }
+}
+
+#[test]
+fn a_change_of_k_too_small_to_explain_the_monitors_does_not_veto_dnfd() {
+    // docs/detection.md "The decision function" (issue 16, eleventh pass): in eq. (15)'s first
+    // case a "changed" of k counts only if k's heading moved by at least a quarter of the
+    // monitor's own move. On case B seeds 4, 9 and 28, 7's own test turns at 245.4–245.9 s (the
+    // float on 6 drags it off), and 5's (k's) test says "changed" 0.2–1.7 s later, a swing of
+    // a few degrees that the re-attachment of 3 sends down the string: under the paper's rule
+    // that vetoes F, and PROXIMITY names 6 once it has left. With the followers' velocity
+    // damping a swing does not grow from link to link, so one a quarter the size of 7's
+    // cannot be its cause: DNFD on 7 names 6.
+    let text = scenario_text("case_b.ron").replace("duration_s: 1150.0", "duration_s: 300.0");
+    let paper = text.replace(
+        "dafd: (threshold_m: 0.2261),",
+        "dafd: (threshold_m: 0.2261), dnfd: (k_explains_ratio: 0.0),",
+    );
+    assert!(paper.contains("k_explains_ratio: 0.0"));
+    let first_on_6 = |s: &models::RunSummary| {
+        s.detections.iter().find(|d| d.suspect == 6).map(|d| (d.detector, d.monitor, d.time_s))
+    };
+    for seed in [4, 9, 28] {
+        let before = run(&paper, seed);
+        assert_eq!(
+            first_on_6(&before).map(|d| (d.0, d.1)),
+            Some(("PROXIMITY", 7)),
+            "seed {seed}, the paper's rule: {:?}",
+            before.detections
+        );
+        let now = run(&text, seed);
+        let (detector, monitor, t) = first_on_6(&now).expect("6 is named");
+        assert_eq!((detector, monitor), ("DNFD", 7), "seed {seed}: {:?}", now.detections);
+        assert!(t - 240.0 < 10.0, "seed {seed}: within 10 s of the float: {t}");
+        assert!(
+            now.detections.iter().all(|d| d.suspect == 2 || d.suspect == 6),
+            "seed {seed}: {:?}",
+            now.detections
         );
     }
 }

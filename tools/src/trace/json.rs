@@ -445,7 +445,7 @@ mod tests {
         let mut out = Vec::new();
         state.write_json(&mut out);
         assert_eq!(value_of(&out), serde_json::to_value(&state).unwrap());
-        let eval = ChangeEval { n: 20, m: 40, k: 3, ns: 17, nu_rad: 0.0123, changed: true };
+        let eval = ChangeEval { n: 20, m: 40, k: 3, ns: 17, nu_rad: 0.0123, shift_rad: 0.2, changed: true };
         for (tm, thr) in [
             (Telemetry::default(), None),
             (

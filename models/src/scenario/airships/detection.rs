@@ -114,7 +114,11 @@ pub(crate) fn detection(
         if let Some(t) = n.t_dc_s {
             c.positive(&format!("{p}.t_dc_s"), t);
         }
-        for (f, v) in [("t_dc_margin_s", n.t_dc_margin_s), ("speed_min_mps", n.speed_min_mps)] {
+        for (f, v) in [
+            ("t_dc_margin_s", n.t_dc_margin_s),
+            ("speed_min_mps", n.speed_min_mps),
+            ("k_explains_ratio", n.k_explains_ratio),
+        ] {
             if !(v.is_finite() && v >= 0.0) {
                 c.out_of_range(format!("{p}.{f}"), format!("must be finite and ≥ 0, got {v}"));
             }
