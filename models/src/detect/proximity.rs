@@ -19,6 +19,8 @@ pub struct Proximity {
     j_leaving: bool,
     /// j is out of range and accused.
     j_accused_in_range: bool,
+    /// ... and out of its slot by more than twice the range alarm's distance ([`Self::gross`]).
+    j_gross: bool,
     /// Consecutive samples j has been missing or far.
     missing: u32,
     /// What this vehicle keeps on each of its followers ([`FollowerWatch`]).
@@ -72,6 +74,17 @@ fn leaving(
     }
     let oldest = history.front().filter(|h| now_ns - h.1 >= SPAN_NS * 4 / 5);
     e > far_m && oldest.is_some_and(|h| e > h.2 - 1.0)
+}
+
+/// Whether a followed vehicle `error_m` out of its slot has left the formation whatever a
+/// reconfiguration is doing (issue 16, eleventh pass): a re-attachment closes one gap, at most
+/// the expelled vehicle's range, so its transient stays inside the range alarm's distance
+/// `far_m` (3 ρ*); twice that is no transient. Such a vehicle is lost to the formation, and the
+/// claim passes the hold of the tests, as a vehicle gone from the sensors does: a float two
+/// links behind a hard-over, hidden by the hold of the hard-over's reconfiguration for its 30 s,
+/// dragged its followers 36 m away and got one of them named after it (docs/detection.md).
+fn gross(error_m: f64, far_m: f64) -> bool {
+    error_m > 2.0 * far_m
 }
 
 impl FaultDetector for Proximity {
@@ -210,15 +223,20 @@ impl FaultDetector for Proximity {
                     ) == Some(false);
             }
             self.j_accused_in_range = out_of_range && accused;
+            self.j_gross = self.j_accused_in_range && errors.is_some_and(|e| gross(e.0, far_m));
         } else {
             self.j_accused_in_range = false;
+            self.j_gross = false;
         }
         let far = s.gates.self_ok && rel.is_some() && (self.j_accused_in_range || self.j_leaving);
-        self.missing = if rel.is_none() || (far && !s.gates.held) { self.missing + 1 } else { 0 };
+        // A departure that no re-attachment's transient reaches passes the hold, as a loss
+        // does ([`gross`]).
+        let gross = far && self.j_gross;
+        self.missing = if rel.is_none() || (far && (!s.gates.held || gross)) { self.missing + 1 } else { 0 };
         (s.gates.started && self.missing >= prox.missing_samples).then_some(Claim {
             suspect: j.vehicle,
             score: f64::from(self.missing),
-            loss: rel.is_none(),
+            loss: rel.is_none() || (gross && s.gates.held),
         })
     }
 

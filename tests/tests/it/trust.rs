@@ -505,3 +505,21 @@ fn a_change_of_k_too_small_to_explain_the_monitors_does_not_veto_dnfd() {
         );
     }
 }
+
+#[test]
+fn a_fault_that_leaves_the_formation_inside_a_reconfigurations_hold_is_named_before_it_ends() {
+    // docs/detection.md "Known limits" (issue 16, eleventh pass): case B with the float moved to
+    // 4, two links behind the hard-over on 2 (a new user's scenario, seed 481). DAFD expels 2 at
+    // 241.7 s and the reconfiguration holds 3 and 5, 4's two watchers, until 272 s; the floating
+    // 4 dragged 5–9 36 m away meanwhile, was named at 272.5 s, and 3 then named the healthy 5,
+    // still closing on it. A vehicle more than twice the range alarm's distance out of its
+    // slot is no re-attachment transient: it is named inside the hold, and nobody healthy is.
+    let text = scenario_text("case_b.ron")
+        .replace("duration_s: 1150.0", "duration_s: 340.0")
+        .replace("(vehicle: 6, motor: 3, kind: Float", "(vehicle: 4, motor: 3, kind: Float");
+    assert!(text.contains("(vehicle: 4, motor: 3, kind: Float"));
+    let s = run(&text, 481);
+    let on_4 = s.detections.iter().find(|d| d.suspect == 4).expect("4 is named");
+    assert!(on_4.time_s < 265.0, "4 named inside the hold: {:?}", s.detections);
+    assert!(s.detections.iter().all(|d| d.suspect == 2 || d.suspect == 4), "{:?}", s.detections);
+}
