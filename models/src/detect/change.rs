@@ -107,6 +107,19 @@ impl HeadingSequence {
         self.samples.back().map(|(t, _)| *t)
     }
 
+    /// The circular mean of the samples in (`from_ns`, `to_ns`], rad, and their count.
+    fn circular_mean(&self, from_ns: u64, to_ns: u64) -> (f64, u32) {
+        let (mut s, mut c, mut n) = (0.0, 0.0, 0u32);
+        for &(t, psi) in &self.samples {
+            if t > from_ns && t <= to_ns {
+                s += libm::sin(psi);
+                c += libm::cos(psi);
+                n += 1;
+            }
+        }
+        (libm::atan2(s, c), n)
+    }
+
     /// Evaluates the test at `t_ns`.
     pub fn evaluate(&mut self, t_ns: u64, spec: &ChangeTestParams) -> Option<ChangeEval> {
         let test_from = t_ns.saturating_sub(spec.test_ns);
@@ -114,26 +127,11 @@ impl HeadingSequence {
         if t_ns < spec.window_ns {
             return None;
         }
-        let (mut s, mut c, mut m) = (0.0, 0.0, 0u32);
-        for &(t, psi) in &self.samples {
-            if t > window_from && t <= test_from {
-                s += libm::sin(psi);
-                c += libm::cos(psi);
-                m += 1;
-            }
-        }
-        let (mut ts, mut tc, mut n) = (0.0, 0.0, 0u32);
-        for &(t, psi) in &self.samples {
-            if t > test_from && t <= t_ns {
-                ts += libm::sin(psi);
-                tc += libm::cos(psi);
-                n += 1;
-            }
-        }
+        let (mean, m) = self.circular_mean(window_from, test_from);
+        let (test_mean, n) = self.circular_mean(test_from, t_ns);
         if 2 * m < spec.m_nominal() || 2 * n < spec.n_nominal() || m == 0 || n == 0 {
             return None;
         }
-        let mean = libm::atan2(s, c);
         self.scratch.clear();
         self.scratch.extend(
             self.samples
@@ -153,7 +151,7 @@ impl HeadingSequence {
             .filter(|(t, psi)| *t > test_from && *t <= t_ns && wrap(psi - mean).abs() <= nu)
             .count() as u32;
         let ns = spec.table.ns(n, m);
-        let shift_rad = wrap(libm::atan2(ts, tc) - mean).abs();
+        let shift_rad = wrap(test_mean - mean).abs();
         Some(ChangeEval { n, m, k, ns, nu_rad: nu, shift_rad, changed: k < ns })
     }
 }
